@@ -1,0 +1,24 @@
+#pragma once
+// Output is written next to its destination under a temporary name, then renamed into place:
+// a crash, a full disk or an exception never leaves a half-written file behind.
+
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string_view>
+
+namespace pidloc {
+
+// Calls `write` on a stream to a temporary file beside `path`, flushes it, checks it, and
+// renames it to `path`. Creates missing parent folders. Throws DataError on any failure and
+// removes the temporary file.
+void writeFileAtomically(const std::filesystem::path& path,
+                         const std::function<void(std::ostream&)>& write);
+void writeFileAtomically(const std::filesystem::path& path, std::string_view contents);
+
+// For writers that only take a path (OpenCV, GDAL): `write` is given a temporary path with the
+// same extension; the file it leaves there is renamed to `path`.
+void writeThroughTemporary(const std::filesystem::path& path,
+                           const std::function<void(const std::filesystem::path&)>& write);
+
+}  // namespace pidloc

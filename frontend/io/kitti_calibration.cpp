@@ -1,0 +1,135 @@
+#include "frontend/io/kitti_calibration.h"
+
+#include <fmt/format.h>
+
+#include "frontend/io/atomic_file.h"
+#include "frontend/io/data_error.h"
+#include "frontend/io/key_value_file.h"
+#include "frontend/io/text.h"
+
+namespace pidloc {
+namespace {
+constexpr double kRotationTolerance = 1e-3;
+
+Eigen::Matrix3d checkedRotation(const KeyValueFile& file, const std::string& key) {
+  const Eigen::Matrix3d r = file.matrix<3, 3>(key);
+  if (!isRotation(r, kRotationTolerance)) {
+    throw DataError(file.source(), "key '" + key + "'",
+                    "an orthonormal rotation with determinant +1",
+                    fmt::format("det = {:.6g}", r.determinant()));
+  }
+  return r;
+}
+
+std::string cameraKey(const char* prefix, int camera) {
+  return fmt::format("{}_{:02d}", prefix, camera);
+}
+
+template <typename Matrix>
+std::string joinRowMajor(const Matrix& m) {
+  std::string out;
+  for (int r = 0; r < m.rows(); ++r)
+    for (int c = 0; c < m.cols(); ++c) out += fmt::format("{}{:.6e}", out.empty() ? "" : " ", m(r, c));
+  return out;
+}
+
+Eigen::Matrix<double, 3, 4> toMatrix34(const Pose3& pose) { return pose.matrix().topRows<3>(); }
+}  // namespace
+
+Pose3 RigidCalibration::transform() const {
+  Pose3 pose = Pose3::Identity();
+  pose.linear() = nearestRotation(R);
+  pose.translation() = T;
+  return pose;
+}
+
+CamToCamCalibration parseCamToCamCalibration(std::string_view text, const std::string& source) {
+  const KeyValueFile file = KeyValueFile::parse(text, source);
+  CamToCamCalibration calibration;
+  for (int i = 0; i < 4; ++i) {
+    CameraCalibration& cam = calibration.cameras[i];
+    cam.size = file.matrix<2, 1>(cameraKey("S", i));
+    cam.K = file.matrix<3, 3>(cameraKey("K", i));
+    cam.D = file.matrix<5, 1>(cameraKey("D", i));
+    cam.R = checkedRotation(file, cameraKey("R", i));
+    cam.T = file.matrix<3, 1>(cameraKey("T", i));
+    cam.rectified_size = file.matrix<2, 1>(cameraKey("S_rect", i));
+    cam.R_rect = checkedRotation(file, cameraKey("R_rect", i));
+    cam.P_rect = file.matrix<3, 4>(cameraKey("P_rect", i));
+  }
+  return calibration;
+}
+
+RigidCalibration parseRigidCalibration(std::string_view text, const std::string& source) {
+  const KeyValueFile file = KeyValueFile::parse(text, source);
+  RigidCalibration calibration;
+  calibration.R = checkedRotation(file, "R");
+  calibration.T = file.matrix<3, 1>("T");
+  return calibration;
+}
+
+OdometryCalibration parseOdometryCalibration(std::string_view text, const std::string& source) {
+  const KeyValueFile file = KeyValueFile::parse(text, source);
+  OdometryCalibration calibration;
+  for (int i = 0; i < 4; ++i) calibration.P[i] = file.matrix<3, 4>(fmt::format("P{}", i));
+  const Eigen::Matrix<double, 3, 4> tr = file.matrix<3, 4>("Tr");
+  const Eigen::Matrix3d r = tr.leftCols<3>();
+  if (!isRotation(r, kRotationTolerance)) {
+    throw DataError(source, "key 'Tr'", "a 3x4 [R|t] with R orthonormal",
+                    fmt::format("det R = {:.6g}", r.determinant()));
+  }
+  calibration.velo_to_cam.linear() = nearestRotation(r);
+  calibration.velo_to_cam.translation() = tr.col(3);
+  return calibration;
+}
+
+CamToCamCalibration readCamToCamCalibration(const std::filesystem::path& path) {
+  return parseCamToCamCalibration(readTextFile(path), path.string());
+}
+RigidCalibration readRigidCalibration(const std::filesystem::path& path) {
+  return parseRigidCalibration(readTextFile(path), path.string());
+}
+OdometryCalibration readOdometryCalibration(const std::filesystem::path& path) {
+  return parseOdometryCalibration(readTextFile(path), path.string());
+}
+
+void writeCamToCamCalibration(const std::filesystem::path& path, const CamToCamCalibration& c) {
+  std::string out = "calib_time: 01-Jan-2026 00:00:00\ncorner_dist: 9.950000e-02\n";
+  for (int i = 0; i < 4; ++i) {
+    const CameraCalibration& cam = c.cameras[i];
+    out += fmt::format("{}: {}\n", cameraKey("S", i), joinRowMajor(cam.size.transpose()));
+    out += fmt::format("{}: {}\n", cameraKey("K", i), joinRowMajor(cam.K));
+    out += fmt::format("{}: {}\n", cameraKey("D", i), joinRowMajor(cam.D.transpose()));
+    out += fmt::format("{}: {}\n", cameraKey("R", i), joinRowMajor(cam.R));
+    out += fmt::format("{}: {}\n", cameraKey("T", i), joinRowMajor(cam.T.transpose()));
+    out += fmt::format("{}: {}\n", cameraKey("S_rect", i), joinRowMajor(cam.rectified_size.transpose()));
+    out += fmt::format("{}: {}\n", cameraKey("R_rect", i), joinRowMajor(cam.R_rect));
+    out += fmt::format("{}: {}\n", cameraKey("P_rect", i), joinRowMajor(cam.P_rect));
+  }
+  writeFileAtomically(path, out);
+}
+
+void writeRigidCalibration(const std::filesystem::path& path, const RigidCalibration& c) {
+  writeFileAtomically(path, fmt::format("calib_time: 01-Jan-2026 00:00:00\nR: {}\nT: {}\n",
+                                        joinRowMajor(c.R), joinRowMajor(c.T.transpose())));
+}
+
+void writeOdometryCalibration(const std::filesystem::path& path, const OdometryCalibration& c) {
+  std::string out;
+  for (int i = 0; i < 4; ++i) out += fmt::format("P{}: {}\n", i, joinRowMajor(c.P[i]));
+  out += fmt::format("Tr: {}\n", joinRowMajor(toMatrix34(c.velo_to_cam)));
+  writeFileAtomically(path, out);
+}
+
+Eigen::Matrix<double, 3, 4> velodyneToImageProjection(const CamToCamCalibration& cam,
+                                                      const RigidCalibration& velo_to_cam,
+                                                      int camera) {
+  if (camera < 0 || camera > 3) {
+    throw std::invalid_argument(fmt::format("camera index {} outside 0..3", camera));
+  }
+  Eigen::Matrix4d rect = Eigen::Matrix4d::Identity();
+  rect.topLeftCorner<3, 3>() = cam.cameras[0].R_rect;
+  return cam.cameras[camera].P_rect * rect * velo_to_cam.transform().matrix();
+}
+
+}  // namespace pidloc
