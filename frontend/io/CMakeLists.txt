@@ -13,6 +13,7 @@ pidloc_add_component(io
     kitti_sequences.cpp
     oxts.cpp
     point_cloud.cpp
+    progress_bar.cpp
     satellite_map.cpp
     sequence.cpp
     text.cpp

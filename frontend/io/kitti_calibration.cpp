@@ -121,15 +121,30 @@ void writeOdometryCalibration(const std::filesystem::path& path, const OdometryC
   writeFileAtomically(path, out);
 }
 
-Eigen::Matrix<double, 3, 4> velodyneToImageProjection(const CamToCamCalibration& cam,
-                                                      const RigidCalibration& velo_to_cam,
-                                                      int camera) {
+void splitRectifiedProjection(const Eigen::Matrix<double, 3, 4>& p, Eigen::Matrix3d* k,
+                              Eigen::Vector3d* t) {
+  *k = p.leftCols<3>();
+  *t = k->inverse() * p.col(3);
+}
+
+Pose3 velodyneToRectifiedCamera(const CamToCamCalibration& cam, const RigidCalibration& velo_to_cam,
+                                int camera) {
   if (camera < 0 || camera > 3) {
     throw std::invalid_argument(fmt::format("camera index {} outside 0..3", camera));
   }
-  Eigen::Matrix4d rect = Eigen::Matrix4d::Identity();
-  rect.topLeftCorner<3, 3>() = cam.cameras[0].R_rect;
-  return cam.cameras[camera].P_rect * rect * velo_to_cam.transform().matrix();
+  Eigen::Matrix3d k;
+  Eigen::Vector3d offset;
+  splitRectifiedProjection(cam.cameras[camera].P_rect, &k, &offset);
+  Pose3 rect = Pose3::Identity();
+  rect.linear() = nearestRotation(cam.cameras[0].R_rect);
+  return Eigen::Translation3d(offset) * rect * velo_to_cam.transform();
+}
+
+Eigen::Matrix<double, 3, 4> velodyneToImageProjection(const CamToCamCalibration& cam,
+                                                      const RigidCalibration& velo_to_cam,
+                                                      int camera) {
+  const Eigen::Matrix3d k = cam.cameras[camera < 0 || camera > 3 ? 0 : camera].P_rect.leftCols<3>();
+  return k * velodyneToRectifiedCamera(cam, velo_to_cam, camera).matrix().topRows<3>();
 }
 
 }  // namespace pidloc

@@ -62,4 +62,12 @@ Eigen::Matrix<double, 3, 4> velodyneToImageProjection(const CamToCamCalibration&
                                                       const RigidCalibration& velo_to_cam,
                                                       int camera);
 
+// A rectified projection P = K [I | t] split into K and the camera's offset t from camera 0.
+void splitRectifiedProjection(const Eigen::Matrix<double, 3, 4>& p, Eigen::Matrix3d* k,
+                              Eigen::Vector3d* t);
+// x_cam_rect = T * x_velo for the rectified frame of `camera` (x right, y down, z forward):
+// the baseline to camera 0, R_rect_00 and the velodyne-to-camera-0 transform.
+Pose3 velodyneToRectifiedCamera(const CamToCamCalibration& cam, const RigidCalibration& velo_to_cam,
+                                int camera);
+
 }  // namespace pidloc

@@ -14,12 +14,6 @@
 namespace pidloc {
 namespace fs = std::filesystem;
 namespace {
-// A rectified projection P = K [I | t]: returns K and the camera's offset t from camera 0.
-void splitProjection(const Eigen::Matrix<double, 3, 4>& p, Eigen::Matrix3d* k, Eigen::Vector3d* t) {
-  *k = p.leftCols<3>();
-  *t = k->inverse() * p.col(3);
-}
-
 void requireCount(const fs::path& file, std::size_t found, std::size_t expected, const char* what) {
   if (found != expected) {
     throw DataError(file.string(), "", fmt::format("{} {} (one per scan)", expected, what),
@@ -35,11 +29,8 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
   const RigidCalibration velo_to_cam = readRigidCalibration(date / "calib_velo_to_cam.txt");
   const RigidCalibration imu_to_velo = readRigidCalibration(date / "calib_imu_to_velo.txt");
 
-  Eigen::Vector3d offset;
-  splitProjection(cam.cameras[2].P_rect, &camera_.K, &offset);
-  Pose3 rect = Pose3::Identity();
-  rect.linear() = nearestRotation(cam.cameras[0].R_rect);
-  camera_.velo_to_camera = Eigen::Translation3d(offset) * rect * velo_to_cam.transform();
+  camera_.K = cam.cameras[2].P_rect.leftCols<3>();
+  camera_.velo_to_camera = velodyneToRectifiedCamera(cam, velo_to_cam, 2);
   camera_.image_size = cv::Size(int(cam.cameras[2].rectified_size.x()), int(cam.cameras[2].rectified_size.y()));
 
   scan_files_ = listFrames(drive / "velodyne_points" / "data", ".bin");
@@ -67,7 +58,7 @@ KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
   path_ = sequence;
   const OdometryCalibration calibration = readOdometryCalibration(sequence / "calib.txt");
   Eigen::Vector3d offset;
-  splitProjection(calibration.P[2], &camera_.K, &offset);
+  splitRectifiedProjection(calibration.P[2], &camera_.K, &offset);
   camera_.velo_to_camera = Eigen::Translation3d(offset) * calibration.velo_to_cam;
 
   scan_files_ = listFrames(sequence / "velodyne", ".bin");

@@ -1,0 +1,36 @@
+#include "eval/trajectory_evaluation.h"
+
+#include <stdexcept>
+
+namespace pidloc::eval {
+
+TrajectoryEvaluation evaluateTrajectory(const Trajectory& ground_truth, const Trajectory& estimate,
+                                        const TrajectoryEvaluationOptions& options) {
+  if (options.rpe.delta == 0) throw std::invalid_argument("the RPE delta must be at least 1 frame");
+  TrajectoryEvaluation result;
+  result.alignment = options.alignment;
+  result.rpe_delta = options.rpe.delta;
+  result.pairs = associateTrajectories(ground_truth, estimate, options.max_time_difference);
+  result.associated_by_timestamp = result.pairs.by_timestamp;
+  result.poses = result.pairs.ground_truth.size();
+
+  result.ape =
+      absolutePoseError(result.pairs.ground_truth, result.pairs.estimate, options.alignment);
+  result.rpe =
+      relativePoseError(result.pairs.ground_truth, result.ape.aligned_estimate, options.rpe);
+  if (result.rpe.empty()) {
+    result.warnings.push_back(
+        "RPE not computed: " + std::to_string(result.poses) +
+        " poses, fewer than delta + 1 = " + std::to_string(options.rpe.delta + 1));
+  }
+  result.kitti = kittiOdometryErrors(result.pairs.ground_truth, result.ape.aligned_estimate);
+  if (result.kitti.segments.empty()) {
+    const std::vector<double> distances = travelledDistances(result.pairs.ground_truth);
+    result.warnings.push_back("KITTI segment errors not computed: the ground truth covers " +
+                              std::to_string(distances.back()) +
+                              " m, the shortest segment needs more than 100 m");
+  }
+  return result;
+}
+
+}  // namespace pidloc::eval

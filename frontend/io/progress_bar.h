@@ -1,0 +1,44 @@
+#pragma once
+// A progress bar for long work on stderr: count, rate, ETA. On a terminal it redraws one line;
+// in a log (CI, a pipe) it prints a line every 10 % so logs stay short.
+//
+//   ProgressBar bar("simulate", frames, "frames");
+//   for (...) { ...; bar.advance(); }
+//   bar.finish();
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace pidloc {
+
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, std::size_t total, std::string unit = "it");
+  ~ProgressBar();
+
+  void advance(std::size_t steps = 1);
+  // Extra text shown after the rate, e.g. "loss 0.231".
+  void setStatus(std::string status);
+  void finish();
+
+  std::size_t done() const { return done_; }
+  double elapsedSeconds() const;
+  // Pure formatting, exposed for tests: "label  42/100 [=====>    ] 12.3 frames/s ETA 0:05".
+  static std::string format(const std::string& label, std::size_t done, std::size_t total,
+                            const std::string& unit, double elapsed_s, const std::string& status,
+                            int width = 30);
+
+ private:
+  void draw(bool force);
+
+  std::string label_, unit_, status_;
+  std::size_t total_, done_ = 0;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+  bool interactive_;
+  bool finished_ = false;
+  int last_decile_ = -1;
+  std::size_t last_drawn_ = std::size_t(-1);
+};
+
+}  // namespace pidloc

@@ -1,0 +1,14 @@
+#pragma once
+// LidarOdometryConfig from a YAML section (configs/odometry.yaml documents every key). Reads
+// every key with its type and range; the caller calls ConfigFile::finish() afterwards so that
+// a misspelt key is an error instead of a silent default.
+
+#include "frontend/io/config_reader.h"
+#include "frontend/odometry/lidar_odometry.h"
+
+namespace pidloc::odometry {
+
+LidarOdometryConfig readOdometryConfig(ConfigSection section,
+                                       const LidarOdometryConfig& defaults = {});
+
+}  // namespace pidloc::odometry

@@ -1,0 +1,23 @@
+#pragma once
+// KITTI's sensor rig (day 2011_09_26): the calibration a simulated drive is written with.
+
+#include "frontend/io/kitti_calibration.h"
+#include "geometry/pose.h"
+
+namespace pidloc::sim {
+
+struct KittiRig {
+  CamToCamCalibration cam_to_cam;
+  RigidCalibration velo_to_cam;
+  RigidCalibration imu_to_velo;
+
+  // x_velo = T * x_imu.
+  Pose3 imuToVelodyne() const;
+  // x_cam2_rect = T * x_velo: the rectified colour camera 2 (x right, y down, z forward).
+  Pose3 velodyneToCamera2() const;
+  Eigen::Matrix3d camera2Intrinsics() const;
+};
+
+KittiRig kittiRig();
+
+}  // namespace pidloc::sim

@@ -1,0 +1,62 @@
+#pragma once
+// The sensors of the simulated KITTI car, all rendering the one World: a Velodyne HDL-64E-like
+// LiDAR, the rectified front colour camera (KITTI camera 2), and a satellite orthophoto.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "frontend/io/point_cloud.h"
+#include "geometry/pose.h"
+#include "sim/world.h"
+
+namespace pidloc::sim {
+
+struct LidarConfig {
+  int beams = 64;
+  double elevation_max_deg = 2.0;     // HDL-64E: +2 deg ...
+  double elevation_min_deg = -24.8;   // ... to -24.8 deg
+  int azimuth_steps = 2083;           // 0.173 deg at 10 Hz
+  double min_range = 1.0, max_range = 120.0;
+  double range_noise = 0.02;          // metres, 1 sigma
+  double dropout = 0.06;              // fraction of returns lost at random
+};
+
+// What a scan's points hit, for tests that check one sensor against another.
+struct LidarTruth {
+  std::vector<Material> materials;
+  std::vector<float> true_ranges;
+};
+
+// One scan from `map_from_velodyne`; points in the sensor frame, reflectance by material and
+// incidence. `noise_key` seeds the per-ray noise (same key, same scan).
+PointCloud scanLidar(const World& world, const Pose3& map_from_velodyne, const LidarConfig& config,
+                     std::uint64_t noise_key, LidarTruth* truth = nullptr);
+
+struct CameraConfig {
+  double noise_sigma = 1.5;  // pixel noise, 8-bit units
+  bool shadows = true;
+};
+
+struct CameraTruth {
+  cv::Mat depth;     // CV_32F, z in the camera frame, 0 where the sky is
+  cv::Mat material;  // CV_8U, Material
+};
+
+// A rectified image from the camera at `map_from_camera` (x right, y down, z forward) with
+// intrinsics K, in 8-bit BGR.
+cv::Mat renderCamera(const World& world, const Pose3& map_from_camera, const Eigen::Matrix3d& K,
+                     cv::Size size, const CameraConfig& config, std::uint64_t noise_key,
+                     CameraTruth* truth = nullptr);
+
+// The satellite orthophoto of the area [top_left, top_left + (cols, -rows) * mpp], north up,
+// degraded as real imagery is (see WorldStyle: other sun, colour shift, blur, JPEG, a small
+// misregistration). 8-bit BGR. `material` (optional) gets the true material at each pixel.
+cv::Mat renderSatellite(const World& world, const Eigen::Vector2d& top_left, int cols, int rows,
+                        double metres_per_pixel, cv::Mat* material = nullptr);
+
+// Sun direction (unit, map frame) from azimuth (counter-clockwise from East) and elevation.
+Eigen::Vector3f sunDirection(float azimuth, float elevation);
+
+}  // namespace pidloc::sim
