@@ -6,6 +6,7 @@ pidloc_add_component(sim
     drive_path.cpp
     ground_map.cpp
     kitti_rig.cpp
+    previews.cpp
     procedural_route.cpp
     ray_scene.cpp
     sensors.cpp

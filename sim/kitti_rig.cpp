@@ -63,6 +63,17 @@ Pose3 KittiRig::imuToVelodyne() const { return imu_to_velo.transform(); }
 
 Pose3 KittiRig::velodyneToCamera2() const { return velodyneToRectifiedCamera(cam_to_cam, velo_to_cam, 2); }
 
+KittiRig KittiRig::withImageSize(int width, int height) const {
+  KittiRig scaled = *this;
+  for (CameraCalibration& camera : scaled.cam_to_cam.cameras) {
+    const double sx = width / camera.rectified_size.x(), sy = height / camera.rectified_size.y();
+    camera.P_rect.row(0) *= sx;
+    camera.P_rect.row(1) *= sy;
+    camera.rectified_size = Eigen::Vector2d(width, height);
+  }
+  return scaled;
+}
+
 Eigen::Matrix3d KittiRig::camera2Intrinsics() const { return cam_to_cam.cameras[2].P_rect.leftCols<3>(); }
 
 }  // namespace pidloc::sim

@@ -16,6 +16,9 @@ struct KittiRig {
   // x_cam2_rect = T * x_velo: the rectified colour camera 2 (x right, y down, z forward).
   Pose3 velodyneToCamera2() const;
   Eigen::Matrix3d camera2Intrinsics() const;
+  // The same rig with rectified images of `size` instead of 1242x375: every P_rect and S_rect
+  // scaled, so a simulated drive at another resolution is still self-consistent.
+  KittiRig withImageSize(int width, int height) const;
 };
 
 KittiRig kittiRig();

@@ -43,8 +43,13 @@ Eigen::Vector3f sunDirection(float azimuth, float elevation) {
 }
 
 PointCloud scanLidar(const World& world, const Pose3& map_from_velodyne, const LidarConfig& config,
-                     std::uint64_t noise_key, LidarTruth* truth) {
+                     std::uint64_t noise_key, LidarTruth* truth, const Vector6d& sweep_motion) {
   const int beams = config.beams, steps = config.azimuth_steps;
+  // The firing at column k happens at sweep fraction (k + phase) / steps.
+  const double phase = config.random_phase ? uniformFromKey(hashKey(noise_key, 0x9a5eULL)) : 0.0;
+  const bool moving = sweep_motion.norm() > 1e-12;
+  std::vector<Pose3> column_pose(moving ? steps : 0);  // mid-sweep frame <- firing frame
+  for (int k = 0; k < int(column_pose.size()); ++k) column_pose[k] = expSE3(((k + phase) / steps - 0.5) * sweep_motion);
   const std::size_t rays = std::size_t(beams) * steps;
   std::vector<float> ranges(rays, -1.0f), reflectance(rays, 0.0f), true_ranges(rays, 0.0f);
   std::vector<Material> materials(rays, Material::kNone);
@@ -63,12 +68,18 @@ PointCloud scanLidar(const World& world, const Pose3& map_from_velodyne, const L
         const int count = std::min(16, steps - k0);
         for (int j = 0; j < count; ++j) {
           // Azimuth 0 looks forward (+x); the scan turns counter-clockwise as the HDL-64E's does.
-          const double azimuth = M_PI - 2.0 * M_PI * (k0 + j) / steps;
+          const double azimuth = M_PI - 2.0 * M_PI * (k0 + j + phase) / steps;
           const Eigen::Vector3f d(float(std::cos(elevation) * std::cos(azimuth)),
                                   float(std::cos(elevation) * std::sin(azimuth)), float(std::sin(elevation)));
           local[std::size_t(b) * steps + k0 + j] = d;
-          origins[j] = origin;
-          directions[j] = rotation * d;
+          if (moving) {
+            const Pose3& firing = column_pose[k0 + j];
+            origins[j] = origin + rotation * firing.translation().cast<float>();
+            directions[j] = rotation * (firing.linear().cast<float>() * d);
+          } else {
+            origins[j] = origin;
+            directions[j] = rotation * d;
+          }
         }
         world.scene().intersect16(origins, directions, count, float(config.min_range), float(config.max_range), hits);
         for (int j = 0; j < count; ++j) {
@@ -103,7 +114,12 @@ PointCloud scanLidar(const World& world, const Pose3& map_from_velodyne, const L
   }
   for (std::size_t i = 0; i < rays; ++i) {
     if (ranges[i] <= 0.0f) continue;
-    cloud.points.push_back(ranges[i] * local[i]);
+    if (moving) {
+      const Pose3& firing = column_pose[i % steps];
+      cloud.points.push_back((firing * (double(ranges[i]) * local[i].cast<double>())).cast<float>());
+    } else {
+      cloud.points.push_back(ranges[i] * local[i]);
+    }
     cloud.reflectance.push_back(reflectance[i]);
     if (truth) {
       truth->materials.push_back(materials[i]);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "frontend/io/point_cloud.h"
+#include "geometry/lie.h"
 #include "geometry/pose.h"
 #include "sim/world.h"
 
@@ -21,6 +22,8 @@ struct LidarConfig {
   double min_range = 1.0, max_range = 120.0;
   double range_noise = 0.02;          // metres, 1 sigma
   double dropout = 0.06;              // fraction of returns lost at random
+  bool random_phase = true;           // each sweep starts at a random fraction of a firing step,
+                                      // as a free-running HDL-64E's does
 };
 
 // What a scan's points hit, for tests that check one sensor against another.
@@ -29,10 +32,16 @@ struct LidarTruth {
   std::vector<float> true_ranges;
 };
 
-// One scan from `map_from_velodyne`; points in the sensor frame, reflectance by material and
-// incidence. `noise_key` seeds the per-ray noise (same key, same scan).
+// One sweep around `map_from_velodyne`, the sensor pose when it faces forward (mid-sweep, the
+// pose KITTI's timestamps and ground truth refer to). The head turns clockwise seen from above,
+// starting behind the car; a firing at sweep fraction f in [0, 1) leaves from
+// map_from_velodyne * Exp((f - 0.5) * sweep_motion), so a moving car gets KITTI's motion
+// distortion (sweep_motion: the SE(3) tangent (rho, phi) of one sweep's motion in the sensor
+// frame; zero for a still scan). Points are in the mid-sweep sensor frame, reflectance by
+// material and incidence. `noise_key` seeds the per-ray noise (same key, same scan).
 PointCloud scanLidar(const World& world, const Pose3& map_from_velodyne, const LidarConfig& config,
-                     std::uint64_t noise_key, LidarTruth* truth = nullptr);
+                     std::uint64_t noise_key, LidarTruth* truth = nullptr,
+                     const Vector6d& sweep_motion = Vector6d::Zero());
 
 struct CameraConfig {
   double noise_sigma = 1.5;  // pixel noise, 8-bit units

@@ -18,6 +18,7 @@
 #include "geometry/lie.h"
 #include "sim/drive_path.h"
 #include "sim/kitti_rig.h"
+#include "sim/previews.h"
 #include "sim/random.h"
 #include "sim/world.h"
 
@@ -116,7 +117,7 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
   fs::create_directories(staging);
   SimulationSummary summary;
   try {
-    const KittiRig rig = kittiRig();
+    const KittiRig rig = kittiRig().withImageSize(config.image_size.width, config.image_size.height);
     const fs::path raw_date = staging / "raw_data" / config.date;
     writeCamToCamCalibration(raw_date / "calib_cam_to_cam.txt", rig.cam_to_cam);
     writeRigidCalibration(raw_date / "calib_velo_to_cam.txt", rig.velo_to_cam);
@@ -143,7 +144,10 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
       const double heading = d == 0 ? config.initial_heading_deg * M_PI / 180.0
                                     : std::uniform_real_distribution<double>(-M_PI, M_PI)(heading_rng);
       const DrivePath path = drivePathFromKitti(camera_trajectory, times, start, config.frames, heading, rig);
-      const World world(path, style, layout_seed, config.ground);
+      // The world reaches at least half a satellite tile beyond the drive, so every tile is covered.
+      GroundMapConfig ground = config.ground;
+      ground.margin = std::max(ground.margin, 0.5 * config.tile_size * config.satellite_metres_per_pixel + 5.0);
+      const World world(path, style, layout_seed, ground);
 
       // The satellite orthophoto covering the drive, as a GeoTIFF, then tiles cut from it.
       const double mpp = config.satellite_metres_per_pixel;
@@ -166,13 +170,28 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         const Pose3& map_from_imu = path.imu_poses[i];
         const Pose3 map_from_velo = map_from_imu * imu_from_velo;
         const std::uint64_t key = hashKey(config.seed, std::uint64_t(d) << 32 | i);
-        writeVelodyneScan(root / "velodyne_points" / "data" / (frame + ".bin"),
-                          scanLidar(world, map_from_velo, config.lidar, key));
-        writeImage(root / "image_02" / "data" / (frame + ".png"),
-                   renderCamera(world, map_from_velo * velo_from_camera, K, config.image_size, config.camera, key + 1));
+        // The car's motion over one sweep (10 Hz), from its neighbouring frames: the scan is
+        // distorted the way KITTI's are.
+        const std::size_t before = i == 0 ? 0 : i - 1, after = std::min(path.size() - 1, i + 1);
+        Vector6d sweep = Vector6d::Zero();
+        if (after > before) {
+          const Pose3 motion = (path.imu_poses[before] * imu_from_velo).inverse() * (path.imu_poses[after] * imu_from_velo);
+          sweep = logSE3(motion) * (0.1 / (path.times[after] - path.times[before]));
+        }
+        const PointCloud scan = scanLidar(world, map_from_velo, config.lidar, key, nullptr, sweep);
+        writeVelodyneScan(root / "velodyne_points" / "data" / (frame + ".bin"), scan);
+        const cv::Mat image = renderCamera(world, map_from_velo * velo_from_camera, K, config.image_size, config.camera, key + 1);
+        writeImage(root / "image_02" / "data" / (frame + ".png"), image);
         writeOxtsPacket(root / "oxts" / "data" / (frame + ".txt"), oxtsPacket(path, i, enu));
         const SatelliteTile tile = map.tileAround(map_from_imu.translation().head<2>(), config.tile_size, config.tile_size);
         writeImage(staging / "satmap" / config.date / drive / (frame + ".png"), tile.image);
+        if (i == config.frames / 2) {  // pictures of the middle frame, for people
+          const fs::path previews = staging / "previews" / drive;
+          writeImage(previews / "camera.png", image);
+          writeImage(previews / "lidar_birds_eye.png", lidarBirdsEye(scan));
+          writeImage(previews / "satellite_tile_pose.png", tileWithPose(tile, map_from_imu, scan, map_from_velo));
+          writeImage(previews / "satellite_map_path.png", mapWithPath(ortho, top_left, mpp, path.imu_poses));
+        }
         stamps.push_back(Timestamp::fromSeconds(double(kEpoch) + 3600.0 * d + path.times[i]));
 
         SplitEntry entry{config.date, drive, frame, std::nullopt, std::nullopt, std::nullopt};
@@ -190,6 +209,15 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         if (progress) progress(++done, total);
       }
       for (const char* sensor : {"velodyne_points", "image_02", "oxts"}) writeTimestamps(root / sensor / "timestamps.txt", stamps);
+      // Ground truth in the KITTI odometry convention: LiDAR poses relative to the first scan.
+      Trajectory truth;
+      const Pose3 first_velo_inverse = (path.imu_poses.front() * imu_from_velo).inverse();
+      for (std::size_t i = 0; i < path.size(); ++i) {
+        truth.poses.push_back(first_velo_inverse * path.imu_poses[i] * imu_from_velo);
+        truth.stamps.push_back(path.times[i]);
+      }
+      writeTrajectory(staging / "ground_truth" / (drive + ".txt"), truth, TrajectoryFormat::kKitti);
+      writeTrajectory(staging / "ground_truth" / (drive + ".tum"), truth, TrajectoryFormat::kTum);
       const WorldStats& stats = world.stats();
       drive_json.push_back({{"name", drive},
                             {"area", cross_area ? "cross" : "same"},

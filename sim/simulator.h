@@ -7,6 +7,8 @@
 //   OUT/satmap/<date>/<drive>/<frame>.png      512x512 tiles centred on each frame's GPS point
 //   OUT/satellite/<drive>.tif                  GeoTIFF orthophoto covering the drive
 //   OUT/{train,test1,test2}_files.txt          training / same-area / cross-area splits
+//   OUT/ground_truth/<drive>.{txt,tum}          LiDAR poses relative to the first scan (KITTI, TUM)
+//   OUT/previews/<drive>/*.png                 camera, LiDAR bird's-eye, tile with pose, map with path
 //   OUT/simulation.json                        seeds, styles and world statistics
 //
 // Drives of the same area share an area seed (one style, different layouts); cross-area drives

@@ -13,7 +13,9 @@ AdaptiveThreshold::AdaptiveThreshold(double initial_threshold, double min_motion
       sum_squared_error_(initial_threshold * initial_threshold),
       samples_(1) {}
 
-double AdaptiveThreshold::sigma() const { return std::sqrt(sum_squared_error_ / samples_); }
+double AdaptiveThreshold::sigma() const {
+  return std::sqrt(sum_squared_error_ / samples_);
+}
 
 double AdaptiveThreshold::modelError(const Pose3& deviation) const {
   const double cos_theta = std::clamp((deviation.linear().trace() - 1.0) / 2.0, -1.0, 1.0);

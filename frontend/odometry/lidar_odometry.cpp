@@ -105,9 +105,8 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   };
 
   if (source.size() < config_.min_points) {
-    fail(&frame,
-         std::to_string(source.size()) + " points after preprocessing (need " +
-             std::to_string(config_.min_points) + ")");
+    fail(&frame, std::to_string(source.size()) + " points after preprocessing (need " +
+                     std::to_string(config_.min_points) + ")");
     finish(prediction);
     return frame;
   }
@@ -133,15 +132,13 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   const double dof = 3.0 * result.weight_sum - 6.0;
 
   if (result.correspondences < config_.min_correspondences || dof <= 0.0) {
-    fail(&frame,
-         std::to_string(result.correspondences) + " correspondences (need " +
-             std::to_string(config_.min_correspondences) + ")");
+    fail(&frame, std::to_string(result.correspondences) + " correspondences (need " +
+                     std::to_string(config_.min_correspondences) + ")");
     finish(prediction);
     return frame;
   }
   if (!result.converged) {
-    fail(&frame,
-         "ICP did not converge in " + std::to_string(result.iterations) + " iterations");
+    fail(&frame, "ICP did not converge in " + std::to_string(result.iterations) + " iterations");
     finish(prediction);
     return frame;
   }

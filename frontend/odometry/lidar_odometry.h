@@ -38,8 +38,8 @@ struct LidarOdometryConfig {
   RegistrationConfig registration;
 
   // Health checks (frames that fail them fall back to the constant-velocity prediction).
-  std::size_t min_points = 100;           // in the ICP source cloud, after downsampling
-  std::size_t min_correspondences = 50;   // at the last ICP iteration
+  std::size_t min_points = 100;          // in the ICP source cloud, after downsampling
+  std::size_t min_correspondences = 50;  // at the last ICP iteration
   // Degenerate when lambda_min / lambda_max of the ICP information, rotation expressed as arc
   // length at the scan's RMS range (so both blocks are in metres), falls below this.
   double degenerate_ratio = 1e-3;
@@ -75,14 +75,14 @@ struct OdometryFrame {
   std::string reason;  // why the frame is flagged; empty otherwise
 
   // Diagnostics.
-  std::size_t input_points = 0;      // as given
-  std::size_t cropped_points = 0;    // after the range crop
-  std::size_t source_points = 0;     // ICP source cloud
+  std::size_t input_points = 0;    // as given
+  std::size_t cropped_points = 0;  // after the range crop
+  std::size_t source_points = 0;   // ICP source cloud
   std::size_t correspondences = 0;
   int iterations = 0;
-  double sigma = 0.0;                // adaptive threshold used (m)
-  double condition = 0.0;            // lambda_min / lambda_max, see degenerate_ratio
-  double residual_rms = 0.0;         // per axis, kernel-weighted (m)
+  double sigma = 0.0;         // adaptive threshold used (m)
+  double condition = 0.0;     // lambda_min / lambda_max, see degenerate_ratio
+  double residual_rms = 0.0;  // per axis, kernel-weighted (m)
 
   bool failed() const { return (flags & kOdometryFailed) != 0; }
   bool degenerate() const { return (flags & kOdometryDegenerate) != 0; }

@@ -119,8 +119,8 @@ RegistrationResult Registration::align(const std::vector<Eigen::Vector3d>& sourc
         system = tbb::parallel_reduce(
             tbb::blocked_range<std::size_t>(0, source.size(), kGrain), LinearSystem{},
             [&](const tbb::blocked_range<std::size_t>& range, LinearSystem partial) {
-              partial += linearize(source, range.begin(), range.end(), map, R, t, max_distance2,
-                                   kernel2);
+              partial +=
+                  linearize(source, range.begin(), range.end(), map, R, t, max_distance2, kernel2);
               return partial;
             },
             [](LinearSystem a, const LinearSystem& b) { return a += b; });

@@ -14,10 +14,11 @@
 namespace pidloc::odometry {
 
 struct RegistrationConfig {
-  int max_iterations = 500;            // KISS-ICP's; a well-predicted frame needs 5-15
+  int max_iterations = 500;             // KISS-ICP's; a well-predicted frame needs 5-15
   double convergence_threshold = 1e-4;  // stop when |delta| (metres and radians) falls below
   // Threads for the correspondence search and the normal equations: 0 all cores, 1 serial
-  // (no TBB at all; the fastest on a loaded 2-core machine, see bench/odometry_benchmark.cpp).
+  // (no TBB at all). On an idle 2-core machine TBB's 2 threads give 1.25-1.4x per frame; on a
+  // loaded one nothing (bench/odometry_benchmark.cpp).
   int max_threads = 0;
 };
 

@@ -46,7 +46,8 @@ void VoxelHashMap::addPoints(const std::vector<Eigen::Vector3d>& world_points) {
     if (count == stride_) continue;
     Eigen::Vector3d* begin = &points_[static_cast<std::size_t>(v) * stride_];
     bool crowded = false;
-    for (int k = 0; k < count && !crowded; ++k) crowded = (begin[k] - p).squaredNorm() < min_spacing2_;
+    for (int k = 0; k < count && !crowded; ++k)
+      crowded = (begin[k] - p).squaredNorm() < min_spacing2_;
     if (!crowded) begin[count++] = p;
   }
 }

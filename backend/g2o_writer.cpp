@@ -1,0 +1,92 @@
+#include "backend/g2o_writer.h"
+
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace pidloc {
+namespace {
+
+void writePose(std::ostream& out, const Pose3& pose) {
+  const Eigen::Quaterniond q(pose.linear());
+  const Eigen::Vector3d& t = pose.translation();
+  out << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z()
+      << ' ' << q.w();
+}
+
+template <int N>
+void writeUpperTriangle(std::ostream& out, const Eigen::Matrix<double, N, N>& information) {
+  for (int i = 0; i < N; ++i) {
+    for (int j = i; j < N; ++j) out << ' ' << information(i, j);
+  }
+}
+
+// Information for g2o's (R_m^T dt, q_vec) error from pidloc's covariance of (dt, theta).
+Matrix6d g2oInformation(const Pose3& measured, const Matrix6d& covariance) {
+  Matrix6d a_inverse = Matrix6d::Zero();  // A^-1 = diag(R_m, 2 I)
+  a_inverse.block<3, 3>(0, 0) = measured.linear();
+  a_inverse.block<3, 3>(3, 3) = 2.0 * Eigen::Matrix3d::Identity();
+  const Matrix6d information = covariance.inverse();
+  Matrix6d out = a_inverse.transpose() * information * a_inverse;
+  return 0.5 * (out + out.transpose());
+}
+
+}  // namespace
+
+std::string toG2oString(const PoseGraph& graph) {
+  validatePoseGraph(graph);
+  std::ostringstream out;
+  out << std::setprecision(17);
+  for (const auto& [key, pose] : graph.poses) {
+    out << "VERTEX_SE3:QUAT " << key << ' ';
+    writePose(out, pose);
+    out << '\n';
+  }
+  for (const RelativeEdge& e : graph.relatives) {
+    out << "EDGE_SE3:QUAT " << e.from << ' ' << e.to << ' ';
+    writePose(out, e.measured);
+    writeUpperTriangle<6>(out, g2oInformation(e.measured, e.covariance));
+    out << '\n';
+  }
+  if (!graph.priors.empty()) out << "PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1\n";
+  for (const PriorEdge& e : graph.priors) {
+    out << "EDGE_SE3_PRIOR " << e.key << " 0 ";
+    writePose(out, e.measured);
+    writeUpperTriangle<6>(out, g2oInformation(e.measured, e.covariance));
+    out << '\n';
+  }
+  for (const AbsoluteEdge& e : graph.absolutes) {
+    out << "EDGE_PIDLOC_XYYAW " << e.key << ' ' << e.measured.x << ' ' << e.measured.y << ' '
+        << e.measured.yaw;
+    const Eigen::Matrix3d information = e.covariance.inverse();
+    writeUpperTriangle<3>(out, Eigen::Matrix3d(0.5 * (information + information.transpose())));
+    out << '\n';
+  }
+  return out.str();
+}
+
+void writeG2o(const PoseGraph& graph, const std::string& path) {
+  const std::string text = toG2oString(graph);
+  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
+    if (!file) throw std::runtime_error("writeG2o: cannot open " + temporary + " for writing");
+    file << text;
+    file.flush();
+    if (!file) {
+      std::remove(temporary.c_str());
+      throw std::runtime_error("writeG2o: failed writing " + temporary);
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    throw std::runtime_error("writeG2o: cannot rename " + temporary + " to " + path);
+  }
+}
+
+}  // namespace pidloc

@@ -1,0 +1,32 @@
+# Google Benchmark programs (bench/*_benchmark.cpp) and benchmark scripts (bench/*.sh).
+function(pidloc_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE PIDLOC_SHARED_DATA="${PIDLOC_SHARED_DATA}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endfunction()
+
+# Back end (issue 4): window-update timings and the KITTI 00 fusion report. Neither needs
+# pidloc::io (a local KITTI reader lives in tests/backend/support); io-dependent benchmarks
+# belong inside if(TARGET pidloc::io).
+if(TARGET pidloc::backend)
+  pidloc_add_benchmark(smoother_benchmark SOURCES smoother_benchmark.cpp LIBS pidloc::backend)
+  pidloc_add_benchmark(kitti_fusion_report SOURCES kitti_fusion_report.cpp LIBS pidloc::backend)
+  target_include_directories(kitti_fusion_report PRIVATE ${PROJECT_SOURCE_DIR}/tests/backend)
+endif()
+
+# LiDAR odometry (issue 5): frames per second on real and synthetic scans, serial vs TBB, and
+# the voxel-hash correspondence search against a nanoflann kd-tree.
+if(TARGET pidloc::odometry)
+  pidloc_add_benchmark(odometry_benchmark SOURCES odometry_benchmark.cpp LIBS pidloc::odometry pidloc::io)
+endif()
+
+# PIDLoc network (issue 6): one frame's inference, all levels and iterations, CPU config.
+if(TARGET pidloc::pidloc)
+  find_package(Torch REQUIRED)
+  pidloc_add_benchmark(pidloc_benchmark SOURCES pidloc_benchmark.cpp LIBS pidloc::pidloc ${TORCH_LIBRARIES})
+  target_include_directories(pidloc_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(pidloc_benchmark PRIVATE PIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,33 @@
+# pidloc odometry: LiDAR odometry (KISS-ICP family). Values are the defaults of
+# frontend/odometry/lidar_odometry.h: KISS-ICP's for a 64-beam scanner with 100 m range (KITTI).
+# Every key is optional; an unknown key is an error. Used by `pidloc odometry --config FILE`;
+# `pidloc run` reads the same `odometry:` section of its own configuration.
+odometry:
+  max_range: 100.0          # m; points farther are dropped (sparse, noisy)
+  min_range: 5.0            # m; points nearer are dropped (the vehicle itself, blind zone)
+  voxel_size: 1.0           # m; local-map voxel; keep about max_range / 100. Scans are sampled
+                            # at 0.5 x voxel_size for the map and 1.5 x voxel_size for ICP
+  max_points_per_voxel: 20  # map points kept per voxel
+  deskew: true              # constant-velocity motion compensation (per-point time from azimuth)
+  scan_period: 0.1          # s; one sweep (10 Hz); scales the deskew motion when frames drop
+  initial_threshold: 2.0    # m; correspondence sigma until the vehicle has moved
+  min_motion: 0.1           # m; prediction errors below this do not update the adaptive sigma
+
+  registration:
+    max_iterations: 500           # ICP iterations; a frame that needs more is flagged failed
+    convergence_threshold: 0.0001 # stop when the Gauss-Newton step (m, rad) is below this
+    max_threads: 0                # 0: all cores (TBB), 1: serial
+
+  health:
+    min_points: 100               # ICP source points needed, else the frame fails
+    min_correspondences: 50       # correspondences needed at the last iteration, else it fails
+    degenerate_ratio: 0.001       # flag degenerate when lambda_min / lambda_max of the ICP
+                                  # information (rotation as arc length at the scan's RMS
+                                  # range) is below this
+    max_consecutive_failures: 5   # after this many failed frames in a row the map restarts
+
+  covariance:                     # 1-sigma per axis; see LidarOdometryConfig for why the floor
+    floor_sigma_translation: 0.02    # m, added to every registered frame's covariance
+    floor_sigma_rotation_deg: 0.05   # deg, likewise
+    failed_sigma_translation: 1.0    # m, a failed frame's constant-velocity prediction
+    failed_sigma_rotation_deg: 5.0   # deg, likewise

@@ -1,0 +1,22 @@
+# pidloc::factors: cost functions, GTSAM-style factor API, pose manifold, noise models and the
+# marginalization prior. Eigen and Ceres only, so that another project can take it alone.
+pidloc_add_component(factors
+  SOURCES
+    pose_manifold.cpp
+    gaussian_noise.cpp
+    m_estimator.cpp
+    chi_square.cpp
+    absolute_pose_factor.cpp
+    relative_pose_factor.cpp
+    prior_factor.cpp
+    marginalization_prior.cpp
+  PUBLIC_DEPS pidloc::geometry Ceres::ceres)
+
+# Optional: the same factor inside GTSAM. Built only where GTSAM is installed.
+find_package(GTSAM QUIET)
+if(GTSAM_FOUND)
+  add_executable(gtsam_factor_example examples/gtsam_factor_example.cpp)
+  target_link_libraries(gtsam_factor_example PRIVATE pidloc::factors gtsam)
+else()
+  message(STATUS "pidloc: GTSAM not found, skipping factors/examples/gtsam_factor_example")
+endif()

@@ -1,0 +1,145 @@
+#include "backend/sliding_window_smoother.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "backend/g2o_writer.h"
+
+namespace pidloc {
+namespace {
+
+Matrix6d odometryCovariance() {
+  return (Vector6d() << 1e-3, 1e-3, 1e-3, 1e-6, 1e-6, 1e-6).finished().asDiagonal();
+}
+
+Pose3 step(double forward, double yaw) {
+  return toPose3({forward, 0.0, yaw});
+}
+
+AbsoluteMeasurement fix(double x, double y, double yaw) {
+  return {{x, y, yaw}, Eigen::Vector3d(2.25, 2.25, 7e-4).asDiagonal()};
+}
+
+SlidingWindowSmoother started(const SmootherConfig& config = {}) {
+  SlidingWindowSmoother s(config);
+  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
+  return s;
+}
+
+TEST(SlidingWindowSmoother, KeepsTheWindowSizeAndMakesKeyframesByDistance) {
+  SmootherConfig config;
+  config.window_size = 5;
+  config.keyframe_distance_m = 1.0;
+  SlidingWindowSmoother s(config);
+  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
+  int keyframes = 1;
+  for (Key k = 1; k <= 40; ++k) {
+    const SmootherUpdate u = s.addFrame(k, step(0.6, 0.0), odometryCovariance());
+    keyframes += u.keyframe;
+    EXPECT_LE(s.windowKeys().size(), 5u);
+    EXPECT_NEAR(u.pose.translation().x(), 0.6 * k, 1e-6);
+    EXPECT_TRUE(u.covariance.allFinite());
+  }
+  EXPECT_EQ(keyframes, 21);  // every second 0.6 m step crosses 1 m
+  EXPECT_EQ(s.windowKeys().size(), 5u);
+  EXPECT_EQ(s.trajectory().size(), 21u);
+  // Covariance grows with distance when nothing but odometry comes.
+  EXPECT_GT(s.currentCovariance()(1, 1), 1e-4);
+}
+
+TEST(SlidingWindowSmoother, AFixPullsTheEstimateAndTheGateRejectsAGrossOne) {
+  SlidingWindowSmoother s = started();
+  for (Key k = 1; k <= 10; ++k) s.addFrame(k, step(1.0, 0.0), odometryCovariance());
+  const SmootherUpdate good =
+      s.addFrame(11, step(1.0, 0.0), odometryCovariance(), fix(11.5, 0.5, 0.0));
+  EXPECT_EQ(good.absolute, AbsoluteDecision::kAccepted);
+  EXPECT_GT(good.pose.translation().y(), 0.0);
+  const SmootherUpdate bad =
+      s.addFrame(12, step(1.0, 0.0), odometryCovariance(), fix(42.0, 30.0, 0.0));
+  EXPECT_EQ(bad.absolute, AbsoluteDecision::kRejectedByGate);
+  EXPECT_GT(bad.absolute_mahalanobis_squared, 100.0);
+  EXPECT_LT(bad.pose.translation().y(), 1.0);
+  // A late fix for a keyframe still in the window.
+  const SmootherUpdate late = s.addAbsolute(10, fix(10.0, 0.2, 0.0));
+  EXPECT_EQ(late.absolute, AbsoluteDecision::kAccepted);
+}
+
+TEST(SlidingWindowSmoother, ReportsSensibleMarginalCovariance) {
+  SlidingWindowSmoother s = started();
+  for (Key k = 1; k <= 30; ++k) {
+    s.addFrame(k, step(1.0, 0.0), odometryCovariance(),
+               k % 10 == 0 ? std::optional<AbsoluteMeasurement>(fix(k, 0.0, 0.0)) : std::nullopt);
+  }
+  const Matrix6d p = s.marginalCovariance(30);
+  EXPECT_TRUE(p.isApprox(p.transpose()));
+  EXPECT_GT(p.ldlt().vectorD().minCoeff(), 0.0);
+  EXPECT_TRUE(p.isApprox(s.currentCovariance(), 1e-9));
+}
+
+TEST(SlidingWindowSmoother, RejectsBadConfig) {
+  SmootherConfig zero;
+  zero.window_size = 0;
+  EXPECT_THROW(SlidingWindowSmoother{zero}, std::invalid_argument);
+  SmootherConfig negative;
+  negative.keyframe_distance_m = -1.0;
+  EXPECT_THROW(SlidingWindowSmoother{negative}, std::invalid_argument);
+}
+
+TEST(SlidingWindowSmoother, BadCallsDoNotMutate) {
+  SlidingWindowSmoother s = started();
+  for (Key k = 1; k <= 5; ++k) s.addFrame(k, step(1.0, 0.0), odometryCovariance());
+  const Pose3 before = s.currentPose();
+  const std::vector<Key> keys = s.windowKeys();
+  const Key last = s.lastKey();
+
+  Pose3 nan_step = step(1.0, 0.0);
+  nan_step.translation().x() = std::nan("");
+  EXPECT_THROW(s.addFrame(6, nan_step, odometryCovariance()), std::invalid_argument);
+  Matrix6d not_pd = odometryCovariance();
+  not_pd(0, 0) = -1.0;
+  EXPECT_THROW(s.addFrame(6, step(1.0, 0.0), not_pd), std::invalid_argument);
+  EXPECT_THROW(s.addFrame(6, step(1.0, 0.0), odometryCovariance(), fix(std::nan(""), 0, 0)),
+               std::invalid_argument);
+  AbsoluteMeasurement singular = fix(6, 0, 0);
+  singular.covariance(2, 2) = 0.0;
+  EXPECT_THROW(s.addFrame(6, step(1.0, 0.0), odometryCovariance(), singular),
+               std::invalid_argument);
+  EXPECT_THROW(s.addFrame(5, step(1.0, 0.0), odometryCovariance()), std::invalid_argument);
+  EXPECT_THROW(s.addAbsolute(999, fix(0, 0, 0)), std::out_of_range);
+  EXPECT_THROW(s.estimate(999), std::out_of_range);
+  EXPECT_THROW(s.marginalCovariance(999), std::out_of_range);
+  EXPECT_THROW(s.initialize(0, Pose3::Identity(), Matrix6d::Identity()), std::logic_error);
+
+  EXPECT_TRUE(s.currentPose().isApprox(before));
+  EXPECT_EQ(s.windowKeys(), keys);
+  EXPECT_EQ(s.lastKey(), last);
+  EXPECT_NO_THROW(s.addFrame(6, step(1.0, 0.0), odometryCovariance()));
+
+  SlidingWindowSmoother fresh;
+  EXPECT_THROW(fresh.addFrame(1, step(1.0, 0.0), odometryCovariance()), std::logic_error);
+  EXPECT_THROW(fresh.initialize(0, Pose3::Identity(), not_pd), std::invalid_argument);
+  EXPECT_FALSE(fresh.initialized());
+}
+
+TEST(SlidingWindowSmoother, ExportsItsWindowAsAPoseGraph) {
+  SmootherConfig config;
+  config.window_size = 4;
+  SlidingWindowSmoother s(config);
+  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
+  for (Key k = 1; k <= 8; ++k) {
+    s.addFrame(k, step(1.0, 0.05), odometryCovariance(),
+               k % 3 == 0 ? std::optional<AbsoluteMeasurement>(fix(k, 0.0, 0.0)) : std::nullopt);
+  }
+  const PoseGraph g = s.windowGraph();
+  EXPECT_EQ(g.poses.size(), 4u);
+  EXPECT_EQ(g.relatives.size(), 3u);
+  ASSERT_EQ(g.priors.size(), 1u);  // the marginalization prior, as a 6-DoF prior edge
+  EXPECT_EQ(g.priors[0].key, s.windowKeys().front());
+  EXPECT_LT(localCoordinates(g.priors[0].measured, g.poses.begin()->second).norm(), 0.5);
+  EXPECT_NO_THROW(toG2oString(g));
+}
+
+}  // namespace
+}  // namespace pidloc

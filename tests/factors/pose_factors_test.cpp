@@ -1,0 +1,190 @@
+// Numeric-vs-analytic Jacobians and bad input for AbsolutePoseFactor, RelativePoseFactor and
+// PriorFactor, through both interfaces (GTSAM-style evaluateError and ceres::CostFunction).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "factors/absolute_pose_factor.h"
+#include "factors/prior_factor.h"
+#include "factors/relative_pose_factor.h"
+#include "test_helpers.h"
+
+namespace pidloc {
+namespace {
+
+using testing::numericJacobian;
+using testing::randomPose;
+
+Matrix6d randomCovariance(std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Matrix6d a;
+  for (int i = 0; i < 36; ++i) a(i) = n(rng);
+  return a * a.transpose() + 0.1 * Matrix6d::Identity();
+}
+
+// Tangent Jacobian Ceres sees: ambient Jacobian times the manifold's PlusJacobian.
+Eigen::MatrixXd ceresTangentJacobian(const ceres::CostFunction& cost,
+                                     std::vector<const double*> blocks, int which) {
+  const int rows = cost.num_residuals();
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>> ambient(
+      blocks.size(), Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>(rows, 7));
+  std::vector<double*> pointers;
+  for (auto& a : ambient) pointers.push_back(a.data());
+  Eigen::VectorXd r(rows);
+  EXPECT_TRUE(cost.Evaluate(blocks.data(), r.data(), pointers.data()));
+  return ambient[which] * posePlusJacobian(blocks[which]);
+}
+
+// Whitened residual of `cost` with block `which` replaced by `pose`.
+Eigen::VectorXd ceresResidual(const ceres::CostFunction& cost, std::vector<Pose3> poses) {
+  std::vector<std::array<double, 7>> values(poses.size());
+  std::vector<const double*> blocks;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    poseToParameters(poses[i], values[i].data());
+    blocks.push_back(values[i].data());
+  }
+  Eigen::VectorXd r(cost.num_residuals());
+  cost.Evaluate(blocks.data(), r.data(), nullptr);
+  return r;
+}
+
+TEST(AbsolutePoseFactor, ErrorIsPlanarDifferenceWithWrappedYaw) {
+  const AbsolutePoseFactor factor({10.0, -5.0, M_PI - 0.01}, Eigen::Matrix3d::Identity());
+  const Pose3 x = toPose3({11.0, -3.0, -M_PI + 0.02}, 7.0);
+  const Eigen::Vector3d e = factor.error(x);
+  EXPECT_NEAR(e.x(), 1.0, 1e-12);
+  EXPECT_NEAR(e.y(), 2.0, 1e-12);
+  EXPECT_NEAR(e.z(), 0.03, 1e-12);  // across +-pi, not -2 pi + 0.03
+}
+
+TEST(AbsolutePoseFactor, JacobiansMatchNumericDerivatives) {
+  std::mt19937 rng(10);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Pose3 x = randomPose(rng);
+    Eigen::Matrix3d covariance = randomCovariance(rng).topLeftCorner<3, 3>();
+    const AbsolutePoseFactor factor(toPose2(randomPose(rng)), covariance);
+    Eigen::MatrixXd h;
+    factor.evaluateError(x, &h);
+    const Eigen::MatrixXd numeric =
+        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
+    EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
+    // Ceres path: whitened residual, ambient Jacobian mapped back through PlusJacobian.
+    double values[7];
+    poseToParameters(x, values);
+    const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
+    const Eigen::MatrixXd ceres_numeric =
+        numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
+    EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
+    EXPECT_TRUE(ceresResidual(factor, {x}).isApprox(factor.noiseModel().whiten(factor.error(x))));
+  }
+}
+
+TEST(AbsolutePoseFactor, LeavesHeightRollAndPitchFree) {
+  const AbsolutePoseFactor factor({1.0, 2.0, 0.3}, Eigen::Matrix3d::Identity());
+  const Pose3 flat = toPose3({1.0, 2.0, 0.3});
+  Pose3 tilted = flat;
+  tilted.linear() = rotationFromRollPitchYaw(0.2, -0.1, 0.3);
+  tilted.translation().z() = 5.0;
+  EXPECT_LT(factor.error(tilted).norm(), 1e-12);
+  AbsolutePoseFactor::Jacobian h;
+  factor.error(flat, &h);
+  EXPECT_EQ(h.col(2).norm(), 0.0);  // z
+}
+
+TEST(AbsolutePoseFactor, RejectsBadInput) {
+  try {
+    AbsolutePoseFactor({std::nan(""), 0.0, 0.0}, Eigen::Matrix3d::Identity());
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
+  }
+  Eigen::Matrix3d not_pd = Eigen::Matrix3d::Identity();
+  not_pd(2, 2) = -1.0;
+  EXPECT_THROW(AbsolutePoseFactor({0, 0, 0}, not_pd), std::invalid_argument);
+}
+
+TEST(RelativePoseFactor, ZeroErrorAtTheMeasurement) {
+  std::mt19937 rng(11);
+  const Pose3 a = randomPose(rng), b = randomPose(rng);
+  const RelativePoseFactor factor(a.inverse() * b, Matrix6d::Identity());
+  EXPECT_LT(factor.error(a, b).norm(), 1e-12);
+}
+
+TEST(RelativePoseFactor, JacobiansMatchNumericDerivatives) {
+  std::mt19937 rng(12);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Pose3 a = randomPose(rng), b = randomPose(rng);
+    // Measurement near the estimate (as in practice) and far from it (Jr^-1 matters).
+    const Pose3 measured = trial % 2 ? a.inverse() * b * randomPose(rng, 0.1) : randomPose(rng);
+    const RelativePoseFactor factor(measured, randomCovariance(rng));
+    Eigen::MatrixXd h_a, h_b;
+    factor.evaluateError(a, b, &h_a, &h_b);
+    const Eigen::MatrixXd n_a =
+        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p, b); }, a);
+    const Eigen::MatrixXd n_b =
+        numericJacobian([&](const Pose3& p) { return factor.evaluateError(a, p); }, b);
+    EXPECT_LT((h_a - n_a).cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
+    EXPECT_LT((h_b - n_b).cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
+    double va[7], vb[7];
+    poseToParameters(a, va);
+    poseToParameters(b, vb);
+    const Eigen::MatrixXd t_a = ceresTangentJacobian(factor, {va, vb}, 0);
+    const Eigen::MatrixXd t_b = ceresTangentJacobian(factor, {va, vb}, 1);
+    const Eigen::MatrixXd c_a = numericJacobian(
+        [&](const Pose3& p) {
+          return ceresResidual(factor, {p, b});
+        },
+        a);
+    const Eigen::MatrixXd c_b = numericJacobian(
+        [&](const Pose3& p) {
+          return ceresResidual(factor, {a, p});
+        },
+        b);
+    EXPECT_LT((t_a - c_a).cwiseAbs().maxCoeff(), 1e-4 * (1.0 + c_a.cwiseAbs().maxCoeff()));
+    EXPECT_LT((t_b - c_b).cwiseAbs().maxCoeff(), 1e-4 * (1.0 + c_b.cwiseAbs().maxCoeff()));
+  }
+}
+
+TEST(RelativePoseFactor, RejectsBadInput) {
+  Pose3 nan = Pose3::Identity();
+  nan.translation().y() = std::nan("");
+  EXPECT_THROW(RelativePoseFactor(nan, Matrix6d::Identity()), std::invalid_argument);
+  Matrix6d singular = Matrix6d::Identity();
+  singular(4, 4) = 0.0;
+  EXPECT_THROW(RelativePoseFactor(Pose3::Identity(), singular), std::invalid_argument);
+}
+
+TEST(PriorFactor, JacobiansMatchNumericDerivatives) {
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Pose3 x = randomPose(rng);
+    const PriorFactor factor(randomPose(rng), randomCovariance(rng));
+    Eigen::MatrixXd h;
+    factor.evaluateError(x, &h);
+    const Eigen::MatrixXd numeric =
+        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
+    EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
+    double values[7];
+    poseToParameters(x, values);
+    const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
+    const Eigen::MatrixXd ceres_numeric =
+        numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
+    EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(),
+              1e-4 * (1.0 + ceres_numeric.cwiseAbs().maxCoeff()));
+  }
+}
+
+TEST(PriorFactor, ErrorIsLocalCoordinatesAndBadInputThrows) {
+  std::mt19937 rng(14);
+  const Pose3 m = randomPose(rng), x = randomPose(rng);
+  const PriorFactor factor(m, Matrix6d::Identity());
+  EXPECT_TRUE(factor.error(x).isApprox(localCoordinates(m, x)));
+  Matrix6d asymmetric = Matrix6d::Identity();
+  asymmetric(0, 5) = 0.3;
+  EXPECT_THROW(PriorFactor(m, asymmetric), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pidloc

@@ -1,0 +1,141 @@
+// Runs the real `pidloc odometry` on a tiny KITTI odometry sequence made of the six real scans.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "frontend/io/kitti_calibration.h"
+#include "frontend/io/trajectory.h"
+#include "frontend/odometry/odometry_output.h"
+#include "tests/odometry/test_support.h"
+
+namespace pidloc {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kProgram = fs::path(PIDLOC_BINARY_DIR) / "bin" / "pidloc";
+const fs::path kCalibration = fs::path(PIDLOC_SHARED_DATA) / "kitti_raw_sample" / "2011_09_26";
+
+std::string readAll(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+class OdometryCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    folder_ = fs::temp_directory_path() /
+              ("pidloc_odometry_" + std::to_string(::getpid()) + "_" +
+               ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(folder_);
+    sequence_ = folder_ / "sequences" / "00";
+    fs::create_directories(sequence_ / "velodyne");
+    std::ofstream times(sequence_ / "times.txt");
+    for (int i = 0; i < 6; ++i) {
+      fs::copy_file(odometry::testing::realScanPath(i),
+                    sequence_ / "velodyne" / odometry::testing::realScanPath(i).filename());
+      times << 0.1 * i << "\n";
+    }
+    // calib.txt as the odometry benchmark writes it: P0..P3 rectified, Tr velodyne -> rectified
+    // camera 0, from the real calibration of the raw drives of that day.
+    const CamToCamCalibration cam = readCamToCamCalibration(kCalibration / "calib_cam_to_cam.txt");
+    const RigidCalibration velo = readRigidCalibration(kCalibration / "calib_velo_to_cam.txt");
+    OdometryCalibration calibration;
+    for (int i = 0; i < 4; ++i) calibration.P[i] = cam.cameras[i].P_rect;
+    Pose3 rectify = Pose3::Identity();
+    rectify.linear() = cam.cameras[0].R_rect;
+    calibration.velo_to_cam = rectify * velo.transform();
+    writeOdometryCalibration(sequence_ / "calib.txt", calibration);
+  }
+  void TearDown() override { fs::remove_all(folder_); }
+
+  int run(const std::string& args) {
+    const std::string command = kProgram.string() + " odometry " + args + " >" +
+                                (folder_ / "stdout.txt").string() + " 2>" +
+                                (folder_ / "stderr.txt").string();
+    const int status = std::system(command.c_str());
+    output_ = readAll(folder_ / "stdout.txt") + readAll(folder_ / "stderr.txt");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  fs::path folder_, sequence_;
+  std::string output_;
+};
+
+TEST_F(OdometryCli, WritesOnePosePerScan) {
+  ASSERT_TRUE(fs::exists(kProgram)) << kProgram;
+  const fs::path out = folder_ / "out" / "trajectory.txt";
+  const fs::path covariances = folder_ / "out" / "covariances.txt";
+  ASSERT_EQ(run("--sequence " + sequence_.string() + " --out " + out.string() + " --covariances " +
+                covariances.string()),
+            0)
+      << output_;
+  const Trajectory trajectory = readTrajectory(out, TrajectoryFormat::kKitti);
+  ASSERT_EQ(trajectory.size(), 6u);
+  EXPECT_TRUE(trajectory.poses[0].isApprox(Pose3::Identity()));
+  const double travelled = trajectory.poses[5].translation().norm();
+  EXPECT_GT(travelled, 1.0);
+  EXPECT_LT(travelled, 5 * 3.5);
+  const std::vector<odometry::FrameCovariance> frames = odometry::readCovariances(covariances);
+  ASSERT_EQ(frames.size(), 6u);
+  EXPECT_EQ(frames[0].flags, static_cast<unsigned>(odometry::kOdometryInitial));
+  for (std::size_t i = 1; i < 6; ++i) EXPECT_EQ(frames[i].flags, 0u);
+  EXPECT_NE(output_.find("6 frames"), std::string::npos) << output_;
+  EXPECT_NE(output_.find("0 failed"), std::string::npos) << output_;
+}
+
+TEST_F(OdometryCli, WritesTumWithTheSequenceTimes) {
+  const fs::path out = folder_ / "trajectory.tum";
+  ASSERT_EQ(run("--sequence " + sequence_.string() + " --out " + out.string() +
+                " --format tum --threads 1 --quiet"),
+            0)
+      << output_;
+  const Trajectory trajectory = readTrajectory(out, TrajectoryFormat::kTum);
+  ASSERT_EQ(trajectory.size(), 6u);
+  EXPECT_NEAR(trajectory.stamps[5], 0.5, 1e-9);
+}
+
+TEST_F(OdometryCli, ReadsTheShippedConfigurationAndRejectsUnknownKeys) {
+  const fs::path out = folder_ / "trajectory.txt";
+  const fs::path shipped = fs::path(PIDLOC_SOURCE_DIR) / "configs" / "odometry.yaml";
+  EXPECT_EQ(run("--sequence " + sequence_.string() + " --out " + out.string() + " --config " +
+                shipped.string() + " --quiet"),
+            0)
+      << output_;
+  const fs::path typo = folder_ / "typo.yaml";
+  std::ofstream(typo) << "odometry:\n  voxel_sise: 0.5\n";
+  EXPECT_NE(run("--sequence " + sequence_.string() + " --out " + out.string() + " --config " +
+                typo.string()),
+            0);
+  EXPECT_NE(output_.find("voxel_sise"), std::string::npos) << output_;
+}
+
+TEST_F(OdometryCli, BadArgumentsExitNonZeroWithOneLine) {
+  const std::string out = " --out " + (folder_ / "t.txt").string();
+  const std::string cases[] = {
+      "",                                                          // nothing
+      out,                                                         // no --sequence
+      "--sequence " + (folder_ / "missing").string() + out,        // no such folder
+      "--sequence " + folder_.string() + out,                      // not a sequence
+      "--sequence " + sequence_.string() + out + " --format xyz",  // unknown format
+      "--sequence " + sequence_.string() + out + " --threads -2",  // negative threads
+  };
+  for (const std::string& args : cases) {
+    SCOPED_TRACE(args);
+    EXPECT_NE(run(args), 0);
+    std::size_t lines = 0;
+    for (char c : output_) lines += c == '\n';
+    EXPECT_EQ(lines, 1u) << output_;
+  }
+  EXPECT_FALSE(fs::exists(folder_ / "t.txt"));
+}
+
+}  // namespace
+}  // namespace pidloc
