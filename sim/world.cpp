@@ -165,6 +165,18 @@ class Placer {
     return true;
   }
 
+  // A 1 m kerb stone along the road edge, 15 cm high; only where no other road comes closer
+  // (junctions stay open).
+  void kerb(const Eigen::Vector2f& centre, const Eigen::Vector2f& tangent, std::uint32_t object) {
+    const float inner = ground_.roadEdge(), outer = ground_.kerbEdge();
+    for (float along : {-0.5f, 0.0f, 0.5f}) {
+      const float d = ground_.roadDistance(centre + along * tangent);
+      if (d < inner - 0.05f || d > outer + 0.05f) return;
+    }
+    const float base = ground_.heightAt(centre) - 0.05f;
+    mesh_->addBox(centre, std::atan2(tangent.y(), tangent.x()), 1.02f, outer - inner, base, base + 0.2f, object);
+  }
+
   bool pole(const Eigen::Vector2f& p, const Eigen::Vector2f& inward) {
     if (!occupancy_.tryPlace(p, 0.0f, 0.4f, 0.4f, ground_.kerbEdge(), 1e9f, 0.3f)) return false;
     const float base = ground_.heightAt(p) - 0.1f;
@@ -213,6 +225,14 @@ void World::placeObjects(const DrivePath& path, std::uint64_t layout_seed, MeshB
   Placer placer(style_, ground_, hashKey(layout_seed, 0x6f626a656374ULL), mesh, &stats_);
   const int n = static_cast<int>(street.size());
   const float sidewalk_edge = ground_.sidewalkEdge();
+
+  // Kerb stones along both road edges: one object, so a LiDAR sees the step all along.
+  const std::uint32_t kerb = mesh->addObject({Material::kKerb, style_.kerb, 0.0f, 0.0f});
+  for (int side : {-1, 1}) {
+    for (const StreetPoint& s : street) {
+      placer.kerb(s.position + float(side) * s.left * (0.5f * (ground_.roadEdge() + ground_.kerbEdge())), s.tangent, kerb);
+    }
+  }
 
   // Street furniture first, closest to the road: parked cars, then poles and tree rows.
   for (int side : {-1, 1}) {

@@ -1,0 +1,83 @@
+// The pidloc program as a user meets it: every subcommand has --help, bad arguments give a
+// one-line reason and a non-zero exit, and no subcommand is a placeholder.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+namespace {
+
+struct Result {
+  int status = 0;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& arguments) {
+  const std::string command = std::string(PIDLOC_BINARY_DIR) + "/bin/pidloc " + arguments + " 2>&1";
+  Result result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::array<char, 4096> buffer{};
+  std::size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+// The subcommands listed by `pidloc --help`.
+std::vector<std::string> subcommands() {
+  const Result help = run("--help");
+  std::vector<std::string> names;
+  std::istringstream lines(help.output);
+  std::string line;
+  bool in_list = false;
+  while (std::getline(lines, line)) {
+    if (line.rfind("Subcommands:", 0) == 0) {
+      in_list = true;
+      continue;
+    }
+    if (!in_list) continue;
+    std::istringstream words(line);
+    std::string name;
+    if (words >> name) names.push_back(name);
+  }
+  return names;
+}
+
+TEST(Program, ListsItsSubcommands) {
+  const Result help = run("--help");
+  EXPECT_EQ(help.status, 0);
+  const std::vector<std::string> names = subcommands();
+  for (const char* expected : {"simulate", "odometry", "traj-eval"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected << " missing:\n" << help.output;
+  }
+}
+
+TEST(Program, EverySubcommandHasHelp) {
+  for (const std::string& name : subcommands()) {
+    const Result help = run(name + " --help");
+    EXPECT_EQ(help.status, 0) << name;
+    EXPECT_NE(help.output.find("Usage"), std::string::npos) << name << ":\n" << help.output;
+    EXPECT_NE(help.output.find("--"), std::string::npos) << name << " documents no option";
+  }
+}
+
+TEST(Program, BadArgumentsGiveOneLineAndNonZeroExit) {
+  for (const std::string& name : subcommands()) {
+    const Result bad = run(name + " --no-such-option 3");
+    EXPECT_NE(bad.status, 0) << name;
+    EXPECT_EQ(std::count(bad.output.begin(), bad.output.end(), '\n'), 1) << name << ":\n" << bad.output;
+  }
+  EXPECT_NE(run("").status, 0);
+  const Result unknown = run("teleport");
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_EQ(std::count(unknown.output.begin(), unknown.output.end(), '\n'), 1) << unknown.output;
+}
+
+}  // namespace
