@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   pidloc::apps::registerSimulate(program);
   pidloc::apps::registerOdometry(program);
   pidloc::apps::registerTrajEval(program);
+  pidloc::apps::registerTrain(program);
+  pidloc::apps::registerEval(program);
 
   try {
     program.parse(argc, argv);

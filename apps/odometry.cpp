@@ -4,8 +4,10 @@
 //   pidloc odometry --sequence DIR --out TRAJ.txt [--format kitti|tum] [--covariances FILE]
 //                   [--config FILE] [--threads N]
 //
-// The trajectory holds the LiDAR poses in the frame of the first scan, one per scan. The
-// covariance file format is in frontend/odometry/odometry_output.h.
+// The trajectory holds one pose per scan relative to the first, in the body frame of the layout's
+// own ground truth: the LiDAR for raw and simulated drives, camera 0 for KITTI odometry
+// sequences (as poses/XX.txt), so `traj-eval --gt` takes either directly. The covariance file
+// (LiDAR frame) is described in frontend/odometry/odometry_output.h.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -67,7 +69,9 @@ void runOdometry(const OdometryOptions& options) {
       next = std::async(std::launch::async, [&, i] { return sequence->scan(i + 1); });
     }
     frames.push_back(lidar_odometry.registerFrame(scan, sequence->time(i)));
-    trajectory.poses.push_back(frames.back().pose);
+    // In the frame of the layout's own ground truth (camera 0 for KITTI odometry sequences).
+    const Pose3& body = sequence->groundTruthBodyFromLidar();
+    trajectory.poses.push_back(body * frames.back().pose * body.inverse());
     trajectory.stamps.push_back(sequence->time(i));
     if (bar) bar->advance();
   }

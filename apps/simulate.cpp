@@ -47,25 +47,32 @@ sim::SimulationConfig readConfig(const fs::path& path) {
   ConfigSection lidar = root.section("lidar");
   c.lidar.beams = int(lidar.integer("beams", c.lidar.beams, 1, 256));
   c.lidar.azimuth_steps = int(lidar.integer("azimuth_steps", c.lidar.azimuth_steps, 16, 10000));
-  c.lidar.elevation_max_deg = lidar.number("elevation_max_deg", c.lidar.elevation_max_deg, -90.0, 90.0);
-  c.lidar.elevation_min_deg = lidar.number("elevation_min_deg", c.lidar.elevation_min_deg, -90.0, 90.0);
+  c.lidar.elevation_max_deg =
+      lidar.number("elevation_max_deg", c.lidar.elevation_max_deg, -90.0, 90.0);
+  c.lidar.elevation_min_deg =
+      lidar.number("elevation_min_deg", c.lidar.elevation_min_deg, -90.0, 90.0);
   c.lidar.max_range = lidar.number("max_range", c.lidar.max_range, 1.0, 1000.0);
   c.lidar.range_noise = lidar.number("range_noise", c.lidar.range_noise, 0.0, 1.0);
   c.lidar.dropout = lidar.number("dropout", c.lidar.dropout, 0.0, 0.9);
   ConfigSection satellite = root.section("satellite");
-  c.satellite_metres_per_pixel = satellite.number("metres_per_pixel", c.satellite_metres_per_pixel, 0.02, 5.0);
+  c.satellite_metres_per_pixel =
+      satellite.number("metres_per_pixel", c.satellite_metres_per_pixel, 0.02, 5.0);
   c.tile_size = int(satellite.integer("tile_size", c.tile_size, 32, 4096));
   ConfigSection ground = root.section("ground");
   c.ground.resolution = ground.number("resolution", c.ground.resolution, 0.02, 1.0);
   c.ground.margin = ground.number("margin", c.ground.margin, 10.0, 500.0);
   file.finish();
   if (c.lidar.elevation_min_deg >= c.lidar.elevation_max_deg) {
-    throw DataError(path.string(), "key 'lidar.elevation_min_deg'", "a value below lidar.elevation_max_deg");
+    throw DataError(path.string(), "key 'lidar.elevation_min_deg'",
+                    "a value below lidar.elevation_max_deg");
   }
   return c;
 }
 
 void run(const SimulateOptions& options) {
+  if (options.procedural && (!options.trajectory.empty() || !options.times.empty())) {
+    throw std::invalid_argument("--procedural drives its own route: it takes no --trajectory or --times");
+  }
   sim::SimulationConfig config = readConfig(options.config);
   config.frames = options.frames;
   config.seed = options.seed;
@@ -80,7 +87,8 @@ void run(const SimulateOptions& options) {
   if (source.empty() && !options.procedural) {
     source = PIDLOC_DEFAULT_TRAJECTORY;
     if (!fs::exists(source, ec)) {
-      spdlog::warn("no --trajectory given and {} is not here: using a procedural route", source.string());
+      spdlog::warn("no --trajectory given and {} is not here: using a procedural route",
+                   source.string());
       source.clear();
     }
   }
@@ -92,28 +100,39 @@ void run(const SimulateOptions& options) {
     // KITTI keeps times.txt in times/XX.txt beside poses/XX.txt (or next to the file).
     fs::path times_file = options.times;
     if (times_file.empty()) {
-      for (const fs::path& candidate : {source.parent_path().parent_path() / "times" / source.filename(),
-                                        source.parent_path() / "times.txt"}) {
+      for (const fs::path& candidate :
+           {source.parent_path().parent_path() / "times" / source.filename(),
+            source.parent_path() / "times.txt"}) {
         if (fs::is_regular_file(candidate, ec)) {
           times_file = candidate;
           break;
         }
       }
     }
-    if (!times_file.empty()) times = readTimes(times_file);
+    if (!times_file.empty()) {
+      times = readTimes(times_file);
+      spdlog::info("frame times from {}", times_file.string());
+    } else {
+      spdlog::warn("no times.txt found for {}: frames are taken 0.1 s apart", source.string());
+    }
     if (!times.empty() && times.size() != trajectory.size()) {
-      throw DataError(times_file.string(), "", fmt::format("{} times, one per pose of {}", trajectory.size(), source.string()),
-                      std::to_string(times.size()));
+      throw DataError(
+          times_file.string(), "",
+          fmt::format("{} times, one per pose of {}", trajectory.size(), source.string()),
+          std::to_string(times.size()));
     }
   }
   const int drives = config.same_area_drives + config.cross_area_drives;
   ProgressBar bar("simulate", config.frames * std::size_t(std::max(drives, 0)), "frames");
-  const sim::SimulationSummary summary = sim::simulate(trajectory, times, config, options.out,
-                                                       [&](std::size_t, std::size_t) { bar.advance(); });
+  const sim::SimulationSummary summary = sim::simulate(
+      trajectory, times, config, options.out, [&](std::size_t, std::size_t) { bar.advance(); });
   bar.finish();
-  fmt::print("simulated {} frames in {} drive(s) along {} in {:.1f} s ({:.3f} s per frame); written to {}\n",
-             summary.frames, summary.drives.size(), source.empty() ? "a procedural route" : source.string(),
-             summary.seconds, summary.seconds / std::max<std::size_t>(1, summary.frames), options.out.string());
+  fmt::print(
+      "simulated {} frames in {} drive(s) along {} in {:.1f} s ({:.3f} s per frame); written to "
+      "{}\n",
+      summary.frames, summary.drives.size(),
+      source.empty() ? "a procedural route" : source.string(), summary.seconds,
+      summary.seconds / std::max<std::size_t>(1, summary.frames), options.out.string());
   for (const std::string& drive : summary.drives) {
     fmt::print("  {}\n", (options.out / "raw_data" / config.date / drive).string());
   }
@@ -123,20 +142,27 @@ void run(const SimulateOptions& options) {
 CLI::App* registerSimulate(CLI::App& program) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* app = program.add_subcommand(
-      "simulate", "Write a synthetic drive (KITTI raw layout, satellite GeoTIFF and tiles, splits)");
+      "simulate",
+      "Write a synthetic drive (KITTI raw layout, satellite GeoTIFF and tiles, splits)");
   app->add_option("--out", options->out, "Output folder (new or empty)")->required();
   app->add_option("--frames", options->frames, "Frames per drive")->check(CLI::Range(1, 100000));
   app->add_option("--seed", options->seed, "World and noise seed");
   app->add_option("--trajectory", options->trajectory,
                   "KITTI poses file to drive along (default: KITTI 00 from shared/data)")
       ->check(CLI::ExistingFile);
-  app->add_option("--times", options->times, "times.txt for the trajectory (default: found beside it)")
+  app->add_option("--times", options->times,
+                  "times.txt for the trajectory (default: found beside it)")
       ->check(CLI::ExistingFile);
-  app->add_flag("--procedural", options->procedural, "Drive a procedural route instead of a KITTI trajectory");
+  app->add_flag("--procedural", options->procedural,
+                "Drive a procedural route instead of a KITTI trajectory");
   app->add_option("--start", options->start, "First trajectory frame to use");
-  app->add_option("--same-area-drives", options->same_area_drives, "Drives in the training area")->check(CLI::Range(0, 100));
-  app->add_option("--cross-area-drives", options->cross_area_drives, "Drives in unseen areas (test2)")->check(CLI::Range(0, 100));
-  app->add_option("--config", options->config, "YAML configuration (configs/simulate.yaml)")->check(CLI::ExistingFile);
+  app->add_option("--same-area-drives", options->same_area_drives, "Drives in the training area")
+      ->check(CLI::Range(0, 100));
+  app->add_option("--cross-area-drives", options->cross_area_drives,
+                  "Drives in unseen areas (test2)")
+      ->check(CLI::Range(0, 100));
+  app->add_option("--config", options->config, "YAML configuration (configs/simulate.yaml)")
+      ->check(CLI::ExistingFile);
   app->callback([options] { run(*options); });
   return app;
 }

@@ -11,5 +11,7 @@ namespace pidloc::apps {
 CLI::App* registerSimulate(CLI::App& program);
 CLI::App* registerOdometry(CLI::App& program);
 CLI::App* registerTrajEval(CLI::App& program);
+CLI::App* registerTrain(CLI::App& program);
+CLI::App* registerEval(CLI::App& program);
 
 }  // namespace pidloc::apps

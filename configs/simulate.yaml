@@ -28,10 +28,10 @@ lidar:                      # Velodyne HDL-64E-like
   range_noise: 0.02         # metres, 1 sigma
   dropout: 0.06             # fraction of returns lost at random
 
-satellite:
+satellite:                  # the orthophoto and its per-frame tiles
   metres_per_pixel: 0.19583 # the cross-view KITTI tiles' 0.2 m/px (zoom 18 at latitude 49.015)
   tile_size: 512            # pixels, per-frame tiles in satmap/
 
-ground:
+ground:                     # the ground texture raster
   resolution: 0.1           # metres per pixel of the ground texture (markings, sidewalks, fields)
   margin: 60.0              # metres of world beyond the drive on every side

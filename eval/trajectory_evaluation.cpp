@@ -23,6 +23,8 @@ TrajectoryEvaluation evaluateTrajectory(const Trajectory& ground_truth, const Tr
         "RPE not computed: " + std::to_string(result.poses) +
         " poses, fewer than delta + 1 = " + std::to_string(options.rpe.delta + 1));
   }
+  // Relative errors do not change under a rigid alignment, so with none or se3 these are the
+  // devkit's numbers; a requested sim3 gives the scale-corrected ones (as for monocular methods).
   result.kitti = kittiOdometryErrors(result.pairs.ground_truth, result.ape.aligned_estimate);
   if (result.kitti.segments.empty()) {
     const std::vector<double> distances = travelledDistances(result.pairs.ground_truth);

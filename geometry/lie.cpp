@@ -48,9 +48,13 @@ Eigen::Matrix3d rightJacobianInverseSO3(const Eigen::Vector3d& theta) {
   const double angle = theta.norm();
   const Eigen::Matrix3d w = skew(theta);
   if (angle < kSmallAngle) return Eigen::Matrix3d::Identity() + 0.5 * w + w * w / 12.0;
-  const double a2 = angle * angle;
-  return Eigen::Matrix3d::Identity() + 0.5 * w +
-         (1.0 / a2 - (1.0 + std::cos(angle)) / (2.0 * angle * std::sin(angle))) * w * w;
+  const double a2 = angle * angle, sine = std::sin(angle);
+  // At |theta| = pi the (1 + cos) / sin term tends to 0; at 2 pi Jr^-1 is singular (logSO3
+  // never returns more than pi). Neither may put an inf into a solver.
+  const double coefficient =
+      std::abs(sine) < 1e-9 ? (std::cos(angle) < 0.0 ? 1.0 / a2 : 0.0)
+                            : 1.0 / a2 - (1.0 + std::cos(angle)) / (2.0 * angle * sine);
+  return Eigen::Matrix3d::Identity() + 0.5 * w + coefficient * w * w;
 }
 
 Pose3 expSE3(const Vector6d& xi) {
@@ -88,8 +92,11 @@ Eigen::RowVector3d yawJacobianRightPerturbation(const Eigen::Matrix3d& r) {
   // R' = R (I + [d]x): dR10 = R11 dz - R12 dy, dR00 = R01 dz - R02 dy, and
   // d atan2(R10, R00) = (R00 dR10 - R10 dR00) / (R00^2 + R10^2).
   const double n = r(0, 0) * r(0, 0) + r(1, 0) * r(1, 0);
+  // At pitch +-90 degrees the heading is undefined; so is its derivative (zero, not inf).
+  if (n < 1e-12) return Eigen::RowVector3d::Zero();
   Eigen::RowVector3d j;
-  j << 0.0, (-r(0, 0) * r(1, 2) + r(1, 0) * r(0, 2)) / n, (r(0, 0) * r(1, 1) - r(1, 0) * r(0, 1)) / n;
+  j << 0.0, (-r(0, 0) * r(1, 2) + r(1, 0) * r(0, 2)) / n,
+      (r(0, 0) * r(1, 1) - r(1, 0) * r(0, 1)) / n;
   return j;
 }
 

@@ -11,7 +11,9 @@ double wrapAngle(double angle) {
   return wrapped;
 }
 
-double yawOf(const Eigen::Matrix3d& rotation) { return std::atan2(rotation(1, 0), rotation(0, 0)); }
+double yawOf(const Eigen::Matrix3d& rotation) {
+  return std::atan2(rotation(1, 0), rotation(0, 0));
+}
 
 Eigen::Matrix3d rotationFromRollPitchYaw(double roll, double pitch, double yaw) {
   return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
@@ -53,7 +55,9 @@ Pose2 inverse(const Pose2& a) {
   return {-c * a.x - s * a.y, s * a.x - c * a.y, wrapAngle(-a.yaw)};
 }
 
-Pose2 between(const Pose2& a, const Pose2& b) { return compose(inverse(a), b); }
+Pose2 between(const Pose2& a, const Pose2& b) {
+  return compose(inverse(a), b);
+}
 
 void composeJacobians(const Pose2& a, const Pose2& b, Eigen::Matrix3d* d_a, Eigen::Matrix3d* d_b) {
   const double c = std::cos(a.yaw), s = std::sin(a.yaw);

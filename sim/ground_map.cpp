@@ -45,17 +45,21 @@ GroundMap::GroundMap(const DrivePath& path, const WorldStyle& style, std::uint64
   const double extension = config.margin;
   if (centreline.size() >= 2) {
     const Eigen::Vector2d first_dir = (centreline[1] - centreline[0]).normalized();
-    const Eigen::Vector2d last_dir = (centreline.back() - centreline[centreline.size() - 2]).normalized();
+    const Eigen::Vector2d last_dir =
+        (centreline.back() - centreline[centreline.size() - 2]).normalized();
     if (first_dir.allFinite() && last_dir.allFinite()) {
       std::vector<Eigen::Vector2d> extended;
-      for (double s = extension; s > 0.0; s -= 1.0) extended.push_back(centreline.front() - s * first_dir);
+      for (double s = extension; s > 0.0; s -= 1.0)
+        extended.push_back(centreline.front() - s * first_dir);
       extended.insert(extended.end(), centreline.begin(), centreline.end());
-      for (double s = 1.0; s <= extension; s += 1.0) extended.push_back(centreline.back() + s * last_dir);
+      for (double s = 1.0; s <= extension; s += 1.0)
+        extended.push_back(centreline.back() + s * last_dir);
       centreline = std::move(extended);
     }
   }
   std::vector<double> arc_at(centreline.size(), 0.0);
-  for (std::size_t i = 1; i < centreline.size(); ++i) arc_at[i] = arc_at[i - 1] + (centreline[i] - centreline[i - 1]).norm();
+  for (std::size_t i = 1; i < centreline.size(); ++i)
+    arc_at[i] = arc_at[i - 1] + (centreline[i] - centreline[i - 1]).norm();
 
   // Centreline pixels remember their segment; the distance transform finds each pixel's nearest
   // centreline pixel, and the exact distance is then taken to the segments around it (OpenCV's
@@ -74,7 +78,8 @@ GroundMap::GroundMap(const DrivePath& path, const WorldStyle& style, std::uint64
     }
   }
   cv::Mat labels, approximate;
-  cv::distanceTransform(line, approximate, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  cv::distanceTransform(line, approximate, labels, cv::DIST_L2, cv::DIST_MASK_5,
+                        cv::DIST_LABEL_PIXEL);
   std::vector<int> segment_of_label;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c)
@@ -96,13 +101,15 @@ GroundMap::GroundMap(const DrivePath& path, const WorldStyle& style, std::uint64
           arc.at<float>(r, c) = 0.0f;
           continue;
         }
-        const Eigen::Vector2d p(min_corner_.x() + (c + 0.5) * res, max_corner_.y() - (r + 0.5) * res);
+        const Eigen::Vector2d p(min_corner_.x() + (c + 0.5) * res,
+                                max_corner_.y() - (r + 0.5) * res);
         const int label = labels.at<int>(r, c);
         const int centre = label < int(segment_of_label.size()) ? segment_of_label[label] : 0;
         double best = 1e18, best_arc = 0.0;
         for (int i = std::max(0, centre - 3); i <= std::min(last_segment, centre + 3); ++i) {
           const Eigen::Vector2d a = centreline[i], ab = centreline[i + 1] - a;
-          const double t = std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+          const double t =
+              std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
           const double d = (a + t * ab - p).norm();
           if (d < best) {
             best = d;
@@ -126,20 +133,24 @@ GroundMap::GroundMap(const DrivePath& path, const WorldStyle& style, std::uint64
   cv::Mat seed_height(hr, hc, CV_32F, cv::Scalar(0));
   for (std::size_t i = 0; i < path.size(); ++i) {
     const Eigen::Vector2d p = path.imu_poses[i].translation().head<2>();
-    const int c = int(std::lround((p.x() - min_corner_.x()) / cell)), r = int(std::lround((max_corner_.y() - p.y()) / cell));
+    const int c = int(std::lround((p.x() - min_corner_.x()) / cell)),
+              r = int(std::lround((max_corner_.y() - p.y()) / cell));
     if (c < 0 || r < 0 || c >= hc || r >= hr) continue;
     seeds.at<uchar>(r, c) = 0;
     seed_height.at<float>(r, c) = float(path.groundHeight(i));
   }
   cv::Mat seed_distance, seed_labels;
-  cv::distanceTransform(seeds, seed_distance, seed_labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  cv::distanceTransform(seeds, seed_distance, seed_labels, cv::DIST_L2, cv::DIST_MASK_5,
+                        cv::DIST_LABEL_PIXEL);
   std::vector<float> height_of_label(hc * std::size_t(hr) + 1, 0.0f);
   for (int r = 0; r < hr; ++r)
     for (int c = 0; c < hc; ++c)
-      if (seeds.at<uchar>(r, c) == 0) height_of_label[seed_labels.at<int>(r, c)] = seed_height.at<float>(r, c);
+      if (seeds.at<uchar>(r, c) == 0)
+        height_of_label[seed_labels.at<int>(r, c)] = seed_height.at<float>(r, c);
   height_.create(hr, hc, CV_32F);
   for (int r = 0; r < hr; ++r)
-    for (int c = 0; c < hc; ++c) height_.at<float>(r, c) = height_of_label[seed_labels.at<int>(r, c)];
+    for (int c = 0; c < hc; ++c)
+      height_.at<float>(r, c) = height_of_label[seed_labels.at<int>(r, c)];
   cv::GaussianBlur(height_, height_, cv::Size(0, 0), 3.0 / cell * 2.0, 0, cv::BORDER_REPLICATE);
 }
 
@@ -152,11 +163,13 @@ bool GroundMap::sample(const cv::Mat& raster, const Eigen::Vector2f& p, float* v
   const float fu = float(u - c), fv = float(v - r);
   const float* top = raster.ptr<float>(r);
   const float* bottom = raster.ptr<float>(r + 1);
-  *value = (top[c] * (1 - fu) + top[c + 1] * fu) * (1 - fv) + (bottom[c] * (1 - fu) + bottom[c + 1] * fu) * fv;
+  *value = (top[c] * (1 - fu) + top[c + 1] * fu) * (1 - fv) +
+           (bottom[c] * (1 - fu) + bottom[c + 1] * fu) * fv;
   return true;
 }
 
-void GroundMap::surfaceAt(const Eigen::Vector2f& p, Material* material, Eigen::Vector3f* albedo) const {
+void GroundMap::surfaceAt(const Eigen::Vector2f& p, Material* material,
+                          Eigen::Vector3f* albedo) const {
   const WorldStyle& style = style_;
   float d = 1e6f;
   sample(distance_, p, &d);
@@ -168,7 +181,8 @@ void GroundMap::surfaceAt(const Eigen::Vector2f& p, Material* material, Eigen::V
     float s = 0.0f;
     sample(arc_, p, &s);
     // Near a junction of two road parts the arc length jumps; no dash is drawn across the jump.
-    const bool centre_dash = d < 0.07f && std::fmod(s, style.dash_length + style.dash_gap) < style.dash_length;
+    const bool centre_dash =
+        d < 0.07f && std::fmod(s, style.dash_length + style.dash_gap) < style.dash_length;
     const bool edge_line = std::abs(d - (lane + 0.1f)) < 0.07f && style.parking_width > 0.5f;
     const bool kerb_line = std::abs(d - (road - 0.3f)) < 0.07f;
     m = centre_dash || edge_line || kerb_line ? Material::kLaneMarking : Material::kAsphalt;
@@ -213,12 +227,14 @@ float GroundMap::roadDistance(const Eigen::Vector2f& p) const {
 }
 
 float GroundMap::heightAt(const Eigen::Vector2f& p) const {
-  const double u = (p.x() - min_corner_.x()) / config_.height_cell, v = (max_corner_.y() - p.y()) / config_.height_cell;
+  const double u = (p.x() - min_corner_.x()) / config_.height_cell,
+               v = (max_corner_.y() - p.y()) / config_.height_cell;
   const int c = std::clamp(static_cast<int>(std::floor(u)), 0, height_.cols - 2);
   const int r = std::clamp(static_cast<int>(std::floor(v)), 0, height_.rows - 2);
   const float fu = float(std::clamp(u - c, 0.0, 1.0)), fv = float(std::clamp(v - r, 0.0, 1.0));
   const float top = height_.at<float>(r, c) * (1 - fu) + height_.at<float>(r, c + 1) * fu;
-  const float bottom = height_.at<float>(r + 1, c) * (1 - fu) + height_.at<float>(r + 1, c + 1) * fu;
+  const float bottom =
+      height_.at<float>(r + 1, c) * (1 - fu) + height_.at<float>(r + 1, c + 1) * fu;
   return top * (1 - fv) + bottom * fv;
 }
 
@@ -229,7 +245,8 @@ void GroundMap::addTerrain(MeshBuilder* mesh) const {
   const std::uint32_t id = mesh->addObject(terrain);
   const double cell = config_.height_cell;
   auto vertex = [&](int r, int c) {
-    return Eigen::Vector3f(float(min_corner_.x() + c * cell), float(max_corner_.y() - r * cell), height_.at<float>(r, c));
+    return Eigen::Vector3f(float(min_corner_.x() + c * cell), float(max_corner_.y() - r * cell),
+                           height_.at<float>(r, c));
   };
   for (int r = 0; r + 1 < height_.rows; ++r)
     for (int c = 0; c + 1 < height_.cols; ++c)

@@ -15,9 +15,9 @@
 namespace pidloc::sim {
 
 struct GroundMapConfig {
-  double resolution = 0.1;    // metres per ground-raster pixel
-  double margin = 60.0;       // world extends this far beyond the drive
-  double height_cell = 2.0;   // terrain mesh spacing, metres
+  double resolution = 0.1;   // metres per ground-raster pixel
+  double margin = 60.0;      // world extends this far beyond the drive
+  double height_cell = 2.0;  // terrain mesh spacing, metres
 };
 
 class GroundMap {
@@ -51,9 +51,9 @@ class GroundMap {
   GroundMapConfig config_;
   Eigen::Vector2d min_corner_, max_corner_;  // map frame; raster row 0 is at max_corner_.y()
   std::uint64_t noise_seed_ = 0;
-  cv::Mat distance_;     // CV_32F, metres to the road centreline
-  cv::Mat arc_;          // CV_32F, arc length along the road at the nearest centreline point
-  cv::Mat height_;       // CV_32F terrain heights on the height_cell grid
+  cv::Mat distance_;  // CV_32F, metres to the road centreline
+  cv::Mat arc_;       // CV_32F, arc length along the road at the nearest centreline point
+  cv::Mat height_;    // CV_32F terrain heights on the height_cell grid
 };
 
 }  // namespace pidloc::sim

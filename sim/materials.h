@@ -34,23 +34,40 @@ constexpr int kMaterialCount = static_cast<int>(Material::kCount);
 // and car plates/bodies are bright, asphalt and glass dark, vegetation in between.
 inline float lidarReflectance(Material m) {
   switch (m) {
-    case Material::kAsphalt: return 0.18f;
-    case Material::kLaneMarking: return 0.65f;
-    case Material::kSidewalk: return 0.28f;
-    case Material::kKerb: return 0.32f;
-    case Material::kGrass: return 0.38f;
-    case Material::kField: return 0.34f;
-    case Material::kSoil: return 0.25f;
-    case Material::kFacade: return 0.30f;
-    case Material::kWindow: return 0.08f;
-    case Material::kRoof: return 0.22f;
-    case Material::kTrunk: return 0.27f;
-    case Material::kFoliage: return 0.42f;
-    case Material::kHedge: return 0.40f;
-    case Material::kCarBody: return 0.55f;
-    case Material::kCarWindow: return 0.10f;
-    case Material::kPole: return 0.45f;
-    default: return 0.0f;
+    case Material::kAsphalt:
+      return 0.18f;
+    case Material::kLaneMarking:
+      return 0.65f;
+    case Material::kSidewalk:
+      return 0.28f;
+    case Material::kKerb:
+      return 0.32f;
+    case Material::kGrass:
+      return 0.38f;
+    case Material::kField:
+      return 0.34f;
+    case Material::kSoil:
+      return 0.25f;
+    case Material::kFacade:
+      return 0.30f;
+    case Material::kWindow:
+      return 0.08f;
+    case Material::kRoof:
+      return 0.22f;
+    case Material::kTrunk:
+      return 0.27f;
+    case Material::kFoliage:
+      return 0.42f;
+    case Material::kHedge:
+      return 0.40f;
+    case Material::kCarBody:
+      return 0.55f;
+    case Material::kCarWindow:
+      return 0.10f;
+    case Material::kPole:
+      return 0.45f;
+    default:
+      return 0.0f;
   }
 }
 

@@ -15,8 +15,10 @@ cv::Scalar heightColour(float z) {
   return cv::Scalar(c[0], c[1], c[2]);
 }
 
-void drawArrow(cv::Mat& image, const cv::Point2d& at, double heading_image, double length, const cv::Scalar& colour) {
-  const cv::Point2d tip = at + length * cv::Point2d(std::cos(heading_image), std::sin(heading_image));
+void drawArrow(cv::Mat& image, const cv::Point2d& at, double heading_image, double length,
+               const cv::Scalar& colour) {
+  const cv::Point2d tip =
+      at + length * cv::Point2d(std::cos(heading_image), std::sin(heading_image));
   cv::arrowedLine(image, at, tip, cv::Scalar(0, 0, 0), 5, cv::LINE_AA, 0, 0.35);
   cv::arrowedLine(image, at, tip, colour, 3, cv::LINE_AA, 0, 0.35);
   cv::circle(image, at, 5, colour, cv::FILLED, cv::LINE_AA);
@@ -33,8 +35,10 @@ cv::Mat lidarBirdsEye(const PointCloud& cloud, double extent, int pixels) {
     const cv::Scalar c = heightColour(p.z() + 1.73f);
     image.at<cv::Vec3b>(v, u) = cv::Vec3b(uchar(c[0]), uchar(c[1]), uchar(c[2]));
   }
-  drawArrow(image, cv::Point2d(pixels / 2.0, pixels / 2.0), -M_PI / 2, 30, cv::Scalar(255, 255, 255));
-  cv::putText(image, "LiDAR, bird's-eye, 10 m grid", {10, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {230, 230, 230}, 1, cv::LINE_AA);
+  drawArrow(image, cv::Point2d(pixels / 2.0, pixels / 2.0), -M_PI / 2, 30,
+            cv::Scalar(255, 255, 255));
+  cv::putText(image, "LiDAR, bird's-eye, 10 m grid", {10, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+              {230, 230, 230}, 1, cv::LINE_AA);
   for (double g = -extent / 2; g <= extent / 2; g += 10) {
     const int px = int(pixels / 2 + g * scale);
     cv::line(image, {px, 0}, {px, pixels - 1}, {60, 60, 60}, 1);
@@ -43,8 +47,8 @@ cv::Mat lidarBirdsEye(const PointCloud& cloud, double extent, int pixels) {
   return image;
 }
 
-cv::Mat tileWithPose(const SatelliteTile& tile, const Pose3& map_from_vehicle, const PointCloud& cloud,
-                     const Pose3& map_from_velodyne) {
+cv::Mat tileWithPose(const SatelliteTile& tile, const Pose3& map_from_vehicle,
+                     const PointCloud& cloud, const Pose3& map_from_velodyne) {
   cv::Mat image = tile.image.clone();
   for (std::size_t i = 0; i < cloud.size(); i += 3) {
     const Eigen::Vector3d x = map_from_velodyne * cloud.points[i].cast<double>();
@@ -57,20 +61,21 @@ cv::Mat tileWithPose(const SatelliteTile& tile, const Pose3& map_from_vehicle, c
   const Eigen::Vector2d at = tile.pixelOf(map_from_vehicle.translation().head<2>());
   const double yaw = yawOf(map_from_vehicle.linear());
   drawArrow(image, {at.x(), at.y()}, -yaw, 40, cv::Scalar(0, 255, 255));  // image v points south
-  cv::putText(image, "satellite tile, ground-truth pose, LiDAR", {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255}, 1,
-              cv::LINE_AA);
+  cv::putText(image, "satellite tile, ground-truth pose, LiDAR", {8, 20}, cv::FONT_HERSHEY_SIMPLEX,
+              0.5, {255, 255, 255}, 1, cv::LINE_AA);
   return image;
 }
 
-cv::Mat mapWithPath(const cv::Mat& ortho, const Eigen::Vector2d& top_left, double mpp, const std::vector<Pose3>& path,
-                    int max_side) {
+cv::Mat mapWithPath(const cv::Mat& ortho, const Eigen::Vector2d& top_left, double mpp,
+                    const std::vector<Pose3>& path, int max_side) {
   const double scale = std::min(1.0, double(max_side) / std::max(ortho.cols, ortho.rows));
   cv::Mat image;
   cv::resize(ortho, image, cv::Size(), scale, scale, cv::INTER_AREA);
   std::vector<cv::Point> points;
   for (const Pose3& pose : path) {
     const Eigen::Vector3d t = pose.translation();
-    points.emplace_back(int((t.x() - top_left.x()) / mpp * scale), int((top_left.y() - t.y()) / mpp * scale));
+    points.emplace_back(int((t.x() - top_left.x()) / mpp * scale),
+                        int((top_left.y() - t.y()) / mpp * scale));
   }
   cv::polylines(image, points, false, cv::Scalar(0, 0, 0), 5, cv::LINE_AA);
   cv::polylines(image, points, false, cv::Scalar(0, 220, 255), 2, cv::LINE_AA);

@@ -15,8 +15,8 @@ namespace pidloc::sim {
 cv::Mat lidarBirdsEye(const PointCloud& cloud, double extent = 80.0, int pixels = 800);
 
 // The tile with the scan projected through `map_from_velodyne` and an arrow at the vehicle's pose.
-cv::Mat tileWithPose(const SatelliteTile& tile, const Pose3& map_from_vehicle, const PointCloud& cloud,
-                     const Pose3& map_from_velodyne);
+cv::Mat tileWithPose(const SatelliteTile& tile, const Pose3& map_from_vehicle,
+                     const PointCloud& cloud, const Pose3& map_from_velodyne);
 
 // The orthophoto (top-left corner at `top_left`, `mpp`) scaled to at most `max_side` pixels with
 // the vehicle's path drawn over it.

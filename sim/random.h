@@ -21,7 +21,9 @@ inline std::uint64_t hashKey(std::uint64_t a, std::uint64_t b, std::uint64_t c =
 }
 
 // Uniform in [0, 1) from a key.
-inline double uniformFromKey(std::uint64_t key) { return (mix64(key) >> 11) * (1.0 / 9007199254740992.0); }
+inline double uniformFromKey(std::uint64_t key) {
+  return (mix64(key) >> 11) * (1.0 / 9007199254740992.0);
+}
 
 // Standard normal from a key (Box-Muller on two derived uniforms).
 inline double normalFromKey(std::uint64_t key) {

@@ -17,9 +17,9 @@ namespace pidloc::sim {
 struct SceneObject {
   Material material = Material::kNone;
   Eigen::Vector3f colour = Eigen::Vector3f::Constant(0.5f);
-  float base_z = 0.0f;        // ground height at the object (facade window rows start there)
-  float pattern = 0.0f;       // window spacing (facades), stripe spacing (roofs), 0 = plain
-  bool terrain = false;       // colour and material come from the ground raster
+  float base_z = 0.0f;   // ground height at the object (facade window rows start there)
+  float pattern = 0.0f;  // window spacing (facades), stripe spacing (roofs), 0 = plain
+  bool terrain = false;  // colour and material come from the ground raster
 };
 
 struct RayHit {
@@ -39,15 +39,19 @@ class MeshBuilder {
   void addQuad(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
                const Eigen::Vector3f& d, std::uint32_t object);
   // An upright box: footprint centre (x, y), yaw, length along the heading, width, from z0 to z1.
-  void addBox(const Eigen::Vector2f& centre, float yaw, float length, float width, float z0, float z1,
-              std::uint32_t object, bool with_top = true);
-  // A gable roof over a length x width footprint at height z0 rising to z0 + rise, ridge along the length.
+  void addBox(const Eigen::Vector2f& centre, float yaw, float length, float width, float z0,
+              float z1, std::uint32_t object, bool with_top = true);
+  // A gable roof over a length x width footprint at height z0 rising to z0 + rise, ridge along the
+  // length.
   void addGableRoof(const Eigen::Vector2f& centre, float yaw, float length, float width, float z0,
                     float rise, std::uint32_t object);
   // An n-sided prism (trunks, poles) and an ellipsoid-like crown made of a subdivided octahedron.
-  void addPrism(const Eigen::Vector2f& centre, float radius, float z0, float z1, int sides, std::uint32_t object);
-  void addCrown(const Eigen::Vector3f& centre, float radius_xy, float radius_z, std::uint32_t object);
-  void addCone(const Eigen::Vector2f& centre, float radius, float z0, float z1, int sides, std::uint32_t object);
+  void addPrism(const Eigen::Vector2f& centre, float radius, float z0, float z1, int sides,
+                std::uint32_t object);
+  void addCrown(const Eigen::Vector3f& centre, float radius_xy, float radius_z,
+                std::uint32_t object);
+  void addCone(const Eigen::Vector2f& centre, float radius, float z0, float z1, int sides,
+               std::uint32_t object);
 
   const std::vector<SceneObject>& objects() const { return objects_; }
   std::size_t triangleCount() const { return triangle_objects_.size(); }
@@ -55,8 +59,8 @@ class MeshBuilder {
  private:
   friend class RayScene;
   std::vector<SceneObject> objects_;
-  std::vector<float> vertices_;           // x y z, 3 floats each
-  std::vector<std::uint32_t> indices_;    // 3 per triangle
+  std::vector<float> vertices_;         // x y z, 3 floats each
+  std::vector<std::uint32_t> indices_;  // 3 per triangle
   std::vector<std::uint32_t> triangle_objects_;
 };
 

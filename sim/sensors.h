@@ -16,14 +16,14 @@ namespace pidloc::sim {
 
 struct LidarConfig {
   int beams = 64;
-  double elevation_max_deg = 2.0;     // HDL-64E: +2 deg ...
-  double elevation_min_deg = -24.8;   // ... to -24.8 deg
-  int azimuth_steps = 2083;           // 0.173 deg at 10 Hz
+  double elevation_max_deg = 2.0;    // HDL-64E: +2 deg ...
+  double elevation_min_deg = -24.8;  // ... to -24.8 deg
+  int azimuth_steps = 2083;          // 0.173 deg at 10 Hz
   double min_range = 1.0, max_range = 120.0;
-  double range_noise = 0.02;          // metres, 1 sigma
-  double dropout = 0.06;              // fraction of returns lost at random
-  bool random_phase = true;           // each sweep starts at a random fraction of a firing step,
-                                      // as a free-running HDL-64E's does
+  double range_noise = 0.02;  // metres, 1 sigma
+  double dropout = 0.06;      // fraction of returns lost at random
+  bool random_phase = true;   // each sweep starts at a random fraction of a firing step,
+                              // as a free-running HDL-64E's does
 };
 
 // What a scan's points hit, for tests that check one sensor against another.

@@ -31,9 +31,11 @@ constexpr std::int64_t kEpoch = 1767268800;
 void prepareOutput(const fs::path& out) {
   std::error_code ec;
   if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec)) throw DataError(out.string(), "", "a new or empty output folder", "a file");
+    if (!fs::is_directory(out, ec))
+      throw DataError(out.string(), "", "a new or empty output folder", "a file");
     if (!fs::is_empty(out, ec)) {
-      throw DataError(out.string(), "", "a new or empty output folder (nothing is overwritten)", "a folder with other content");
+      throw DataError(out.string(), "", "a new or empty output folder (nothing is overwritten)",
+                      "a folder with other content");
     }
   }
 }
@@ -47,14 +49,19 @@ OxtsPacket oxtsPacket(const DrivePath& path, std::size_t i, const LocalEnuFrame&
   const Pose3& pa = path.imu_poses[a];
   const Pose3& pb = path.imu_poses[b];
   const Eigen::Matrix3d r = path.imu_poses[i].linear();
-  const Eigen::Vector3d v_map = b > a ? Eigen::Vector3d((pb.translation() - pa.translation()) / dt) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d v_map =
+      b > a ? Eigen::Vector3d((pb.translation() - pa.translation()) / dt) : Eigen::Vector3d::Zero();
   const Eigen::Vector3d v_body = r.transpose() * v_map;
-  const Eigen::Vector3d v_local = enu.localToOriginRotation({p.lat, p.lon, p.alt}).transpose() * v_map;
-  const Eigen::Vector3d w_body = b > a ? Eigen::Vector3d(logSO3(pa.linear().transpose() * pb.linear()) / dt) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d v_local =
+      enu.localToOriginRotation({p.lat, p.lon, p.alt}).transpose() * v_map;
+  const Eigen::Vector3d w_body =
+      b > a ? Eigen::Vector3d(logSO3(pa.linear().transpose() * pb.linear()) / dt)
+            : Eigen::Vector3d::Zero();
   Eigen::Vector3d a_map = Eigen::Vector3d::Zero();
   if (i > 0 && i + 1 < path.size()) {
     const double h = 0.5 * (path.times[i + 1] - path.times[i - 1]);
-    a_map = (path.imu_poses[i + 1].translation() - 2.0 * path.imu_poses[i].translation() + path.imu_poses[i - 1].translation()) /
+    a_map = (path.imu_poses[i + 1].translation() - 2.0 * path.imu_poses[i].translation() +
+             path.imu_poses[i - 1].translation()) /
             (h * h);
   }
   // An accelerometer also feels gravity, as a reading of +9.81 upwards.
@@ -85,14 +92,19 @@ std::size_t driveStart(const SimulationConfig& config, int drive, std::size_t tr
 }
 
 nlohmann::json styleJson(const WorldStyle& s) {
-  return {{"lane_width_m", s.lane_width},         {"parking_width_m", s.parking_width},
-          {"sidewalk_width_m", s.sidewalk_width}, {"building_frontage", s.building_frontage},
+  return {{"lane_width_m", s.lane_width},
+          {"parking_width_m", s.parking_width},
+          {"sidewalk_width_m", s.sidewalk_width},
+          {"building_frontage", s.building_frontage},
           {"height_range_m", {s.height_min, s.height_max}},
           {"gable_probability", s.gable_probability},
           {"identical_row_probability", s.identical_row_probability},
-          {"tree_row_probability", s.tree_row_probability}, {"tree_spacing_m", s.tree_spacing},
-          {"satellite_blur_px", s.sat_blur_px},   {"satellite_jpeg_quality", s.sat_jpeg_quality},
-          {"satellite_shift_m", s.sat_shift_m},   {"satellite_rotation_deg", s.sat_rotation_deg}};
+          {"tree_row_probability", s.tree_row_probability},
+          {"tree_spacing_m", s.tree_spacing},
+          {"satellite_blur_px", s.sat_blur_px},
+          {"satellite_jpeg_quality", s.sat_jpeg_quality},
+          {"satellite_shift_m", s.sat_shift_m},
+          {"satellite_rotation_deg", s.sat_rotation_deg}};
 }
 }  // namespace
 
@@ -104,20 +116,23 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
                            const SimulationConfig& config, const fs::path& out,
                            const std::function<void(std::size_t, std::size_t)>& progress) {
   if (config.frames == 0) throw std::invalid_argument("simulate: --frames must be at least 1");
-  if (config.same_area_drives + config.cross_area_drives < 1) throw std::invalid_argument("simulate: no drive requested");
+  if (config.same_area_drives + config.cross_area_drives < 1)
+    throw std::invalid_argument("simulate: no drive requested");
   if (camera_trajectory.size() < config.frames + config.start) {
-    throw std::invalid_argument(fmt::format("simulate: {} frames from frame {} need a trajectory of at least {} poses; it has {}",
-                                            config.frames, config.start, config.frames + config.start,
-                                            camera_trajectory.size()));
+    throw std::invalid_argument(fmt::format(
+        "simulate: {} frames from frame {} need a trajectory of at least {} poses; it has {}",
+        config.frames, config.start, config.frames + config.start, camera_trajectory.size()));
   }
   prepareOutput(out);
   const auto started = std::chrono::steady_clock::now();
-  const fs::path staging = out.parent_path() / (out.filename().string() + ".partial" + std::to_string(::getpid()));
+  const fs::path staging =
+      out.parent_path() / (out.filename().string() + ".partial" + std::to_string(::getpid()));
   fs::remove_all(staging);
   fs::create_directories(staging);
   SimulationSummary summary;
   try {
-    const KittiRig rig = kittiRig().withImageSize(config.image_size.width, config.image_size.height);
+    const KittiRig rig =
+        kittiRig().withImageSize(config.image_size.width, config.image_size.height);
     const fs::path raw_date = staging / "raw_data" / config.date;
     writeCamToCamCalibration(raw_date / "calib_cam_to_cam.txt", rig.cam_to_cam);
     writeRigidCalibration(raw_date / "calib_velo_to_cam.txt", rig.velo_to_cam);
@@ -136,24 +151,31 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
       const bool cross_area = d >= config.same_area_drives;
       const std::string drive = driveName(config, d);
       // Same-area drives share the area seed; each cross-area drive is an area of its own.
-      const std::uint64_t area_seed = cross_area ? hashKey(config.seed, 0xc0ffeeULL, std::uint64_t(d)) : hashKey(config.seed, 0xa7eaULL);
+      const std::uint64_t area_seed = cross_area
+                                          ? hashKey(config.seed, 0xc0ffeeULL, std::uint64_t(d))
+                                          : hashKey(config.seed, 0xa7eaULL);
       const std::uint64_t layout_seed = hashKey(config.seed, 0x1a70u, std::uint64_t(d));
       const WorldStyle style = drawWorldStyle(area_seed);
       const std::size_t start = driveStart(config, d, camera_trajectory.size());
       std::mt19937_64 heading_rng(hashKey(config.seed, 0x4eadULL, std::uint64_t(d)));
-      const double heading = d == 0 ? config.initial_heading_deg * M_PI / 180.0
-                                    : std::uniform_real_distribution<double>(-M_PI, M_PI)(heading_rng);
-      const DrivePath path = drivePathFromKitti(camera_trajectory, times, start, config.frames, heading, rig);
-      // The world reaches at least half a satellite tile beyond the drive, so every tile is covered.
+      const double heading = d == 0
+                                 ? config.initial_heading_deg * M_PI / 180.0
+                                 : std::uniform_real_distribution<double>(-M_PI, M_PI)(heading_rng);
+      const DrivePath path =
+          drivePathFromKitti(camera_trajectory, times, start, config.frames, heading, rig);
+      // The world reaches at least half a satellite tile beyond the drive, so every tile is
+      // covered.
       GroundMapConfig ground = config.ground;
-      ground.margin = std::max(ground.margin, 0.5 * config.tile_size * config.satellite_metres_per_pixel + 5.0);
+      ground.margin =
+          std::max(ground.margin, 0.5 * config.tile_size * config.satellite_metres_per_pixel + 5.0);
       const World world(path, style, layout_seed, ground);
 
       // The satellite orthophoto covering the drive, as a GeoTIFF, then tiles cut from it.
       const double mpp = config.satellite_metres_per_pixel;
       const Eigen::Vector2d lo = world.ground().minCorner(), hi = world.ground().maxCorner();
       const Eigen::Vector2d top_left(std::floor(lo.x()), std::ceil(hi.y()));
-      const int cols = int(std::ceil((hi.x() - top_left.x()) / mpp)), rows = int(std::ceil((top_left.y() - lo.y()) / mpp));
+      const int cols = int(std::ceil((hi.x() - top_left.x()) / mpp)),
+                rows = int(std::ceil((top_left.y() - lo.y()) / mpp));
       const cv::Mat ortho = renderSatellite(world, top_left, cols, rows, mpp);
       const fs::path tif = staging / "satellite" / (drive + ".tif");
       fs::create_directories(tif.parent_path());
@@ -175,29 +197,35 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         const std::size_t before = i == 0 ? 0 : i - 1, after = std::min(path.size() - 1, i + 1);
         Vector6d sweep = Vector6d::Zero();
         if (after > before) {
-          const Pose3 motion = (path.imu_poses[before] * imu_from_velo).inverse() * (path.imu_poses[after] * imu_from_velo);
+          const Pose3 motion = (path.imu_poses[before] * imu_from_velo).inverse() *
+                               (path.imu_poses[after] * imu_from_velo);
           sweep = logSE3(motion) * (0.1 / (path.times[after] - path.times[before]));
         }
         const PointCloud scan = scanLidar(world, map_from_velo, config.lidar, key, nullptr, sweep);
         writeVelodyneScan(root / "velodyne_points" / "data" / (frame + ".bin"), scan);
-        const cv::Mat image = renderCamera(world, map_from_velo * velo_from_camera, K, config.image_size, config.camera, key + 1);
+        const cv::Mat image = renderCamera(world, map_from_velo * velo_from_camera, K,
+                                           config.image_size, config.camera, key + 1);
         writeImage(root / "image_02" / "data" / (frame + ".png"), image);
         writeOxtsPacket(root / "oxts" / "data" / (frame + ".txt"), oxtsPacket(path, i, enu));
-        const SatelliteTile tile = map.tileAround(map_from_imu.translation().head<2>(), config.tile_size, config.tile_size);
+        const SatelliteTile tile = map.tileAround(map_from_imu.translation().head<2>(),
+                                                  config.tile_size, config.tile_size);
         writeImage(staging / "satmap" / config.date / drive / (frame + ".png"), tile.image);
         if (i == config.frames / 2) {  // pictures of the middle frame, for people
           const fs::path previews = staging / "previews" / drive;
           writeImage(previews / "camera.png", image);
           writeImage(previews / "lidar_birds_eye.png", lidarBirdsEye(scan));
-          writeImage(previews / "satellite_tile_pose.png", tileWithPose(tile, map_from_imu, scan, map_from_velo));
-          writeImage(previews / "satellite_map_path.png", mapWithPath(ortho, top_left, mpp, path.imu_poses));
+          writeImage(previews / "satellite_tile_pose.png",
+                     tileWithPose(tile, map_from_imu, scan, map_from_velo));
+          writeImage(previews / "satellite_map_path.png",
+                     mapWithPath(ortho, top_left, mpp, path.imu_poses));
         }
         stamps.push_back(Timestamp::fromSeconds(double(kEpoch) + 3600.0 * d + path.times[i]));
 
         SplitEntry entry{config.date, drive, frame, std::nullopt, std::nullopt, std::nullopt};
         const double a = shift(split_rng), b = shift(split_rng), c = shift(split_rng);
-        const bool held_out = (i / 50) % std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction))) ==
-                              std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction))) - 1;
+        const bool held_out =
+            (i / 50) % std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction))) ==
+            std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction))) - 1;
         if (cross_area || held_out) {
           entry.shift_x = a;
           entry.shift_y = b;
@@ -208,7 +236,8 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         }
         if (progress) progress(++done, total);
       }
-      for (const char* sensor : {"velodyne_points", "image_02", "oxts"}) writeTimestamps(root / sensor / "timestamps.txt", stamps);
+      for (const char* sensor : {"velodyne_points", "image_02", "oxts"})
+        writeTimestamps(root / sensor / "timestamps.txt", stamps);
       // Ground truth in the KITTI odometry convention: LiDAR poses relative to the first scan.
       Trajectory truth;
       const Pose3 first_velo_inverse = (path.imu_poses.front() * imu_from_velo).inverse();
@@ -225,10 +254,20 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
                             {"layout_seed", layout_seed},
                             {"trajectory_start", start},
                             {"initial_heading_deg", heading * 180.0 / M_PI},
-                            {"satellite", {{"file", "satellite/" + drive + ".tif"}, {"width", cols}, {"height", rows}, {"metres_per_pixel", mpp}}},
-                            {"world", {{"buildings", stats.buildings}, {"identical_house_rows", stats.identical_rows},
-                                       {"trees", stats.trees}, {"tree_rows", stats.tree_rows}, {"hedges", stats.hedges},
-                                       {"parked_cars", stats.cars}, {"poles", stats.poles}, {"triangles", stats.triangles}}},
+                            {"satellite",
+                             {{"file", "satellite/" + drive + ".tif"},
+                              {"width", cols},
+                              {"height", rows},
+                              {"metres_per_pixel", mpp}}},
+                            {"world",
+                             {{"buildings", stats.buildings},
+                              {"identical_house_rows", stats.identical_rows},
+                              {"trees", stats.trees},
+                              {"tree_rows", stats.tree_rows},
+                              {"hedges", stats.hedges},
+                              {"parked_cars", stats.cars},
+                              {"poles", stats.poles},
+                              {"triangles", stats.triangles}}},
                             {"style", styleJson(style)}});
       summary.drives.push_back(drive);
     }
@@ -239,7 +278,8 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         {"generator", "pidloc simulate"},
         {"seed", config.seed},
         {"frames_per_drive", config.frames},
-        {"origin", {{"lat", config.origin.lat}, {"lon", config.origin.lon}, {"alt", config.origin.alt}}},
+        {"origin",
+         {{"lat", config.origin.lat}, {"lon", config.origin.lon}, {"alt", config.origin.alt}}},
         {"map_frame", "East-North-Up at origin; satellite GeoTIFFs use +proj=ortho at origin"},
         {"split_shift_scale", {{"x_m", 20.0}, {"y_m", 20.0}, {"theta_deg", 10.0}}},
         {"drives", drive_json}};
@@ -253,7 +293,8 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
     fs::remove_all(staging, ignored);
     throw;
   }
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return summary;
 }
 

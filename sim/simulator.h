@@ -8,8 +8,8 @@
 //   OUT/satellite/<drive>.tif                  GeoTIFF orthophoto covering the drive
 //   OUT/{train,test1,test2}_files.txt          training / same-area / cross-area splits
 //   OUT/ground_truth/<drive>.{txt,tum}          LiDAR poses relative to the first scan (KITTI, TUM)
-//   OUT/previews/<drive>/*.png                 camera, LiDAR bird's-eye, tile with pose, map with path
-//   OUT/simulation.json                        seeds, styles and world statistics
+//   OUT/previews/<drive>/*.png                 camera, LiDAR bird's-eye, tile with pose, map with
+//   path OUT/simulation.json                        seeds, styles and world statistics
 //
 // Drives of the same area share an area seed (one style, different layouts); cross-area drives
 // each get an area of their own, so their style is one the training never saw.
@@ -29,9 +29,9 @@
 namespace pidloc::sim {
 
 struct SimulationConfig {
-  std::size_t frames = 200;          // per drive
+  std::size_t frames = 200;  // per drive
   std::uint64_t seed = 1;
-  std::size_t start = 0;             // first frame of the trajectory to use
+  std::size_t start = 0;  // first frame of the trajectory to use
   int same_area_drives = 1;
   int cross_area_drives = 0;
   double initial_heading_deg = 0.0;  // heading of the first frame, counter-clockwise from East

@@ -57,7 +57,8 @@ class Occupancy {
     const float l = 0.5f * length + clearance, w = 0.5f * width + clearance;
     for (const auto& [u, v] : {std::pair{l, w}, {-l, w}, {-l, -w}, {l, -w}}) {
       const Eigen::Vector2f p = centre + Eigen::Vector2f(c * u - s * v, s * u + c * v);
-      polygon.emplace_back(int((p.x() - origin_.x()) / kCell), int(grid_.rows - 1 - (p.y() - origin_.y()) / kCell));
+      polygon.emplace_back(int((p.x() - origin_.x()) / kCell),
+                           int(grid_.rows - 1 - (p.y() - origin_.y()) / kCell));
     }
     cv::fillConvexPoly(grid_, polygon, cv::Scalar(1));
     return true;
@@ -65,8 +66,10 @@ class Occupancy {
 
  private:
   bool taken(const Eigen::Vector2f& p) const {
-    const int col = int((p.x() - origin_.x()) / kCell), row = int(grid_.rows - 1 - (p.y() - origin_.y()) / kCell);
-    if (col < 0 || row < 0 || col >= grid_.cols || row >= grid_.rows) return true;  // outside the world
+    const int col = int((p.x() - origin_.x()) / kCell),
+              row = int(grid_.rows - 1 - (p.y() - origin_.y()) / kCell);
+    if (col < 0 || row < 0 || col >= grid_.cols || row >= grid_.rows)
+      return true;  // outside the world
     return grid_.at<uchar>(row, col) != 0;
   }
   static constexpr float kCell = 0.5f;
@@ -77,8 +80,14 @@ class Occupancy {
 
 class Placer {
  public:
-  Placer(const WorldStyle& style, const GroundMap& ground, std::uint64_t seed, MeshBuilder* mesh, WorldStats* stats)
-      : style_(style), ground_(ground), rng_(seed), mesh_(mesh), stats_(stats), occupancy_(ground) {}
+  Placer(const WorldStyle& style, const GroundMap& ground, std::uint64_t seed, MeshBuilder* mesh,
+         WorldStats* stats)
+      : style_(style),
+        ground_(ground),
+        rng_(seed),
+        mesh_(mesh),
+        stats_(stats),
+        occupancy_(ground) {}
 
   float uniform(float lo, float hi) { return std::uniform_real_distribution<float>(lo, hi)(rng_); }
   bool chance(float p) { return uniform(0.0f, 1.0f) < p; }
@@ -94,16 +103,21 @@ class Placer {
     Eigen::Vector3f facade, roof;
   };
   House drawHouse() {
-    return {uniform(style_.length_min, style_.length_max), uniform(style_.depth_min, style_.depth_max),
-            uniform(style_.height_min, style_.height_max), uniform(style_.setback_min, style_.setback_max),
-            chance(style_.gable_probability), pick(style_.facades), pick(style_.roofs)};
+    return {uniform(style_.length_min, style_.length_max),
+            uniform(style_.depth_min, style_.depth_max),
+            uniform(style_.height_min, style_.height_max),
+            uniform(style_.setback_min, style_.setback_max),
+            chance(style_.gable_probability),
+            pick(style_.facades),
+            pick(style_.roofs)};
   }
 
-  bool building(const Eigen::Vector2f& front, const Eigen::Vector2f& tangent, const Eigen::Vector2f& outward,
-                const House& h) {
+  bool building(const Eigen::Vector2f& front, const Eigen::Vector2f& tangent,
+                const Eigen::Vector2f& outward, const House& h) {
     const Eigen::Vector2f centre = front + outward * (h.setback + 0.5f * h.depth);
     const float yaw = std::atan2(tangent.y(), tangent.x());
-    if (!occupancy_.tryPlace(centre, yaw, h.length, h.depth, ground_.sidewalkEdge() + 0.5f)) return false;
+    if (!occupancy_.tryPlace(centre, yaw, h.length, h.depth, ground_.sidewalkEdge() + 0.5f))
+      return false;
     const float base = lowestGround(centre, yaw, h.length, h.depth) - 0.3f;
     SceneObject walls{Material::kFacade, h.facade, base + 0.3f, style_.window_spacing};
     const std::uint32_t wall_id = mesh_->addObject(walls);
@@ -112,9 +126,11 @@ class Placer {
     const float top = base + 0.3f + h.height;
     mesh_->addBox(centre, yaw, h.length, h.depth, base, top, wall_id, /*with_top=*/false);
     if (h.gable) {
-      mesh_->addGableRoof(centre, yaw, h.length + 0.6f, h.depth + 0.6f, top, 0.35f * h.depth, roof_id);
+      mesh_->addGableRoof(centre, yaw, h.length + 0.6f, h.depth + 0.6f, top, 0.35f * h.depth,
+                          roof_id);
     } else {
-      mesh_->addBox(centre, yaw, h.length + 0.4f, h.depth + 0.4f, top - 0.05f, top + 0.35f, roof_id);
+      mesh_->addBox(centre, yaw, h.length + 0.4f, h.depth + 0.4f, top - 0.05f, top + 0.35f,
+                    roof_id);
     }
     ++stats_->buildings;
     return true;
@@ -128,7 +144,8 @@ class Placer {
     if (!occupancy_.tryPlace(p, 0.0f, 0.8f, 0.8f, min_road, 1e9f, 1.0f)) return false;
     const float base = ground_.heightAt(p) - 0.2f;
     const std::uint32_t trunk = mesh_->addObject({Material::kTrunk, style_.trunk, base, 0.0f});
-    const std::uint32_t leaves = mesh_->addObject({Material::kFoliage, conifer ? style_.conifer : style_.foliage, base, 0.0f});
+    const std::uint32_t leaves = mesh_->addObject(
+        {Material::kFoliage, conifer ? style_.conifer : style_.foliage, base, 0.0f});
     const float crown_base = base + 0.2f + height * (conifer ? 0.25f : 0.45f);
     mesh_->addPrism(p, 0.18f, base, crown_base + 0.5f, 6, trunk);
     if (conifer) {
@@ -142,7 +159,8 @@ class Placer {
   }
 
   bool hedge(const Eigen::Vector2f& centre, float yaw, float length) {
-    if (!occupancy_.tryPlace(centre, yaw, length, 0.8f, ground_.sidewalkEdge() + 0.2f)) return false;
+    if (!occupancy_.tryPlace(centre, yaw, length, 0.8f, ground_.sidewalkEdge() + 0.2f))
+      return false;
     const float base = ground_.heightAt(centre) - 0.2f;
     const std::uint32_t id = mesh_->addObject({Material::kHedge, style_.hedge, base, 0.0f});
     mesh_->addBox(centre, yaw, length, 0.8f, base, base + 0.2f + uniform(0.9f, 1.7f), id);
@@ -152,12 +170,15 @@ class Placer {
 
   bool car(const Eigen::Vector2f& centre, float yaw) {
     // Wholly in the parking strip of this street and of any street nearby.
-    if (!occupancy_.tryPlace(centre, yaw, 4.4f, 1.8f, ground_.laneEdge() + 0.15f, ground_.roadEdge() + 0.1f, 0.3f)) {
+    if (!occupancy_.tryPlace(centre, yaw, 4.4f, 1.8f, ground_.laneEdge() + 0.15f,
+                             ground_.roadEdge() + 0.1f, 0.3f)) {
       return false;
     }
     const float base = ground_.heightAt(centre);
-    const std::uint32_t body = mesh_->addObject({Material::kCarBody, pick(style_.cars), base, 0.0f});
-    const std::uint32_t glass = mesh_->addObject({Material::kCarWindow, {0.08f, 0.1f, 0.12f}, base, 0.0f});
+    const std::uint32_t body =
+        mesh_->addObject({Material::kCarBody, pick(style_.cars), base, 0.0f});
+    const std::uint32_t glass =
+        mesh_->addObject({Material::kCarWindow, {0.08f, 0.1f, 0.12f}, base, 0.0f});
     mesh_->addBox(centre, yaw, 4.4f, 1.8f, base + 0.25f, base + 0.95f, body);
     const Eigen::Vector2f back = centre - 0.3f * Eigen::Vector2f(std::cos(yaw), std::sin(yaw));
     mesh_->addBox(back, yaw, 2.3f, 1.6f, base + 0.95f, base + 1.45f, glass);
@@ -174,7 +195,8 @@ class Placer {
       if (d < inner - 0.05f || d > outer + 0.05f) return;
     }
     const float base = ground_.heightAt(centre) - 0.05f;
-    mesh_->addBox(centre, std::atan2(tangent.y(), tangent.x()), 1.02f, outer - inner, base, base + 0.2f, object);
+    mesh_->addBox(centre, std::atan2(tangent.y(), tangent.x()), 1.02f, outer - inner, base,
+                  base + 0.2f, object);
   }
 
   bool pole(const Eigen::Vector2f& p, const Eigen::Vector2f& inward) {
@@ -184,7 +206,8 @@ class Placer {
     const float height = uniform(6.0f, 8.5f);
     mesh_->addPrism(p, 0.09f, base, base + height, 6, id);
     const Eigen::Vector2f arm = p + 0.9f * inward;
-    mesh_->addBox(arm, std::atan2(inward.y(), inward.x()), 1.8f, 0.15f, base + height - 0.2f, base + height, id);
+    mesh_->addBox(arm, std::atan2(inward.y(), inward.x()), 1.8f, 0.15f, base + height - 0.2f,
+                  base + height, id);
     ++stats_->poles;
     return true;
   }
@@ -194,8 +217,9 @@ class Placer {
     float lowest = ground_.heightAt(c);
     for (float u : {-0.5f * l, 0.5f * l})
       for (float v : {-0.5f * w, 0.5f * w})
-        lowest = std::min(lowest, ground_.heightAt(c + Eigen::Vector2f(std::cos(yaw) * u - std::sin(yaw) * v,
-                                                                         std::sin(yaw) * u + std::cos(yaw) * v)));
+        lowest = std::min(
+            lowest, ground_.heightAt(c + Eigen::Vector2f(std::cos(yaw) * u - std::sin(yaw) * v,
+                                                         std::sin(yaw) * u + std::cos(yaw) * v)));
     return lowest;
   }
 
@@ -230,7 +254,9 @@ void World::placeObjects(const DrivePath& path, std::uint64_t layout_seed, MeshB
   const std::uint32_t kerb = mesh->addObject({Material::kKerb, style_.kerb, 0.0f, 0.0f});
   for (int side : {-1, 1}) {
     for (const StreetPoint& s : street) {
-      placer.kerb(s.position + float(side) * s.left * (0.5f * (ground_.roadEdge() + ground_.kerbEdge())), s.tangent, kerb);
+      placer.kerb(
+          s.position + float(side) * s.left * (0.5f * (ground_.roadEdge() + ground_.kerbEdge())),
+          s.tangent, kerb);
     }
   }
 
@@ -272,7 +298,8 @@ void World::placeObjects(const DrivePath& path, std::uint64_t layout_seed, MeshB
         i += int(placer.uniform(30, 90));
         continue;
       }
-      const bool identical = stretch_type < style_.open_field_probability + style_.identical_row_probability;
+      const bool identical =
+          stretch_type < style_.open_field_probability + style_.identical_row_probability;
       Placer::House house = placer.drawHouse();
       const int count = identical ? int(placer.uniform(4, 10)) : 1;
       const float gap = placer.uniform(2.0f, 6.0f);
@@ -304,13 +331,15 @@ void World::placeObjects(const DrivePath& path, std::uint64_t layout_seed, MeshB
       if (!placer.chance(style_.hedge_probability)) continue;
       const StreetPoint& s = street[k];
       const Eigen::Vector2f out = float(side) * s.left;
-      placer.hedge(s.position + out * (sidewalk_edge + 0.7f), std::atan2(s.tangent.y(), s.tangent.x()), placer.uniform(5, 14));
+      placer.hedge(s.position + out * (sidewalk_edge + 0.7f),
+                   std::atan2(s.tangent.y(), s.tangent.x()), placer.uniform(5, 14));
     }
     for (int k = 0; k < n; k += 6) {
       if (!placer.chance(0.35f)) continue;
       const StreetPoint& s = street[k];
       const Eigen::Vector2f out = float(side) * s.left;
-      placer.tree(s.position + out * (sidewalk_edge + placer.uniform(4.0f, 35.0f)) + s.tangent * placer.uniform(-3, 3),
+      placer.tree(s.position + out * (sidewalk_edge + placer.uniform(4.0f, 35.0f)) +
+                      s.tangent * placer.uniform(-3, 3),
                   sidewalk_edge + 1.0f);
     }
   }
@@ -341,7 +370,9 @@ Surface World::surfaceAt(const RayHit& hit) const {
       return {Material::kFacade, object.colour * (0.92f + 0.16f * grain)};
     }
     case Material::kRoof: {
-      const float stripe = std::fmod(std::abs(p.x() + p.y()), object.pattern) < 0.5f * object.pattern ? 0.93f : 1.03f;
+      const float stripe =
+          std::fmod(std::abs(p.x() + p.y()), object.pattern) < 0.5f * object.pattern ? 0.93f
+                                                                                     : 1.03f;
       return {Material::kRoof, object.colour * stripe * (0.9f + 0.2f * grain)};
     }
     case Material::kFoliage:

@@ -14,10 +14,12 @@ class Draw {
     return c;
   }
   // A palette of `n` colours around one of the area's `bases`.
-  std::vector<Eigen::Vector3f> palette(const std::vector<Eigen::Vector3f>& bases, int n, float spread) {
+  std::vector<Eigen::Vector3f> palette(const std::vector<Eigen::Vector3f>& bases, int n,
+                                       float spread) {
     std::vector<Eigen::Vector3f> out;
     for (int i = 0; i < n; ++i) {
-      out.push_back(colour(bases[std::uniform_int_distribution<std::size_t>(0, bases.size() - 1)(rng_)], spread));
+      out.push_back(colour(
+          bases[std::uniform_int_distribution<std::size_t>(0, bases.size() - 1)(rng_)], spread));
     }
     return out;
   }
@@ -43,13 +45,17 @@ WorldStyle drawWorldStyle(std::uint64_t area_seed) {
   s.conifer = d.colour({0.08f, 0.24f, 0.1f}, 0.04f);
   s.hedge = d.colour({0.12f, 0.3f, 0.1f}, 0.05f);
   // Each area keeps two or three facade and roof families, as city districts do.
-  s.facades = d.palette({d.colour({0.8f, 0.75f, 0.65f}, 0.15f), d.colour({0.6f, 0.45f, 0.35f}, 0.15f),
-                         d.colour({0.75f, 0.78f, 0.8f}, 0.1f)},
-                        6, 0.06f);
+  s.facades =
+      d.palette({d.colour({0.8f, 0.75f, 0.65f}, 0.15f), d.colour({0.6f, 0.45f, 0.35f}, 0.15f),
+                 d.colour({0.75f, 0.78f, 0.8f}, 0.1f)},
+                6, 0.06f);
   s.roofs = d.palette({d.colour({0.55f, 0.2f, 0.12f}, 0.1f), d.colour({0.3f, 0.3f, 0.32f}, 0.08f),
                        d.colour({0.5f, 0.48f, 0.45f}, 0.1f)},
                       5, 0.05f);
-  s.cars = d.palette({{0.8f, 0.8f, 0.82f}, {0.1f, 0.1f, 0.12f}, {0.5f, 0.1f, 0.1f}, {0.15f, 0.2f, 0.45f},
+  s.cars = d.palette({{0.8f, 0.8f, 0.82f},
+                      {0.1f, 0.1f, 0.12f},
+                      {0.5f, 0.1f, 0.1f},
+                      {0.15f, 0.2f, 0.45f},
                       {0.45f, 0.45f, 0.45f}},
                      8, 0.05f);
 

@@ -10,18 +10,19 @@ namespace pidloc::sim {
 
 struct WorldStyle {
   // Palettes, linear RGB in [0, 1].
-  Eigen::Vector3f asphalt, marking, sidewalk, kerb, grass, field, soil, trunk, foliage, conifer, hedge;
+  Eigen::Vector3f asphalt, marking, sidewalk, kerb, grass, field, soil, trunk, foliage, conifer,
+      hedge;
   std::vector<Eigen::Vector3f> facades, roofs, cars;
 
   // Streets.
-  float lane_width = 3.5f;        // m; the vehicle drives in the right of two lanes
-  float parking_width = 2.0f;     // m of parking strip beyond each lane (0: none)
-  float sidewalk_width = 2.5f;    // m
+  float lane_width = 3.5f;                    // m; the vehicle drives in the right of two lanes
+  float parking_width = 2.0f;                 // m of parking strip beyond each lane (0: none)
+  float sidewalk_width = 2.5f;                // m
   float dash_length = 3.0f, dash_gap = 6.0f;  // centre line
-  float texture_contrast = 0.15f; // amplitude of albedo noise
+  float texture_contrast = 0.15f;             // amplitude of albedo noise
 
   // Buildings.
-  float building_frontage = 0.7f;   // fraction of the street front occupied by buildings
+  float building_frontage = 0.7f;  // fraction of the street front occupied by buildings
   float setback_min = 1.0f, setback_max = 6.0f;
   float length_min = 8.0f, length_max = 24.0f, depth_min = 8.0f, depth_max = 16.0f;
   float height_min = 5.0f, height_max = 18.0f;
@@ -45,7 +46,7 @@ struct WorldStyle {
   Eigen::Vector3f sat_gain = Eigen::Vector3f::Ones(), sat_bias = Eigen::Vector3f::Zero();
   float sat_blur_px = 0.7f;
   int sat_jpeg_quality = 75;
-  float sat_shift_m = 0.3f;        // misregistration
+  float sat_shift_m = 0.3f;  // misregistration
   float sat_rotation_deg = 0.1f;
 };
 

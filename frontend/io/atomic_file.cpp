@@ -1,8 +1,9 @@
 #include "frontend/io/atomic_file.h"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <fstream>
-#include <unistd.h>
 
 #include "frontend/io/data_error.h"
 
@@ -31,7 +32,8 @@ void writeThroughTemporary(const fs::path& path,
     std::error_code ec;
     if (!fs::exists(temporary, ec)) throw DataError(path.string(), "", "a written file", "none");
     fs::rename(temporary, path, ec);
-    if (ec) throw DataError(path.string(), "", "a file that can be renamed into place", ec.message());
+    if (ec)
+      throw DataError(path.string(), "", "a file that can be renamed into place", ec.message());
   } catch (...) {
     std::error_code ignored;
     fs::remove(temporary, ignored);
@@ -50,7 +52,8 @@ void writeFileAtomically(const fs::path& path, const std::function<void(std::ost
 }
 
 void writeFileAtomically(const fs::path& path, std::string_view contents) {
-  writeFileAtomically(path, [&](std::ostream& out) { out.write(contents.data(), contents.size()); });
+  writeFileAtomically(path,
+                      [&](std::ostream& out) { out.write(contents.data(), contents.size()); });
 }
 
 }  // namespace pidloc

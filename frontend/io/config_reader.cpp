@@ -35,7 +35,8 @@ void collectKeys(const YAML::Node& node, const std::string& prefix,
                  std::vector<std::pair<std::string, YAML::Node>>* keys) {
   if (!node.IsMap()) return;
   for (const auto& item : node) {
-    const std::string key = prefix.empty() ? item.first.Scalar() : prefix + "." + item.first.Scalar();
+    const std::string key =
+        prefix.empty() ? item.first.Scalar() : prefix + "." + item.first.Scalar();
     keys->emplace_back(key, item.first);
     collectKeys(item.second, key, keys);
   }
@@ -54,7 +55,8 @@ ConfigFile ConfigFile::parse(const std::string& text, const std::string& source)
                     "valid YAML", e.msg);
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw DataError(source, "", "a YAML mapping of keys at the top level", shown(root));
+  if (!root.IsMap())
+    throw DataError(source, "", "a YAML mapping of keys at the top level", shown(root));
   file.state_->root = std::make_shared<YAML::Node>(root);
   return file;
 }
@@ -63,11 +65,17 @@ ConfigFile ConfigFile::load(const std::filesystem::path& path) {
   return parse(readTextFile(path), path.string());
 }
 
-ConfigFile ConfigFile::empty(const std::string& source) { return parse("", source); }
+ConfigFile ConfigFile::empty(const std::string& source) {
+  return parse("", source);
+}
 
-const std::string& ConfigFile::source() const { return state_->source; }
+const std::string& ConfigFile::source() const {
+  return state_->source;
+}
 
-ConfigSection ConfigFile::root() { return ConfigSection(state_, state_->root, ""); }
+ConfigSection ConfigFile::root() {
+  return ConfigSection(state_, state_->root, "");
+}
 
 void ConfigFile::finish() const {
   std::vector<std::pair<std::string, YAML::Node>> keys;
@@ -100,7 +108,8 @@ std::shared_ptr<YAML::Node> ConfigSection::child(const std::string& key) const {
 
 void ConfigSection::fail(const std::string& key, const std::string& expected,
                          const std::string& found) const {
-  const std::shared_ptr<YAML::Node> value = has(key) ? std::make_shared<YAML::Node>((*node_)[key]) : nullptr;
+  const std::shared_ptr<YAML::Node> value =
+      has(key) ? std::make_shared<YAML::Node>((*node_)[key]) : nullptr;
   throw DataError(state_->source, (value ? lineOf(*value) : "") + "key '" + dotted(key) + "'",
                   expected, found);
 }
@@ -164,8 +173,9 @@ std::string ConfigSection::text(const std::string& key, const std::string& fallb
   return s;
 }
 
-std::vector<double> ConfigSection::numbers(const std::string& key, const std::vector<double>& fallback,
-                                           std::size_t size, double min, double max) {
+std::vector<double> ConfigSection::numbers(const std::string& key,
+                                           const std::vector<double>& fallback, std::size_t size,
+                                           double min, double max) {
   const auto value = child(key);
   if (!value) return fallback;
   const std::string expected = fmt::format("a list of {} numbers in [{}, {}]", size, min, max);

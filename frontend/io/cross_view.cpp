@@ -22,8 +22,10 @@ std::vector<SplitEntry> parseSplitFile(std::string_view text, const std::string&
     const std::size_t a = name.find('/');
     const std::size_t b = a == std::string::npos ? a : name.find('/', a + 1);
     if (b == std::string::npos || name.size() < 5 || name.substr(name.size() - 4) != ".png" ||
-        name.find('/', b + 1) != std::string::npos || a == 0 || b == a + 1 || b + 5 >= name.size() + 1) {
-      throw DataError(source, place, "a name 'date/drive/frame.png'", "'" + name.substr(0, 60) + "'");
+        name.find('/', b + 1) != std::string::npos || a == 0 || b == a + 1 ||
+        b + 5 >= name.size() + 1) {
+      throw DataError(source, place, "a name 'date/drive/frame.png'",
+                      "'" + name.substr(0, 60) + "'");
     }
     SplitEntry e;
     e.date = name.substr(0, a);

@@ -9,7 +9,8 @@ namespace pidloc {
 
 class DataError : public std::runtime_error {
  public:
-  // `place` is "line 12", "byte 160", "key 'P_rect_02'", "pixel (3, 4)" or empty for the whole file.
+  // `place` is "line 12", "byte 160", "key 'P_rect_02'", "pixel (3, 4)" or empty for the whole
+  // file.
   DataError(std::string file, std::string place, std::string expected, std::string found = "");
 
   const std::string& file() const { return file_; }

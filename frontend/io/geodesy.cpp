@@ -8,13 +8,15 @@ namespace pidloc {
 
 LocalEnuFrame::LocalEnuFrame(const GeodeticPoint& origin)
     : origin_(origin),
-      cartesian_(std::make_unique<GeographicLib::LocalCartesian>(origin.lat, origin.lon, origin.alt)) {}
+      cartesian_(
+          std::make_unique<GeographicLib::LocalCartesian>(origin.lat, origin.lon, origin.alt)) {}
 LocalEnuFrame::~LocalEnuFrame() = default;
 LocalEnuFrame::LocalEnuFrame(const LocalEnuFrame& other) : LocalEnuFrame(other.origin_) {}
 LocalEnuFrame& LocalEnuFrame::operator=(const LocalEnuFrame& other) {
   if (this != &other) {
     origin_ = other.origin_;
-    cartesian_ = std::make_unique<GeographicLib::LocalCartesian>(origin_.lat, origin_.lon, origin_.alt);
+    cartesian_ =
+        std::make_unique<GeographicLib::LocalCartesian>(origin_.lat, origin_.lon, origin_.alt);
   }
   return *this;
 }
@@ -45,16 +47,15 @@ Eigen::Matrix3d LocalEnuFrame::localToOriginRotation(const GeodeticPoint& p) con
 Pose3 LocalEnuFrame::poseOf(const OxtsPacket& packet) const {
   const GeodeticPoint p{packet.lat, packet.lon, packet.alt};
   Pose3 pose = Pose3::Identity();
-  pose.linear() = localToOriginRotation(p) *
-                  rotationFromRollPitchYaw(packet.roll, packet.pitch, packet.yaw);
+  pose.linear() =
+      localToOriginRotation(p) * rotationFromRollPitchYaw(packet.roll, packet.pitch, packet.yaw);
   pose.translation() = toEnu(p);
   return pose;
 }
 
 void LocalEnuFrame::setPose(const Pose3& pose, OxtsPacket* packet) const {
   const GeodeticPoint p = toGeodetic(pose.translation());
-  const Eigen::Vector3d rpy =
-      rollPitchYawOf(localToOriginRotation(p).transpose() * pose.linear());
+  const Eigen::Vector3d rpy = rollPitchYawOf(localToOriginRotation(p).transpose() * pose.linear());
   packet->lat = p.lat;
   packet->lon = p.lon;
   packet->alt = p.alt;
@@ -63,7 +64,9 @@ void LocalEnuFrame::setPose(const Pose3& pose, OxtsPacket* packet) const {
   packet->yaw = rpy.z();
 }
 
-double mercatorScale(double lat0_deg) { return std::cos(lat0_deg * M_PI / 180.0); }
+double mercatorScale(double lat0_deg) {
+  return std::cos(lat0_deg * M_PI / 180.0);
+}
 
 Eigen::Vector2d latLonToMercator(double lat_deg, double lon_deg, double scale) {
   const double mx = scale * lon_deg * M_PI * kKittiEarthRadius / 180.0;

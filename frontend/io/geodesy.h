@@ -38,7 +38,8 @@ class LocalEnuFrame {
   // Rotation taking vectors in the local ENU frame at `point` into the origin's ENU frame.
   Eigen::Matrix3d localToOriginRotation(const GeodeticPoint& point) const;
 
-  // The IMU pose of a packet in this frame: R = M * Rz(yaw) Ry(pitch) Rx(roll), t = ENU(lat, lon, alt).
+  // The IMU pose of a packet in this frame: R = M * Rz(yaw) Ry(pitch) Rx(roll), t = ENU(lat, lon,
+  // alt).
   Pose3 poseOf(const OxtsPacket& packet) const;
   // The inverse: fills lat/lon/alt/roll/pitch/yaw of `packet` so that poseOf(packet) == pose.
   void setPose(const Pose3& pose, OxtsPacket* packet) const;

@@ -24,14 +24,16 @@ cv::Mat readImage(const std::filesystem::path& path, cv::Size expected_size) {
     throw DataError(path.string(), "", "a PNG or JPEG image", "a file OpenCV cannot decode");
   }
   if (!expected_size.empty() && image.size() != expected_size) {
-    throw DataError(path.string(), "", fmt::format("an image of {}x{} px", expected_size.width, expected_size.height),
+    throw DataError(path.string(), "",
+                    fmt::format("an image of {}x{} px", expected_size.width, expected_size.height),
                     fmt::format("{}x{} px", image.cols, image.rows));
   }
   return image;
 }
 
 void writeImage(const std::filesystem::path& path, const cv::Mat& image) {
-  if (image.empty()) throw DataError(path.string(), "", "a non-empty image to write", "an empty one");
+  if (image.empty())
+    throw DataError(path.string(), "", "a non-empty image to write", "an empty one");
   writeThroughTemporary(path, [&](const std::filesystem::path& temporary) {
     bool ok = false;
     try {

@@ -18,8 +18,7 @@ KeyValueFile KeyValueFile::parse(std::string_view text, const std::string& sourc
     const std::string key(trim(line.text.substr(0, colon)));
     if (file.entries_.count(key)) {
       throw DataError(source, lineName(line.number), "each key once",
-                      "'" + key + "' again (first on " +
-                          lineName(file.entries_[key].line) + ")");
+                      "'" + key + "' again (first on " + lineName(file.entries_[key].line) + ")");
     }
     file.entries_[key] = {line.number, std::string(trim(line.text.substr(colon + 1)))};
   }
@@ -30,8 +29,8 @@ KeyValueFile KeyValueFile::parse(std::string_view text, const std::string& sourc
 std::vector<double> KeyValueFile::numbers(const std::string& key, std::size_t count) const {
   const auto it = entries_.find(key);
   if (it == entries_.end()) {
-    throw DataError(source_, "key '" + key + "'", "the key '" + key + "' with " +
-                                                      std::to_string(count) + " numbers",
+    throw DataError(source_, "key '" + key + "'",
+                    "the key '" + key + "' with " + std::to_string(count) + " numbers",
                     "no such key");
   }
   return parseDoubles(it->second.value, count, source_,

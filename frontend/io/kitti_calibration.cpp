@@ -21,6 +21,19 @@ Eigen::Matrix3d checkedRotation(const KeyValueFile& file, const std::string& key
   return r;
 }
 
+// A rectified projection P = K [I | t] as KITTI writes it: fx, fy > 0 and a last row 0 0 1 t_z.
+Eigen::Matrix<double, 3, 4> checkedProjection(const KeyValueFile& file, const std::string& key) {
+  const Eigen::Matrix<double, 3, 4> p = file.matrix<3, 4>(key);
+  if (!(p(0, 0) > 0.0) || !(p(1, 1) > 0.0) || p(1, 0) != 0.0 || p(2, 0) != 0.0 || p(2, 1) != 0.0 ||
+      p(2, 2) != 1.0) {
+    throw DataError(file.source(), "key '" + key + "'",
+                    "a projection [fx 0 cx tx; 0 fy cy ty; 0 0 1 tz] with fx, fy > 0",
+                    fmt::format("fx = {}, fy = {}, last row {} {} {}", p(0, 0), p(1, 1), p(2, 0),
+                                p(2, 1), p(2, 2)));
+  }
+  return p;
+}
+
 std::string cameraKey(const char* prefix, int camera) {
   return fmt::format("{}_{:02d}", prefix, camera);
 }
@@ -29,11 +42,14 @@ template <typename Matrix>
 std::string joinRowMajor(const Matrix& m) {
   std::string out;
   for (int r = 0; r < m.rows(); ++r)
-    for (int c = 0; c < m.cols(); ++c) out += fmt::format("{}{:.6e}", out.empty() ? "" : " ", m(r, c));
+    for (int c = 0; c < m.cols(); ++c)
+      out += fmt::format("{}{:.6e}", out.empty() ? "" : " ", m(r, c));
   return out;
 }
 
-Eigen::Matrix<double, 3, 4> toMatrix34(const Pose3& pose) { return pose.matrix().topRows<3>(); }
+Eigen::Matrix<double, 3, 4> toMatrix34(const Pose3& pose) {
+  return pose.matrix().topRows<3>();
+}
 }  // namespace
 
 Pose3 RigidCalibration::transform() const {
@@ -55,7 +71,7 @@ CamToCamCalibration parseCamToCamCalibration(std::string_view text, const std::s
     cam.T = file.matrix<3, 1>(cameraKey("T", i));
     cam.rectified_size = file.matrix<2, 1>(cameraKey("S_rect", i));
     cam.R_rect = checkedRotation(file, cameraKey("R_rect", i));
-    cam.P_rect = file.matrix<3, 4>(cameraKey("P_rect", i));
+    cam.P_rect = checkedProjection(file, cameraKey("P_rect", i));
   }
   return calibration;
 }
@@ -71,7 +87,7 @@ RigidCalibration parseRigidCalibration(std::string_view text, const std::string&
 OdometryCalibration parseOdometryCalibration(std::string_view text, const std::string& source) {
   const KeyValueFile file = KeyValueFile::parse(text, source);
   OdometryCalibration calibration;
-  for (int i = 0; i < 4; ++i) calibration.P[i] = file.matrix<3, 4>(fmt::format("P{}", i));
+  for (int i = 0; i < 4; ++i) calibration.P[i] = checkedProjection(file, fmt::format("P{}", i));
   const Eigen::Matrix<double, 3, 4> tr = file.matrix<3, 4>("Tr");
   const Eigen::Matrix3d r = tr.leftCols<3>();
   if (!isRotation(r, kRotationTolerance)) {
@@ -102,7 +118,8 @@ void writeCamToCamCalibration(const std::filesystem::path& path, const CamToCamC
     out += fmt::format("{}: {}\n", cameraKey("D", i), joinRowMajor(cam.D.transpose()));
     out += fmt::format("{}: {}\n", cameraKey("R", i), joinRowMajor(cam.R));
     out += fmt::format("{}: {}\n", cameraKey("T", i), joinRowMajor(cam.T.transpose()));
-    out += fmt::format("{}: {}\n", cameraKey("S_rect", i), joinRowMajor(cam.rectified_size.transpose()));
+    out += fmt::format("{}: {}\n", cameraKey("S_rect", i),
+                       joinRowMajor(cam.rectified_size.transpose()));
     out += fmt::format("{}: {}\n", cameraKey("R_rect", i), joinRowMajor(cam.R_rect));
     out += fmt::format("{}: {}\n", cameraKey("P_rect", i), joinRowMajor(cam.P_rect));
   }
@@ -124,6 +141,11 @@ void writeOdometryCalibration(const std::filesystem::path& path, const OdometryC
 void splitRectifiedProjection(const Eigen::Matrix<double, 3, 4>& p, Eigen::Matrix3d* k,
                               Eigen::Vector3d* t) {
   *k = p.leftCols<3>();
+  if (!((*k)(0, 0) > 0.0) || !((*k)(1, 1) > 0.0) || (*k)(2, 2) != 1.0 || (*k)(1, 0) != 0.0 ||
+      (*k)(2, 0) != 0.0 || (*k)(2, 1) != 0.0) {
+    throw std::invalid_argument(
+        "a rectified projection needs K = [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+  }
   *t = k->inverse() * p.col(3);
 }
 

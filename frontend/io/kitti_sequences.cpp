@@ -31,7 +31,8 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
 
   camera_.K = cam.cameras[2].P_rect.leftCols<3>();
   camera_.velo_to_camera = velodyneToRectifiedCamera(cam, velo_to_cam, 2);
-  camera_.image_size = cv::Size(int(cam.cameras[2].rectified_size.x()), int(cam.cameras[2].rectified_size.y()));
+  camera_.image_size =
+      cv::Size(int(cam.cameras[2].rectified_size.x()), int(cam.cameras[2].rectified_size.y()));
 
   scan_files_ = listFrames(drive / "velodyne_points" / "data", ".bin");
   const fs::path stamps_file = drive / "velodyne_points" / "timestamps.txt";
@@ -42,7 +43,8 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
   std::vector<OxtsPacket> packets;
   const fs::path oxts_dir = drive / "oxts" / "data";
   std::error_code ec;
-  if (fs::exists(drive / "oxts" / "dataformat.txt", ec)) checkOxtsDataFormat(drive / "oxts" / "dataformat.txt");
+  if (fs::exists(drive / "oxts" / "dataformat.txt", ec))
+    checkOxtsDataFormat(drive / "oxts" / "dataformat.txt");
   for (const fs::path& scan : scan_files_) {
     image_files_.push_back(drive / "image_02" / "data" / (scan.stem().string() + ".png"));
     packets.push_back(readOxtsPacket(oxts_dir / (scan.stem().string() + ".txt")));
@@ -60,6 +62,7 @@ KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
   Eigen::Vector3d offset;
   splitRectifiedProjection(calibration.P[2], &camera_.K, &offset);
   camera_.velo_to_camera = Eigen::Translation3d(offset) * calibration.velo_to_cam;
+  body_from_lidar_ = calibration.velo_to_cam;
 
   scan_files_ = listFrames(sequence / "velodyne", ".bin");
   times_ = readTimes(sequence / "times.txt");
@@ -73,9 +76,9 @@ KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
     if (!first.empty()) camera_.image_size = first.size();
   }
 
-  const fs::path candidates[] = {sequence / "poses.txt",
-                                 sequence.parent_path().parent_path() / "poses" /
-                                     (sequence.filename().string() + ".txt")};
+  const fs::path candidates[] = {
+      sequence / "poses.txt",
+      sequence.parent_path().parent_path() / "poses" / (sequence.filename().string() + ".txt")};
   for (const fs::path& file : candidates) {
     if (!fs::is_regular_file(file, ec)) continue;
     const Trajectory camera_poses = readTrajectory(file, TrajectoryFormat::kKitti);

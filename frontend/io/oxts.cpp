@@ -43,9 +43,9 @@ constexpr const char* kDataFormat[kOxtsFieldCount] = {
 };
 
 std::vector<double*> doubleFields(OxtsPacket& p) {
-  return {&p.lat, &p.lon, &p.alt, &p.roll, &p.pitch, &p.yaw, &p.vn, &p.ve, &p.vf, &p.vl, &p.vu,
-          &p.ax,  &p.ay,  &p.az,  &p.af,   &p.al,    &p.au,  &p.wx, &p.wy, &p.wz, &p.wf, &p.wl,
-          &p.wu,  &p.pos_accuracy, &p.vel_accuracy};
+  return {&p.lat, &p.lon, &p.alt, &p.roll, &p.pitch, &p.yaw,          &p.vn,          &p.ve, &p.vf,
+          &p.vl,  &p.vu,  &p.ax,  &p.ay,   &p.az,    &p.af,           &p.al,          &p.au, &p.wx,
+          &p.wy,  &p.wz,  &p.wf,  &p.wl,   &p.wu,    &p.pos_accuracy, &p.vel_accuracy};
 }
 std::vector<int*> integerFields(OxtsPacket& p) {
   return {&p.navstat, &p.numsats, &p.posmode, &p.velmode, &p.orimode};
@@ -54,10 +54,10 @@ std::vector<int*> integerFields(OxtsPacket& p) {
 
 const std::vector<std::string>& oxtsFieldNames() {
   static const std::vector<std::string> names = {
-      "lat", "lon", "alt", "roll", "pitch", "yaw", "vn", "ve", "vf", "vl",
-      "vu",  "ax",  "ay",  "az",   "af",    "al",  "au", "wx", "wy", "wz",
-      "wf",  "wl",  "wu",  "pos_accuracy", "vel_accuracy", "navstat", "numsats",
-      "posmode", "velmode", "orimode"};
+      "lat",          "lon",     "alt",     "roll",    "pitch",   "yaw",    "vn", "ve",
+      "vf",           "vl",      "vu",      "ax",      "ay",      "az",     "af", "al",
+      "au",           "wx",      "wy",      "wz",      "wf",      "wl",     "wu", "pos_accuracy",
+      "vel_accuracy", "navstat", "numsats", "posmode", "velmode", "orimode"};
   return names;
 }
 
@@ -91,7 +91,8 @@ OxtsPacket parseOxtsPacket(std::string_view text, const std::string& source) {
     } else {
       // KITTI writes the five status fields as integers; accept "4" and also "4.0".
       const double v = parseDouble(tokens[i], source, field_place);
-      if (v != static_cast<int>(v)) throw DataError(source, field_place, "an integer", std::string(tokens[i]));
+      if (v != static_cast<int>(v))
+        throw DataError(source, field_place, "an integer", std::string(tokens[i]));
       *integers[i - doubles.size()] = static_cast<int>(v);
     }
   }

@@ -10,14 +10,14 @@
 namespace pidloc {
 
 struct OxtsPacket {
-  double lat = 0, lon = 0, alt = 0;          // deg, deg, m
-  double roll = 0, pitch = 0, yaw = 0;       // rad
-  double vn = 0, ve = 0;                     // m/s towards north / east
-  double vf = 0, vl = 0, vu = 0;             // m/s forward / left / up (vehicle frame)
-  double ax = 0, ay = 0, az = 0;             // m/s^2, IMU x / y / z
-  double af = 0, al = 0, au = 0;             // m/s^2 forward / left / up
-  double wx = 0, wy = 0, wz = 0;             // rad/s about IMU x / y / z
-  double wf = 0, wl = 0, wu = 0;             // rad/s about forward / left / up
+  double lat = 0, lon = 0, alt = 0;           // deg, deg, m
+  double roll = 0, pitch = 0, yaw = 0;        // rad
+  double vn = 0, ve = 0;                      // m/s towards north / east
+  double vf = 0, vl = 0, vu = 0;              // m/s forward / left / up (vehicle frame)
+  double ax = 0, ay = 0, az = 0;              // m/s^2, IMU x / y / z
+  double af = 0, al = 0, au = 0;              // m/s^2 forward / left / up
+  double wx = 0, wy = 0, wz = 0;              // rad/s about IMU x / y / z
+  double wf = 0, wl = 0, wu = 0;              // rad/s about forward / left / up
   double pos_accuracy = 0, vel_accuracy = 0;  // m, m/s
   int navstat = 0, numsats = 0, posmode = 0, velmode = 0, orimode = 0;
 };

@@ -30,7 +30,8 @@ PointCloud parseVelodyneScan(const char* data, std::size_t size, const std::stri
     std::memcpy(v, data + i * kPointBytes, kPointBytes);
     for (int k = 0; k < 4; ++k) {
       if (!std::isfinite(v[k])) {
-        throw DataError(source, fmt::format("byte {} (point {}, value {})", i * kPointBytes + 4 * k, i, k),
+        throw DataError(source,
+                        fmt::format("byte {} (point {}, value {})", i * kPointBytes + 4 * k, i, k),
                         "finite float32 values", fmt::format("{}", v[k]));
       }
     }

@@ -37,7 +37,9 @@ void ProgressBar::advance(std::size_t steps) {
   draw(false);
 }
 
-void ProgressBar::setStatus(std::string status) { status_ = std::move(status); }
+void ProgressBar::setStatus(std::string status) {
+  status_ = std::move(status);
+}
 
 void ProgressBar::finish() {
   if (finished_) return;
@@ -47,8 +49,8 @@ void ProgressBar::finish() {
 }
 
 std::string ProgressBar::format(const std::string& label, std::size_t done, std::size_t total,
-                                const std::string& unit, double elapsed_s, const std::string& status,
-                                int width) {
+                                const std::string& unit, double elapsed_s,
+                                const std::string& status, int width) {
   const double fraction = total ? double(done) / double(total) : 1.0;
   const int filled = static_cast<int>(fraction * width);
   std::string bar(filled, '=');
@@ -67,11 +69,13 @@ void ProgressBar::draw(bool force) {
   const int decile = total_ ? static_cast<int>(10 * done_ / total_) : 10;
   if (interactive_) {
     if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    std::fprintf(stderr, "\r%s\033[K", format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());
+    std::fprintf(stderr, "\r%s\033[K",
+                 format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());
   } else {
     if (!force && decile == last_decile_) return;
     if (done_ == last_drawn_) return;
-    std::fprintf(stderr, "%s\n", format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());
+    std::fprintf(stderr, "%s\n",
+                 format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());
   }
   std::fflush(stderr);
   last_draw_ = now;

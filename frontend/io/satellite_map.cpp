@@ -21,7 +21,9 @@ void registerGdal() {
   });
 }
 
-void closeDataset(GDALDataset* dataset) { GDALClose(dataset); }
+void closeDataset(GDALDataset* dataset) {
+  GDALClose(dataset);
+}
 
 std::string lastGdalError() {
   const char* message = CPLGetLastErrorMsg();
@@ -61,7 +63,8 @@ SatelliteMap SatelliteMap::open(const std::filesystem::path& path) {
   registerGdal();
   const std::string name = path.string();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw DataError(name, "", "a GeoTIFF file", "no such file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw DataError(name, "", "a GeoTIFF file", "no such file");
   GDALDataset* raw = static_cast<GDALDataset*>(GDALOpen(name.c_str(), GA_ReadOnly));
   if (!raw) throw DataError(name, "", "a raster GDAL can open (GeoTIFF)", lastGdalError());
   SatelliteMap map;
@@ -73,8 +76,9 @@ SatelliteMap SatelliteMap::open(const std::filesystem::path& path) {
     throw DataError(name, "geotransform", "a georeferenced raster", "no geotransform");
   }
   if (gt[2] != 0.0 || gt[4] != 0.0 || gt[1] <= 0.0 || gt[5] >= 0.0) {
-    throw DataError(name, "geotransform", "a north-up raster (no rotation, x east, y south)",
-                    fmt::format("[{}, {}, {}, {}, {}, {}]", gt[0], gt[1], gt[2], gt[3], gt[4], gt[5]));
+    throw DataError(
+        name, "geotransform", "a north-up raster (no rotation, x east, y south)",
+        fmt::format("[{}, {}, {}, {}, {}, {}]", gt[0], gt[1], gt[2], gt[3], gt[4], gt[5]));
   }
   if (std::abs(gt[1] + gt[5]) > 1e-9 * gt[1]) {
     throw DataError(name, "geotransform", "square pixels", fmt::format("{} x {} m", gt[1], -gt[5]));
@@ -87,7 +91,8 @@ SatelliteMap SatelliteMap::open(const std::filesystem::path& path) {
   }
   for (int b = 1; b <= map.bands_; ++b) {
     if (raw->GetRasterBand(b)->GetRasterDataType() != GDT_Byte) {
-      throw DataError(name, fmt::format("band {}", b), "8-bit samples", GDALGetDataTypeName(raw->GetRasterBand(b)->GetRasterDataType()));
+      throw DataError(name, fmt::format("band {}", b), "8-bit samples",
+                      GDALGetDataTypeName(raw->GetRasterBand(b)->GetRasterDataType()));
     }
   }
   map.metres_per_pixel_ = gt[1];
@@ -104,10 +109,12 @@ void SatelliteMap::write(const std::filesystem::path& path, const cv::Mat& image
                          const Eigen::Vector2d& top_left) {
   registerGdal();
   if (image.empty() || image.type() != CV_8UC3) {
-    throw DataError(path.string(), "", "an 8-bit BGR image to write", "another type or an empty image");
+    throw DataError(path.string(), "", "an 8-bit BGR image to write",
+                    "another type or an empty image");
   }
   if (!(metres_per_pixel > 0.0) || !std::isfinite(metres_per_pixel)) {
-    throw DataError(path.string(), "", "a positive metres per pixel", fmt::format("{}", metres_per_pixel));
+    throw DataError(path.string(), "", "a positive metres per pixel",
+                    fmt::format("{}", metres_per_pixel));
   }
   writeThroughTemporary(path, [&](const std::filesystem::path& temporary) {
     GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
@@ -116,7 +123,8 @@ void SatelliteMap::write(const std::filesystem::path& path, const cv::Mat& image
     options = CSLSetNameValue(options, "COMPRESS", "DEFLATE");
     options = CSLSetNameValue(options, "TILED", "YES");
     options = CSLSetNameValue(options, "PHOTOMETRIC", "RGB");
-    GDALDataset* raw = driver->Create(temporary.string().c_str(), image.cols, image.rows, 3, GDT_Byte, options);
+    GDALDataset* raw =
+        driver->Create(temporary.string().c_str(), image.cols, image.rows, 3, GDT_Byte, options);
     CSLDestroy(options);
     if (!raw) throw DataError(path.string(), "", "a GeoTIFF GDAL can create", lastGdalError());
     std::unique_ptr<GDALDataset, void (*)(GDALDataset*)> dataset(raw, closeDataset);
@@ -128,8 +136,8 @@ void SatelliteMap::write(const std::filesystem::path& path, const cv::Mat& image
     raw->SetMetadataItem("PIDLOC_ORIGIN_ALT", fmt::format("{:.6f}", origin.alt).c_str());
     cv::Mat continuous = image.isContinuous() ? image : image.clone();
     int band_map[3] = {3, 2, 1};  // OpenCV's BGR into GeoTIFF's RGB
-    if (raw->RasterIO(GF_Write, 0, 0, image.cols, image.rows, continuous.data, image.cols, image.rows,
-                      GDT_Byte, 3, band_map, 3, 3 * image.cols, 1) != CE_None) {
+    if (raw->RasterIO(GF_Write, 0, 0, image.cols, image.rows, continuous.data, image.cols,
+                      image.rows, GDT_Byte, 3, band_map, 3, 3 * image.cols, 1) != CE_None) {
       throw DataError(path.string(), "", "a complete raster write", lastGdalError());
     }
     dataset.reset();  // flush and close before the rename
@@ -157,30 +165,36 @@ bool SatelliteMap::covers(const Eigen::Vector2d& centre, int width, int height) 
 SatelliteTile SatelliteMap::tileAround(const Eigen::Vector2d& centre, int width, int height) const {
   if (!covers(centre, width, height)) {
     const Eigen::Vector2d br = bottomRight();
-    throw DataError(path_.string(),
-                    fmt::format("tile {}x{} px centred at ({:.2f}, {:.2f}) m", width, height, centre.x(), centre.y()),
-                    fmt::format("a tile inside the map's extent east [{:.2f}, {:.2f}] m, north [{:.2f}, {:.2f}] m",
-                                top_left_.x(), br.x(), br.y(), top_left_.y()),
-                    "one reaching outside it");
+    throw DataError(
+        path_.string(),
+        fmt::format("tile {}x{} px centred at ({:.2f}, {:.2f}) m", width, height, centre.x(),
+                    centre.y()),
+        fmt::format(
+            "a tile inside the map's extent east [{:.2f}, {:.2f}] m, north [{:.2f}, {:.2f}] m",
+            top_left_.x(), br.x(), br.y(), top_left_.y()),
+        "one reaching outside it");
   }
   // Tile pixel (u, v) sits at raster pixel first + (u, v): read the covering window once, then
   // shift it by the sub-pixel remainder.
   const Eigen::Vector2d first = rasterPixelOf(centre) - Eigen::Vector2d(width / 2.0, height / 2.0);
-  const int x0 = static_cast<int>(std::floor(first.x())), y0 = static_cast<int>(std::floor(first.y()));
+  const int x0 = static_cast<int>(std::floor(first.x())),
+            y0 = static_cast<int>(std::floor(first.y()));
   const int window_w = width + 1, window_h = height + 1;
   cv::Mat window(window_h, window_w, bands_ == 3 ? CV_8UC3 : CV_8UC1);
   int band_map[3] = {3, 2, 1};
   int grey_band[1] = {1};
-  if (dataset_->RasterIO(GF_Read, x0, y0, window_w, window_h, window.data, window_w, window_h, GDT_Byte,
-                         bands_, bands_ == 3 ? band_map : grey_band, bands_, bands_ * window_w, 1) != CE_None) {
-    throw DataError(path_.string(), fmt::format("window ({}, {}) {}x{} px", x0, y0, window_w, window_h),
+  if (dataset_->RasterIO(GF_Read, x0, y0, window_w, window_h, window.data, window_w, window_h,
+                         GDT_Byte, bands_, bands_ == 3 ? band_map : grey_band, bands_,
+                         bands_ * window_w, 1) != CE_None) {
+    throw DataError(path_.string(),
+                    fmt::format("window ({}, {}) {}x{} px", x0, y0, window_w, window_h),
                     "a readable raster", lastGdalError());
   }
   if (bands_ == 1) cv::cvtColor(window, window, cv::COLOR_GRAY2BGR);
   const cv::Matx23d shift(1, 0, first.x() - x0, 0, 1, first.y() - y0);
   SatelliteTile tile;
-  cv::warpAffine(window, tile.image, shift, cv::Size(width, height), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_REPLICATE);
+  cv::warpAffine(window, tile.image, shift, cv::Size(width, height),
+                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
   tile.centre = centre;
   tile.metres_per_pixel = metres_per_pixel_;
   return tile;

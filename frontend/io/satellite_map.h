@@ -12,8 +12,8 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "frontend/io/geodesy.h"
 #include "frontend/io/satellite_tile.h"

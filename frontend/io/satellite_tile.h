@@ -12,8 +12,8 @@
 namespace pidloc {
 
 struct SatelliteTile {
-  cv::Mat image;                                          // 8-bit BGR
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();       // map frame (east, north), metres
+  cv::Mat image;                                     // 8-bit BGR
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // map frame (east, north), metres
   double metres_per_pixel = 0.2;
 
   Eigen::Vector2d pixelOf(const Eigen::Vector2d& map_point) const {

@@ -13,19 +13,23 @@ namespace fs = std::filesystem;
 
 std::unique_ptr<Sequence> Sequence::open(const fs::path& path) {
   std::error_code ec;
-  if (!fs::is_directory(path, ec)) throw DataError(path.string(), "", "a sequence folder", "no such folder");
+  if (!fs::is_directory(path, ec))
+    throw DataError(path.string(), "", "a sequence folder", "no such folder");
   if (fs::is_directory(path / "velodyne_points", ec) && fs::is_directory(path / "oxts", ec)) {
     return std::make_unique<KittiRawDrive>(path);
   }
   if (fs::is_directory(path / "velodyne", ec) && fs::exists(path / "calib.txt", ec)) {
     return std::make_unique<KittiOdometrySequence>(path);
   }
-  throw DataError(path.string(), "",
-                  "a KITTI raw drive (velodyne_points/, oxts/) or odometry sequence (velodyne/, calib.txt)",
-                  "neither");
+  throw DataError(
+      path.string(), "",
+      "a KITTI raw drive (velodyne_points/, oxts/) or odometry sequence (velodyne/, calib.txt)",
+      "neither");
 }
 
-PointCloud Sequence::scan(std::size_t frame) const { return readVelodyneScan(scan_files_.at(frame)); }
+PointCloud Sequence::scan(std::size_t frame) const {
+  return readVelodyneScan(scan_files_.at(frame));
+}
 
 bool Sequence::hasImage(std::size_t frame) const {
   std::error_code ec;
@@ -38,13 +42,16 @@ cv::Mat Sequence::image(std::size_t frame) const {
 
 std::vector<fs::path> listFrames(const fs::path& folder, const std::string& extension) {
   std::error_code ec;
-  if (!fs::is_directory(folder, ec)) throw DataError(folder.string(), "", "a folder of " + extension + " files", "no such folder");
+  if (!fs::is_directory(folder, ec))
+    throw DataError(folder.string(), "", "a folder of " + extension + " files", "no such folder");
   std::vector<fs::path> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(folder, ec)) {
-    if (entry.is_regular_file() && entry.path().extension() == extension) files.push_back(entry.path());
+    if (entry.is_regular_file() && entry.path().extension() == extension)
+      files.push_back(entry.path());
   }
   if (ec) throw DataError(folder.string(), "", "a readable folder", ec.message());
-  if (files.empty()) throw DataError(folder.string(), "", "at least one " + extension + " file", "an empty folder");
+  if (files.empty())
+    throw DataError(folder.string(), "", "at least one " + extension + " file", "an empty folder");
   std::sort(files.begin(), files.end());
   return files;
 }

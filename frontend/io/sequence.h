@@ -6,8 +6,8 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +48,10 @@ class Sequence {
   // Ground-truth LiDAR poses in the sequence's map frame, one per frame, when the sequence has
   // them (OXTS for raw drives: East-North-Up at the first packet; poses/XX.txt for odometry).
   const std::optional<std::vector<Pose3>>& groundTruth() const { return ground_truth_; }
+  // The frame whose poses the layout's own ground-truth files hold, from the LiDAR: camera 0
+  // for odometry sequences (poses/XX.txt), the LiDAR itself otherwise. A LiDAR trajectory T
+  // becomes B T B^-1 in that frame, so it compares with those files directly.
+  const Pose3& groundTruthBodyFromLidar() const { return body_from_lidar_; }
 
  protected:
   Sequence() = default;
@@ -57,6 +61,7 @@ class Sequence {
   std::vector<double> times_;
   CameraRig camera_;
   std::optional<std::vector<Pose3>> ground_truth_;
+  Pose3 body_from_lidar_ = Pose3::Identity();
 };
 
 // The sorted files with `extension` in `folder`; a missing or empty folder is a DataError.

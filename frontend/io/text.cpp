@@ -30,7 +30,9 @@ Buffer readFile(const std::filesystem::path& path) {
 }
 }  // namespace
 
-std::string readTextFile(const std::filesystem::path& path) { return readFile<std::string>(path); }
+std::string readTextFile(const std::filesystem::path& path) {
+  return readFile<std::string>(path);
+}
 std::vector<char> readBinaryFile(const std::filesystem::path& path) {
   return readFile<std::vector<char>>(path);
 }
@@ -49,7 +51,9 @@ std::vector<TextLine> splitLines(std::string_view text) {
   return lines;
 }
 
-bool isBlank(std::string_view line) { return trim(line).empty(); }
+bool isBlank(std::string_view line) {
+  return trim(line).empty();
+}
 
 std::string_view trim(std::string_view text) {
   const char* ws = " \t\r\n\f\v";
@@ -116,6 +120,8 @@ std::vector<double> parseDoubles(std::string_view text, std::size_t count,
   return values;
 }
 
-std::string lineName(std::size_t number) { return "line " + std::to_string(number); }
+std::string lineName(std::size_t number) {
+  return "line " + std::to_string(number);
+}
 
 }  // namespace pidloc

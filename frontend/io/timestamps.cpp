@@ -53,12 +53,14 @@ Timestamp Timestamp::fromSeconds(double seconds) {
   return t;
 }
 
-Timestamp parseTimestamp(std::string_view raw, const std::string& source, const std::string& place) {
+Timestamp parseTimestamp(std::string_view raw, const std::string& source,
+                         const std::string& place) {
   const std::string_view text = trim(raw);
   // YYYY-MM-DD HH:MM:SS[.fraction]
-  const bool shape_ok = text.size() >= 19 && text[4] == '-' && text[7] == '-' && text[10] == ' ' &&
-                        text[13] == ':' && text[16] == ':' &&
-                        (text.size() == 19 || (text[19] == '.' && text.size() > 20 && text.size() <= 29));
+  const bool shape_ok =
+      text.size() >= 19 && text[4] == '-' && text[7] == '-' && text[10] == ' ' && text[13] == ':' &&
+      text[16] == ':' &&
+      (text.size() == 19 || (text[19] == '.' && text.size() > 20 && text.size() <= 29));
   if (!shape_ok) {
     throw DataError(source, place, "a timestamp 'YYYY-MM-DD HH:MM:SS.nnnnnnnnn'",
                     "'" + std::string(text.substr(0, 40)) + "'");
@@ -75,7 +77,8 @@ Timestamp parseTimestamp(std::string_view raw, const std::string& source, const 
   if (text.size() > 20) {
     const std::string_view fraction = text.substr(20);
     long long nanos = parseInteger(fraction, source, place);
-    if (nanos < 0) throw DataError(source, place, "digits after the decimal point", std::string(fraction));
+    if (nanos < 0)
+      throw DataError(source, place, "digits after the decimal point", std::string(fraction));
     for (std::size_t i = fraction.size(); i < 9; ++i) nanos *= 10;
     t.nanoseconds = static_cast<std::int32_t>(nanos);
   }
@@ -83,7 +86,8 @@ Timestamp parseTimestamp(std::string_view raw, const std::string& source, const 
 }
 
 std::string formatTimestamp(const Timestamp& t) {
-  const std::int64_t days = t.unix_seconds >= 0 ? t.unix_seconds / 86400 : (t.unix_seconds - 86399) / 86400;
+  const std::int64_t days =
+      t.unix_seconds >= 0 ? t.unix_seconds / 86400 : (t.unix_seconds - 86399) / 86400;
   const std::int64_t rest = t.unix_seconds - days * 86400;
   std::int64_t y;
   unsigned m, d;
@@ -96,7 +100,12 @@ std::vector<Timestamp> parseTimestamps(std::string_view text, const std::string&
   std::vector<Timestamp> stamps;
   for (const TextLine& line : splitLines(text)) {
     if (isBlank(line.text)) continue;
-    stamps.push_back(parseTimestamp(line.text, source, lineName(line.number)));
+    const Timestamp t = parseTimestamp(line.text, source, lineName(line.number));
+    if (!stamps.empty() && t.seconds() < stamps.back().seconds()) {
+      throw DataError(source, lineName(line.number), "non-decreasing timestamps",
+                      formatTimestamp(t) + " after " + formatTimestamp(stamps.back()));
+    }
+    stamps.push_back(t);
   }
   if (stamps.empty()) throw DataError(source, "", "at least one timestamp", "an empty file");
   return stamps;

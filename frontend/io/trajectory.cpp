@@ -20,10 +20,10 @@ bool isDataLine(std::string_view line) {
 Eigen::Matrix3d checkedRotation(const Eigen::Matrix3d& r, const std::string& source,
                                 const std::string& place) {
   if (!isRotation(r, kRotationTolerance)) {
-    throw DataError(source, place, "an orthonormal rotation with determinant +1",
-                    fmt::format("|R^T R - I| = {:.3g}, det = {:.6g}",
-                                (r.transpose() * r - Eigen::Matrix3d::Identity()).norm(),
-                                r.determinant()));
+    throw DataError(
+        source, place, "an orthonormal rotation with determinant +1",
+        fmt::format("|R^T R - I| = {:.3g}, det = {:.6g}",
+                    (r.transpose() * r - Eigen::Matrix3d::Identity()).norm(), r.determinant()));
   }
   return nearestRotation(r);
 }
@@ -101,9 +101,9 @@ Trajectory readTrajectory(const std::filesystem::path& path,
 void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajectory,
                      TrajectoryFormat format) {
   if (!trajectory.stamps.empty() && trajectory.stamps.size() != trajectory.poses.size()) {
-    throw DataError(path.string(), "", "one timestamp per pose",
-                    fmt::format("{} stamps for {} poses", trajectory.stamps.size(),
-                                trajectory.poses.size()));
+    throw DataError(
+        path.string(), "", "one timestamp per pose",
+        fmt::format("{} stamps for {} poses", trajectory.stamps.size(), trajectory.poses.size()));
   }
   std::string out;
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
@@ -111,10 +111,11 @@ void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajec
     const Eigen::Matrix3d r = p.linear();
     const Eigen::Vector3d t = p.translation();
     if (format == TrajectoryFormat::kKitti) {
-      out += fmt::format("{:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} "
-                         "{:.9e} {:.9e}\n",
-                         r(0, 0), r(0, 1), r(0, 2), t.x(), r(1, 0), r(1, 1), r(1, 2), t.y(),
-                         r(2, 0), r(2, 1), r(2, 2), t.z());
+      out += fmt::format(
+          "{:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} "
+          "{:.9e} {:.9e}\n",
+          r(0, 0), r(0, 1), r(0, 2), t.x(), r(1, 0), r(1, 1), r(1, 2), t.y(), r(2, 0), r(2, 1),
+          r(2, 2), t.z());
     } else {
       const Eigen::Quaterniond q(r);
       const double stamp = trajectory.hasStamps() ? trajectory.stamps[i] : double(i);
@@ -132,7 +133,8 @@ std::vector<double> parseTimes(std::string_view text, const std::string& source)
     const std::string place = lineName(line.number);
     const double t = parseDoubles(line.text, 1, source, place).front();
     if (!times.empty() && t < times.back()) {
-      throw DataError(source, place, "non-decreasing times", fmt::format("{} after {}", t, times.back()));
+      throw DataError(source, place, "non-decreasing times",
+                      fmt::format("{} after {}", t, times.back()));
     }
     times.push_back(t);
   }

@@ -76,6 +76,12 @@ double LidarOdometry::intervalRatio(std::optional<double> time) const {
 OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
                                            std::vector<double> timestamps,
                                            std::optional<double> time) {
+  // Checked before any state changes: timestamps for some other scan are a caller's bug.
+  if (!timestamps.empty() && timestamps.size() != points.size()) {
+    throw std::invalid_argument("LidarOdometry::registerFrame: " + std::to_string(timestamps.size()) +
+                                " timestamps for " + std::to_string(points.size()) +
+                                " points (give one per point, or none for azimuth times)");
+  }
   OdometryFrame frame;
   frame.index = frames_++;
   frame.input_points = points.size();
@@ -115,9 +121,16 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
     // Nothing to register against: the scan starts the map where the prediction puts it.
     map_.update(map_points, prediction);
     frame.flags |= kOdometryInitial;
-    frame.reason = frames_ == 1 ? "first scan" : "map restarted";
-    frame.covariance = diagonalCovariance(config_.floor_sigma_translation,
-                                          config_.floor_sigma_rotation_deg * kDegree);
+    frame.reason = map_started_ ? "map restarted" : "first scan";
+    // After a restart the motion is only the constant-velocity guess: say so, with the failed
+    // frames' covariance, so that a back end does not trust it.
+    const bool restarted = map_started_;
+    map_started_ = true;
+    if (restarted) frame.flags |= kOdometryFailed;
+    frame.covariance = restarted ? diagonalCovariance(config_.failed_sigma_translation,
+                                                        config_.failed_sigma_rotation_deg * kDegree)
+                                   : diagonalCovariance(config_.floor_sigma_translation,
+                                                        config_.floor_sigma_rotation_deg * kDegree);
     frame.sigma = config_.initial_threshold;
     consecutive_failures_ = 0;
     finish(prediction);

@@ -121,6 +121,7 @@ class LidarOdometry {
   double last_dt_ = 0.0;
   bool has_velocity_ = false;  // last_motion_ comes from two registered poses
   bool has_moved_ = false;
+  bool map_started_ = false;  // a map existed once: an empty map now means a restart
   int consecutive_failures_ = 0;
   std::size_t frames_ = 0;
 };

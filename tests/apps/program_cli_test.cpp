@@ -1,13 +1,13 @@
 // The pidloc program as a user meets it: every subcommand has --help, bad arguments give a
 // one-line reason and a non-zero exit, and no subcommand is a placeholder.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 namespace {
@@ -24,7 +24,8 @@ Result run(const std::string& arguments) {
   if (!pipe) return {-1, "popen failed"};
   std::array<char, 4096> buffer{};
   std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.output.append(buffer.data(), n);
   const int status = pclose(pipe);
   result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
@@ -55,7 +56,9 @@ TEST(Program, ListsItsSubcommands) {
   EXPECT_EQ(help.status, 0);
   const std::vector<std::string> names = subcommands();
   for (const char* expected : {"simulate", "odometry", "traj-eval"}) {
-    EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected << " missing:\n" << help.output;
+    EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end())
+        << expected << " missing:\n"
+        << help.output;
   }
 }
 
@@ -72,7 +75,8 @@ TEST(Program, BadArgumentsGiveOneLineAndNonZeroExit) {
   for (const std::string& name : subcommands()) {
     const Result bad = run(name + " --no-such-option 3");
     EXPECT_NE(bad.status, 0) << name;
-    EXPECT_EQ(std::count(bad.output.begin(), bad.output.end(), '\n'), 1) << name << ":\n" << bad.output;
+    EXPECT_EQ(std::count(bad.output.begin(), bad.output.end(), '\n'), 1) << name << ":\n"
+                                                                         << bad.output;
   }
   EXPECT_NE(run("").status, 0);
   const Result unknown = run("teleport");

@@ -1,5 +1,4 @@
 #include "frontend/io/kitti_calibration.h"
-
 #include "frontend/io/text.h"
 #include "test_support.h"
 
@@ -67,8 +66,16 @@ TEST(Calibration, WrongCountsAndBadLinesAreErrors) {
                   {"line 2", "key 'T'", "3 numbers", "2"});
   expectDataError([] { parseRigidCalibration("R: 1 0 0 0 1 0 0 0 2\nT: 1 2 3\n", "c.txt"); },
                   {"key 'R'", "orthonormal"});
-  expectDataError([] { parseRigidCalibration("no colon here\n", "c.txt"); }, {"line 1", "key: values"});
+  expectDataError([] { parseRigidCalibration("no colon here\n", "c.txt"); },
+                  {"line 1", "key: values"});
   expectDataError([] { parseRigidCalibration("", "c.txt"); }, {"empty"});
+}
+
+TEST(Calibration, ProjectionWithoutFocalLengthIsAnError) {
+  std::string text = readTextFile(rawDate() / "calib_cam_to_cam.txt");
+  const std::size_t at = text.find("P_rect_02: ") + std::string("P_rect_02: ").size();
+  text.replace(at, std::string("7.215377e+02").size(), "0.000000e+00");
+  expectDataError([&] { parseCamToCamCalibration(text, "cc.txt"); }, {"cc.txt", "key 'P_rect_02'", "fx, fy > 0"});
 }
 
 TEST(Calibration, WritersRoundTrip) {
@@ -76,7 +83,8 @@ TEST(Calibration, WritersRoundTrip) {
   const CamToCamCalibration cam = readCamToCamCalibration(rawDate() / "calib_cam_to_cam.txt");
   writeCamToCamCalibration(dir / "cc.txt", cam);
   const CamToCamCalibration back = readCamToCamCalibration(dir / "cc.txt");
-  for (int i = 0; i < 4; ++i) EXPECT_LT((back.cameras[i].P_rect - cam.cameras[i].P_rect).norm(), 1e-3);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_LT((back.cameras[i].P_rect - cam.cameras[i].P_rect).norm(), 1e-3);
 
   OdometryCalibration odo;
   for (int i = 0; i < 4; ++i) odo.P[i] = cam.cameras[i].P_rect;

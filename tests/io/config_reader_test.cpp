@@ -42,8 +42,10 @@ TEST(ConfigReader, UnknownKeyNamesFileLineAndKey) {
 TEST(ConfigReader, WrongTypeAndOutOfRangeAreErrors) {
   ConfigFile file = ConfigFile::parse(kConfig, "run.yaml");
   ConfigSection odometry = file.root().section("odometry");
-  expectDataError([&] { odometry.number("mode", 1.0, 0.0, 1.0); }, {"run.yaml", "line 5", "odometry.mode", "a number", "'kiss'"});
-  expectDataError([&] { odometry.number("voxel_size", 1.0, 1.0, 2.0); }, {"odometry.voxel_size", "[1, 2]", "'0.5'"});
+  expectDataError([&] { odometry.number("mode", 1.0, 0.0, 1.0); },
+                  {"run.yaml", "line 5", "odometry.mode", "a number", "'kiss'"});
+  expectDataError([&] { odometry.number("voxel_size", 1.0, 1.0, 2.0); },
+                  {"odometry.voxel_size", "[1, 2]", "'0.5'"});
   expectDataError([&] { odometry.integer("voxel_size", 1, 0, 5); }, {"an integer"});
   expectDataError([&] { odometry.flag("mode", false); }, {"true or false"});
   expectDataError([&] { odometry.text("mode", "", {"icp"}); }, {"one of 'icp'"});
@@ -52,9 +54,11 @@ TEST(ConfigReader, WrongTypeAndOutOfRangeAreErrors) {
 }
 
 TEST(ConfigReader, BrokenYamlAndMissingFileAreErrors) {
-  expectDataError([] { ConfigFile::parse("a: [1, 2\nb: 3\n", "bad.yaml"); }, {"bad.yaml", "valid YAML"});
+  expectDataError([] { ConfigFile::parse("a: [1, 2\nb: 3\n", "bad.yaml"); },
+                  {"bad.yaml", "valid YAML"});
   expectDataError([] { ConfigFile::parse("- 1\n- 2\n", "list.yaml"); }, {"list.yaml", "mapping"});
-  expectDataError([] { ConfigFile::load("/nonexistent/pidloc.yaml"); }, {"pidloc.yaml", "cannot open"});
+  expectDataError([] { ConfigFile::load("/nonexistent/pidloc.yaml"); },
+                  {"pidloc.yaml", "cannot open"});
 }
 
 TEST(ConfigReader, EveryShippedConfigIsValidYamlMapping) {

@@ -44,7 +44,8 @@ TEST(CrossView, SplitFileRoundTripAndErrors) {
   const auto back = readSplitFile(dir / "test2_files.txt");
   EXPECT_EQ(back[0].name(), "d/drv/0000000003.png");
   EXPECT_NEAR(*back[0].shift_y, -0.2, 1e-9);
-  expectDataError([] { parseSplitFile("a/b/c.png 0.1 0.2\n", "s.txt"); }, {"s.txt", "line 1", "3 fields"});
+  expectDataError([] { parseSplitFile("a/b/c.png 0.1 0.2\n", "s.txt"); },
+                  {"s.txt", "line 1", "3 fields"});
   expectDataError([] { parseSplitFile("a/b/c.png 0.1 0.2 1.5\n", "s.txt"); }, {"[-1, 1]"});
   expectDataError([] { parseSplitFile("just_a_name.png\n", "s.txt"); }, {"date/drive/frame.png"});
   expectDataError([] { parseSplitFile("\n\n", "s.txt"); }, {"empty"});

@@ -29,7 +29,8 @@ TEST(Enu, OriginMapsToZeroAndMercatorAgreesLocally) {
   const GeodeticPoint q{p.lat + 0.0009, p.lon + 0.0012, p.alt};
   const Eigen::Vector3d e = enu.toEnu(q);
   const double scale = mercatorScale(p.lat);
-  const Eigen::Vector2d dm = latLonToMercator(q.lat, q.lon, scale) - latLonToMercator(p.lat, p.lon, scale);
+  const Eigen::Vector2d dm =
+      latLonToMercator(q.lat, q.lon, scale) - latLonToMercator(p.lat, p.lon, scale);
   EXPECT_GT(e.head<2>().norm(), 100.0);
   EXPECT_LT((dm - e.head<2>()).norm() / e.head<2>().norm(), 5e-3);
   const GeodeticPoint back = enu.toGeodetic(e);
@@ -40,8 +41,7 @@ TEST(Enu, OriginMapsToZeroAndMercatorAgreesLocally) {
 TEST(Enu, LocalToOriginRotationCarriesTheLocalNorth) {
   const LocalEnuFrame enu({49.0, 8.4, 100.0});
   const GeodeticPoint far{49.02, 8.5, 100.0};  // ~7 km east: meridian convergence ~0.075 deg
-  const Eigen::Vector3d north_step =
-      enu.toEnu({far.lat + 1e-6, far.lon, far.alt}) - enu.toEnu(far);
+  const Eigen::Vector3d north_step = enu.toEnu({far.lat + 1e-6, far.lon, far.alt}) - enu.toEnu(far);
   const Eigen::Vector3d carried = enu.localToOriginRotation(far) * Eigen::Vector3d::UnitY();
   EXPECT_LT((north_step.normalized() - carried).norm(), 1e-5);
   EXPECT_GT(std::abs(carried.x()), 1e-3) << "convergence must show at 7 km";

@@ -19,7 +19,8 @@ TEST(Image, WriteThenReadIsLossless) {
 TEST(Image, FileThatIsNotAnImageIsAnError) {
   ScratchDir dir;
   // A real KITTI text file given where an image is expected.
-  std::filesystem::copy_file(testing::rawDrive() / "oxts" / "data" / "0000000000.txt", dir / "fake.png");
+  std::filesystem::copy_file(testing::rawDrive() / "oxts" / "data" / "0000000000.txt",
+                             dir / "fake.png");
   expectDataError([&] { readImage(dir / "fake.png"); }, {"fake.png", "PNG or JPEG image"});
   testing::writeText(dir / "empty.png", "");
   expectDataError([&] { readImage(dir / "empty.png"); }, {"empty.png"});
@@ -29,7 +30,8 @@ TEST(Image, FileThatIsNotAnImageIsAnError) {
 TEST(Image, WrongSizeIsAnError) {
   ScratchDir dir;
   writeImage(dir / "small.png", cv::Mat(10, 20, CV_8UC3, cv::Scalar(1, 2, 3)));
-  expectDataError([&] { readImage(dir / "small.png", cv::Size(1242, 375)); }, {"small.png", "1242x375", "20x10"});
+  expectDataError([&] { readImage(dir / "small.png", cv::Size(1242, 375)); },
+                  {"small.png", "1242x375", "20x10"});
 }
 
 }  // namespace

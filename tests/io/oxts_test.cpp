@@ -44,13 +44,15 @@ TEST(Oxts, RealDataFormatMatchesAndWrittenOneReadsBack) {
   EXPECT_NO_THROW(checkOxtsDataFormat(rawDrive() / "oxts" / "dataformat.txt"));
   ScratchDir dir;
   writeOxtsDataFormat(dir / "dataformat.txt");
-  EXPECT_EQ(readTextFile(dir / "dataformat.txt"), readTextFile(rawDrive() / "oxts" / "dataformat.txt"));
+  EXPECT_EQ(readTextFile(dir / "dataformat.txt"),
+            readTextFile(rawDrive() / "oxts" / "dataformat.txt"));
 }
 
 TEST(Oxts, DamagedPacketsAreErrors) {
   std::string text = readTextFile(rawDrive() / kPacket);
   const std::string missing_last = text.substr(0, text.find_last_of(' '));
-  expectDataError([&] { parseOxtsPacket(missing_last, "p.txt"); }, {"p.txt", "line 1", "30 OXTS values", "29"});
+  expectDataError([&] { parseOxtsPacket(missing_last, "p.txt"); },
+                  {"p.txt", "line 1", "30 OXTS values", "29"});
   std::string bad = text;
   bad.replace(0, 2, "xx");
   expectDataError([&] { parseOxtsPacket(bad, "p.txt"); }, {"field 'lat'", "a number"});
@@ -79,8 +81,12 @@ TEST(Timestamps, ParsesKnownEpochAndRejectsGarbage) {
   EXPECT_EQ(t.unix_seconds, 86401);
   EXPECT_EQ(t.nanoseconds, 500000000);
   EXPECT_EQ(parseTimestamp("2011-09-26 13:02:25.964389445", "t", "").unix_seconds, 1317042145);
-  expectDataError([] { parseTimestamp("2011-13-26 13:02:25.1", "t.txt", "line 4"); }, {"t.txt", "line 4", "[1, 12]"});
+  expectDataError([] { parseTimestamp("2011-13-26 13:02:25.1", "t.txt", "line 4"); },
+                  {"t.txt", "line 4", "[1, 12]"});
   expectDataError([] { parseTimestamps("2011-09-26 13:02\n", "t.txt"); }, {"line 1", "YYYY-MM-DD"});
+  expectDataError(
+      [] { parseTimestamps("2011-09-26 13:02:25.5\n2011-09-26 13:02:25.4\n", "t.txt"); },
+      {"t.txt", "line 2", "non-decreasing"});
 }
 
 }  // namespace

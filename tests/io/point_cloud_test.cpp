@@ -38,11 +38,13 @@ TEST(VelodyneScan, SizeNotMultipleOf16IsAnError) {
 }
 
 TEST(VelodyneScan, NanOrInfIsAnErrorNamingTheOffset) {
-  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+  for (float bad :
+       {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
     std::vector<float> values = {1, 2, 3, 0.5f, 4, 5, bad, 0.1f};
     expectDataError(
         [&] {
-          parseVelodyneScan(reinterpret_cast<const char*>(values.data()), values.size() * 4, "s.bin");
+          parseVelodyneScan(reinterpret_cast<const char*>(values.data()), values.size() * 4,
+                            "s.bin");
         },
         {"s.bin", "byte 24", "point 1", "finite"});
   }

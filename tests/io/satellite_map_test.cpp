@@ -15,7 +15,8 @@ cv::Mat codedImage(int width, int height) {
   cv::Mat image(height, width, CV_8UC3);
   for (int r = 0; r < height; ++r)
     for (int c = 0; c < width; ++c)
-      image.at<cv::Vec3b>(r, c) = cv::Vec3b(uchar(c % 256), uchar(r % 256), uchar(c / 256 + 16 * (r / 256)));
+      image.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(uchar(c % 256), uchar(r % 256), uchar(c / 256 + 16 * (r / 256)));
   return image;
 }
 
@@ -86,7 +87,8 @@ TEST_F(SatelliteMapTest, TileAroundCutsTheRightPixels) {
 
 TEST_F(SatelliteMapTest, HalfPixelShiftInterpolates) {
   const SatelliteMap map = SatelliteMap::open(path_);
-  const Eigen::Vector2d centre(kTopLeft.x() + (300 + 1.0 + 16) * kMpp, kTopLeft.y() - (200 + 0.5 + 16) * kMpp);
+  const Eigen::Vector2d centre(kTopLeft.x() + (300 + 1.0 + 16) * kMpp,
+                               kTopLeft.y() - (200 + 0.5 + 16) * kMpp);
   const SatelliteTile tile = map.tileAround(centre, 32, 32);
   // Blue encodes the column: between columns 300 and 301 lies 300.5 -> 300 or 301 after rounding.
   const int blue = tile.image.at<cv::Vec3b>(0, 0)[0];
@@ -97,8 +99,11 @@ TEST_F(SatelliteMapTest, HalfPixelShiftInterpolates) {
 TEST_F(SatelliteMapTest, TileOutsideTheMapIsAnError) {
   const SatelliteMap map = SatelliteMap::open(path_);
   EXPECT_FALSE(map.covers({-95.0, 0.0}, 512, 512));
-  expectDataError([&] { map.tileAround({500.0, 500.0}, 64, 64); },
-                  {"map.tif", "centred at (500.00, 500.00)", "inside the map's extent"});
+  expectDataError(
+      [&] {
+        map.tileAround({500.0, 500.0}, 64, 64);
+      },
+      {"map.tif", "centred at (500.00, 500.00)", "inside the map's extent"});
   expectDataError([&] { map.tileAround({0.0, 0.0}, 2000, 64); }, {"map.tif"});
   EXPECT_TRUE(map.covers({0.0, 0.0}, 64, 64));
 }

@@ -61,7 +61,8 @@ TEST(Sequence, OpensARawDriveMadeOfRealFiles) {
   EXPECT_EQ(sequence->layout(), "kitti_raw");
   ASSERT_EQ(sequence->size(), 3u);
   EXPECT_NEAR(sequence->time(1) - sequence->time(0), 0.1037, 0.005);
-  EXPECT_EQ(sequence->scan(2).size(), fs::file_size(sharedData() / "kitti_velodyne_scans" / "000002.bin") / 16);
+  EXPECT_EQ(sequence->scan(2).size(),
+            fs::file_size(sharedData() / "kitti_velodyne_scans" / "000002.bin") / 16);
   EXPECT_EQ(sequence->camera().image_size, cv::Size(1242, 375));
   EXPECT_NEAR(sequence->camera().K(0, 0), 721.5377, 1e-4);
   ASSERT_TRUE(sequence->groundTruth().has_value());
@@ -86,10 +87,13 @@ TEST(Sequence, TimestampCountMustMatchTheScans) {
 TEST(Sequence, EmptyDirectoryIsAnError) {
   ScratchDir dir;
   fs::create_directories(dir / "empty");
-  expectDataError([&] { Sequence::open(dir / "empty"); }, {"empty", "raw drive", "odometry sequence"});
+  expectDataError([&] { Sequence::open(dir / "empty"); },
+                  {"empty", "raw drive", "odometry sequence"});
   const fs::path drive = makeRawDrive(dir.path());
-  for (const auto& e : fs::directory_iterator(drive / "velodyne_points" / "data")) fs::remove(e.path());
-  expectDataError([&] { Sequence::open(drive); }, {"velodyne_points/data", "at least one .bin", "empty folder"});
+  for (const auto& e : fs::directory_iterator(drive / "velodyne_points" / "data"))
+    fs::remove(e.path());
+  expectDataError([&] { Sequence::open(drive); },
+                  {"velodyne_points/data", "at least one .bin", "empty folder"});
 }
 
 TEST(Sequence, OpensAnOdometrySequenceWithGroundTruthInTheLidarFrame) {
@@ -105,7 +109,8 @@ TEST(Sequence, OpensAnOdometrySequenceWithGroundTruthInTheLidarFrame) {
   const std::string gt_text = readTextFile(sharedData() / "kitti_odometry_gt/poses/04.txt");
   const std::vector<TextLine> gt_lines = splitLines(gt_text);
   for (int i = 0; i < 4; ++i) {
-    fs::copy_file(sharedData() / "kitti_velodyne_scans" / fmt::format("{:06d}.bin", i), seq / "velodyne" / fmt::format("{:06d}.bin", i));
+    fs::copy_file(sharedData() / "kitti_velodyne_scans" / fmt::format("{:06d}.bin", i),
+                  seq / "velodyne" / fmt::format("{:06d}.bin", i));
     poses += std::string(gt_lines[i].text) + "\n";
     times += fmt::format("{}\n", 0.1 * i);
   }

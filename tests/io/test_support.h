@@ -2,19 +2,25 @@
 // Helpers shared by the io tests: where the real KITTI files are, and scratch folders.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "frontend/io/data_error.h"
 
 namespace pidloc::testing {
 
-inline std::filesystem::path sharedData() { return PIDLOC_SHARED_DATA; }
-inline std::filesystem::path rawDate() { return sharedData() / "kitti_raw_sample" / "2011_09_26"; }
-inline std::filesystem::path rawDrive() { return rawDate() / "2011_09_26_drive_0001_sync"; }
+inline std::filesystem::path sharedData() {
+  return PIDLOC_SHARED_DATA;
+}
+inline std::filesystem::path rawDate() {
+  return sharedData() / "kitti_raw_sample" / "2011_09_26";
+}
+inline std::filesystem::path rawDrive() {
+  return rawDate() / "2011_09_26_drive_0001_sync";
+}
 
 // A fresh folder under the system's temp dir, removed when the object goes.
 class ScratchDir {

@@ -21,7 +21,8 @@ TEST(KittiTrajectory, ReadsAllElevenGroundTruthsWithTheirLineCounts) {
     EXPECT_FALSE(t.hasStamps());
     EXPECT_LT(t.poses.front().translation().norm(), 1e-6) << "KITTI starts at the origin";
     for (const Pose3& p : t.poses) ASSERT_TRUE(isRotation(p.linear(), 1e-9));
-    const std::vector<double> times = readTimes(sharedData() / "kitti_odometry_gt" / "times" / name);
+    const std::vector<double> times =
+        readTimes(sharedData() / "kitti_odometry_gt" / "times" / name);
     EXPECT_EQ(times.size(), expected[seq]) << name;
   }
 }
@@ -47,8 +48,7 @@ TEST(KittiTrajectory, RejectsNonOrthonormalRotationAndBadTokens) {
                   {"t.txt", "line 1", "orthonormal"});
   expectDataError([] { parseKittiTrajectory("1 0 0 0 0 1 0 0 0 0 1 abc\n", "t.txt"); },
                   {"line 1", "a number", "'abc'"});
-  expectDataError([] { parseKittiTrajectory("1 0 0 nan 0 1 0 0 0 0 1 0\n", "t.txt"); },
-                  {"finite"});
+  expectDataError([] { parseKittiTrajectory("1 0 0 nan 0 1 0 0 0 0 1 0\n", "t.txt"); }, {"finite"});
 }
 
 TEST(Trajectory, EmptyFileIsAnError) {
@@ -77,7 +77,8 @@ TEST(Trajectory, KittiAndTumRoundTripAndDetection) {
   EXPECT_TRUE(readTrajectory(dir / "t.txt").hasStamps());
   // No temporary files are left beside the outputs.
   std::size_t files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    files += e.is_regular_file();
   EXPECT_EQ(files, 2u);
 }
 

@@ -132,7 +132,9 @@ TEST(LidarOdometry, RepeatedFailuresRestartTheMap) {
   odometry.registerFrame(PointCloud{});
   EXPECT_TRUE(odometry.localMap().empty());
   const OdometryFrame restart = odometry.registerFrame(realScans()[3]);
-  EXPECT_EQ(restart.flags, static_cast<unsigned>(kOdometryInitial));
+  // The restarted frame's motion is only the constant-velocity guess: flagged, and uncertain.
+  EXPECT_EQ(restart.flags, static_cast<unsigned>(kOdometryInitial | kOdometryFailed));
+  EXPECT_GT(restart.covariance(0, 0), 0.5);
 }
 
 TEST(LidarOdometry, FewPointsClusteredFarAwayAreDegenerate) {

@@ -17,7 +17,8 @@ class SensorConsistency : public ::testing::Test {
   static void SetUpTestSuite() {
     rig_ = new KittiRig(kittiRig());
     // 150 frames of KITTI 00 (about 100 m of real motion), in a world of its own.
-    path_ = new DrivePath(drivePathFromKitti(testing::kitti00(), testing::kitti00Times(), 0, 150, 0.4, *rig_));
+    path_ = new DrivePath(
+        drivePathFromKitti(testing::kitti00(), testing::kitti00Times(), 0, 150, 0.4, *rig_));
     world_ = new World(*path_, drawWorldStyle(5), 11);
   }
   static void TearDownTestSuite() {
@@ -25,7 +26,9 @@ class SensorConsistency : public ::testing::Test {
     delete path_;
     delete rig_;
   }
-  static Pose3 mapFromVelodyne(std::size_t i) { return path_->imu_poses[i] * rig_->imuToVelodyne().inverse(); }
+  static Pose3 mapFromVelodyne(std::size_t i) {
+    return path_->imu_poses[i] * rig_->imuToVelodyne().inverse();
+  }
 
   static KittiRig* rig_;
   static DrivePath* path_;
@@ -71,7 +74,8 @@ TEST_F(SensorConsistency, ScanLooksLikeAnHdl64) {
   // The lowest beam meets flat ground about 1.73 / tan(24.8 deg) = 3.75 m away.
   float nearest = 1e9f;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (truth.materials[i] == Material::kAsphalt) nearest = std::min(nearest, cloud.points[i].head<2>().norm());
+    if (truth.materials[i] == Material::kAsphalt)
+      nearest = std::min(nearest, cloud.points[i].head<2>().norm());
   }
   EXPECT_NEAR(nearest, 3.7, 0.8);
 }
@@ -79,16 +83,19 @@ TEST_F(SensorConsistency, ScanLooksLikeAnHdl64) {
 TEST_F(SensorConsistency, LidarPointsProjectOntoTheSurfaceTheCameraSees) {
   const std::size_t frame = 80;
   LidarTruth lidar_truth;
-  const PointCloud cloud = scanLidar(*world_, mapFromVelodyne(frame), LidarConfig{}, 7, &lidar_truth);
+  const PointCloud cloud =
+      scanLidar(*world_, mapFromVelodyne(frame), LidarConfig{}, 7, &lidar_truth);
   const Pose3 velo_to_camera = rig_->velodyneToCamera2();
   const Eigen::Matrix3d K = rig_->camera2Intrinsics();
   CameraTruth camera_truth;
   const cv::Size size(1242, 375);
-  renderCamera(*world_, mapFromVelodyne(frame) * velo_to_camera.inverse(), K, size, CameraConfig{}, 7, &camera_truth);
+  renderCamera(*world_, mapFromVelodyne(frame) * velo_to_camera.inverse(), K, size, CameraConfig{},
+               7, &camera_truth);
   std::size_t inside = 0, agree = 0, same_material = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     // The noise-free point: the true range along the ray.
-    const Eigen::Vector3d p = (cloud.points[i].cast<double>().normalized() * lidar_truth.true_ranges[i]);
+    const Eigen::Vector3d p =
+        (cloud.points[i].cast<double>().normalized() * lidar_truth.true_ranges[i]);
     const Eigen::Vector3d x = velo_to_camera * p;
     if (x.z() < 1.0) continue;
     const Eigen::Vector3d uv = K * x;
@@ -98,7 +105,8 @@ TEST_F(SensorConsistency, LidarPointsProjectOntoTheSurfaceTheCameraSees) {
     const float depth = camera_truth.depth.at<float>(v, u);
     // Within 2 % of the depth (a pixel's footprint), away from occlusion edges.
     agree += std::abs(depth - x.z()) < 0.05 + 0.02 * x.z();
-    same_material += camera_truth.material.at<uchar>(v, u) == static_cast<uchar>(lidar_truth.materials[i]);
+    same_material +=
+        camera_truth.material.at<uchar>(v, u) == static_cast<uchar>(lidar_truth.materials[i]);
   }
   ASSERT_GT(inside, 10000u);
   EXPECT_GT(double(agree) / inside, 0.95);

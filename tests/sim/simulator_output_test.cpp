@@ -1,8 +1,7 @@
 // What `pidloc simulate` writes: real KITTI layouts that the io readers take without a special
 // path, byte-identical for a seed, atomic, and refusing bad input.
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -48,7 +47,8 @@ TEST(Simulator, WritesRealLayoutsThatTheReadersTake) {
   SimulationConfig config = smallConfig(12);
   config.cross_area_drives = 1;
   const fs::path out = dir / "drive";
-  const SimulationSummary summary = simulate(testing::kitti00(), testing::kitti00Times(), config, out);
+  const SimulationSummary summary =
+      simulate(testing::kitti00(), testing::kitti00Times(), config, out);
   EXPECT_EQ(summary.frames, 24u);
   ASSERT_EQ(summary.drives.size(), 2u);
 
@@ -71,7 +71,8 @@ TEST(Simulator, WritesRealLayoutsThatTheReadersTake) {
   EXPECT_TRUE(test2[0].shift_x.has_value());
   EXPECT_EQ(test2[0].drive, summary.drives[1]);
   const CrossViewLayout layout(out);
-  EXPECT_EQ(readImage(layout.satelliteTile(train[3]), cv::Size(512, 512)).size(), cv::Size(512, 512));
+  EXPECT_EQ(readImage(layout.satelliteTile(train[3]), cv::Size(512, 512)).size(),
+            cv::Size(512, 512));
   EXPECT_TRUE(fs::exists(layout.groundImage(train[3])));
   // No staging folder is left beside the output.
   for (const auto& e : fs::directory_iterator(dir.path())) EXPECT_EQ(e.path().filename(), "drive");
@@ -82,13 +83,15 @@ TEST(Simulator, OxtsToEnuRecoversTheSimulatedPoses) {
   const SimulationConfig config = smallConfig(8);
   const fs::path out = dir / "drive";
   simulate(testing::kitti00(), testing::kitti00Times(), config, out);
-  const DrivePath path = drivePathFromKitti(testing::kitti00(), testing::kitti00Times(), 0, 8, 0.0, kittiRig());
+  const DrivePath path =
+      drivePathFromKitti(testing::kitti00(), testing::kitti00Times(), 0, 8, 0.0, kittiRig());
   const LocalEnuFrame enu(config.origin);
   const fs::path oxts = out / "raw_data" / config.date / driveName(config, 0) / "oxts" / "data";
   for (std::size_t i = 0; i < 8; ++i) {
     const Pose3 read = enu.poseOf(readOxtsPacket(oxts / fmt::format("{:010d}.txt", i)));
     EXPECT_LT((read.translation() - path.imu_poses[i].translation()).norm(), 1e-3) << "frame " << i;
-    const double angle = Eigen::AngleAxisd(read.linear().transpose() * path.imu_poses[i].linear()).angle();
+    const double angle =
+        Eigen::AngleAxisd(read.linear().transpose() * path.imu_poses[i].linear()).angle();
     EXPECT_LT(angle * 180.0 / M_PI, 1e-3) << "frame " << i;
   }
 }
@@ -103,7 +106,8 @@ TEST(Simulator, SameSeedIsByteIdenticalOtherSeedIsAnotherWorld) {
   simulate(testing::kitti00(), testing::kitti00Times(), other, dir / "c");
   const auto a = filesUnder(dir / "a"), b = filesUnder(dir / "b"), c = filesUnder(dir / "c");
   ASSERT_EQ(a.size(), b.size());
-  for (const auto& [name, bytes] : a) EXPECT_TRUE(b.at(name) == bytes) << name << " differs between equal seeds";
+  for (const auto& [name, bytes] : a)
+    EXPECT_TRUE(b.at(name) == bytes) << name << " differs between equal seeds";
   // Another seed: another style and layout, so the satellite view differs substantially.
   const std::string tile = "satmap/" + config.date + "/" + driveName(config, 0) + "/0000000001.png";
   const cv::Mat ta = readImage(dir / "a" / tile), tc = readImage(dir / "c" / tile);
@@ -134,16 +138,17 @@ TEST(SimulateCommand, BrokenTrajectoryLineIsAClearErrorAndWritesNothing) {
   const std::size_t third = text.find('\n', text.find('\n') + 1);
   text.insert(third + 1, "1 0 0 0 0 1 0 0 0 0 1\n");
   std::ofstream(dir / "broken.txt") << text;
-  const std::string command = fmt::format("{}/bin/pidloc simulate --out {} --frames 2 --trajectory {} > {} 2>&1",
-                                          PIDLOC_BINARY_DIR, (dir / "out").string(), (dir / "broken.txt").string(),
-                                          (dir / "log.txt").string());
+  const std::string command = fmt::format(
+      "{}/bin/pidloc simulate --out {} --frames 2 --trajectory {} > {} 2>&1", PIDLOC_BINARY_DIR,
+      (dir / "out").string(), (dir / "broken.txt").string(), (dir / "log.txt").string());
   EXPECT_NE(std::system(command.c_str()), 0);
   const std::string log = readTextFile(dir / "log.txt");
   EXPECT_NE(log.find("broken.txt:line 3"), std::string::npos) << log;
   EXPECT_NE(log.find("12 numbers"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir / "out"));
-  const std::string zero = fmt::format("{}/bin/pidloc simulate --out {} --frames 0 > {} 2>&1", PIDLOC_BINARY_DIR,
-                                       (dir / "out").string(), (dir / "log.txt").string());
+  const std::string zero =
+      fmt::format("{}/bin/pidloc simulate --out {} --frames 0 > {} 2>&1", PIDLOC_BINARY_DIR,
+                  (dir / "out").string(), (dir / "log.txt").string());
   EXPECT_NE(std::system(zero.c_str()), 0);
   EXPECT_NE(readTextFile(dir / "log.txt").find("--frames"), std::string::npos);
 }

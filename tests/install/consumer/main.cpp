@@ -14,13 +14,15 @@ int main() {
   ceres::Problem problem;
   problem.AddParameterBlock(x, pidloc::kPoseAmbientSize, new pidloc::PoseManifold);
   const pidloc::Pose2 fix{3.0, -2.0, 0.5};
-  problem.AddResidualBlock(new pidloc::AbsolutePoseFactor(fix, Eigen::Vector3d(0.25, 0.25, 0.01).asDiagonal().toDenseMatrix()),
+  problem.AddResidualBlock(new pidloc::AbsolutePoseFactor(
+                               fix, Eigen::Vector3d(0.25, 0.25, 0.01).asDiagonal().toDenseMatrix()),
                            nullptr, x);
   ceres::Solver::Options options;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   const pidloc::Pose2 solved = pidloc::toPose2(pidloc::poseFromParameters(x));
   std::cout << "solved " << solved.x << " " << solved.y << " " << solved.yaw << "\n";
-  const bool ok = std::abs(solved.x - 3.0) < 1e-6 && std::abs(solved.y + 2.0) < 1e-6 && std::abs(solved.yaw - 0.5) < 1e-6;
+  const bool ok = std::abs(solved.x - 3.0) < 1e-6 && std::abs(solved.y + 2.0) < 1e-6 &&
+                  std::abs(solved.yaw - 0.5) < 1e-6;
   return ok ? 0 : 1;
 }

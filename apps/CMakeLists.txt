@@ -1,0 +1,15 @@
+# The pidloc program (build/bin/pidloc): main.cpp plus one file per subcommand.
+add_executable(pidloc
+  main.cpp
+  odometry.cpp
+  simulate.cpp
+  traj_eval.cpp
+  train.cpp
+  eval.cpp)
+target_compile_options(pidloc PRIVATE -Wall -Wextra)
+target_include_directories(pidloc PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pidloc PRIVATE pidloc::io pidloc::eval pidloc::odometry pidloc::sim pidloc::pidloc CLI11::CLI11 spdlog::spdlog)
+# Where `pidloc simulate` finds a real KITTI trajectory when none is given.
+target_compile_definitions(pidloc PRIVATE
+  PIDLOC_DEFAULT_TRAJECTORY="${PIDLOC_SHARED_DATA}/kitti_odometry_gt/poses/00.txt")
+install(TARGETS pidloc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,189 @@
+#include "frontend/pidloc/frame_loader.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "frontend/io/data_error.h"
+#include "frontend/io/image.h"
+#include "frontend/io/kitti_calibration.h"
+#include "frontend/io/oxts.h"
+#include "frontend/io/point_cloud.h"
+
+namespace pidloc {
+namespace fs = std::filesystem;
+
+cv::Mat normaliseImage(const cv::Mat& bgr, cv::Size size) {
+  // ImageNet statistics: what a pretrained VGG-16 encoder expects, harmless from scratch.
+  static const cv::Scalar kMean(0.485, 0.456, 0.406), kStd(0.229, 0.224, 0.225);
+  cv::Mat resized, rgb, f;
+  if (bgr.size() == size) {
+    resized = bgr;
+  } else {
+    cv::resize(bgr, resized, size, 0, 0, cv::INTER_AREA);
+  }
+  cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
+  rgb.convertTo(f, CV_32FC3, 1.0 / 255.0);
+  cv::subtract(f, kMean, f);
+  cv::divide(f, kStd, f);
+  return f;
+}
+
+PidlocFrame makeFrame(const PidlocDataConfig& config, const cv::Mat& ground_bgr,
+                      const cv::Mat& satellite_bgr,
+                      const std::vector<Eigen::Vector3f>& points_camera_all,
+                      const Eigen::Matrix3d& K, const Eigen::Isometry3d& camera_to_vehicle,
+                      double metres_per_pixel, const std::string& source,
+                      std::uint64_t sample_seed) {
+  PidlocFrame f;
+  f.image_width = ground_bgr.cols;
+  f.image_height = ground_bgr.rows;
+  f.tile_size = satellite_bgr.cols;
+  f.metres_per_pixel = metres_per_pixel;
+  f.K = K;
+  if (satellite_bgr.cols != satellite_bgr.rows) {
+    throw DataError(source, "", "a square satellite tile",
+                    fmt::format("{}x{}", satellite_bgr.cols, satellite_bgr.rows));
+  }
+  std::vector<std::size_t> in_view;
+  for (std::size_t i = 0; i < points_camera_all.size(); ++i) {
+    const Eigen::Vector3d p = points_camera_all[i].cast<double>();
+    if (!(p.z() >= config.min_depth && p.z() <= config.max_depth)) continue;
+    const Eigen::Vector3d uvw = K * p;
+    const double u = uvw.x() / uvw.z(), v = uvw.y() / uvw.z();
+    // Pixel centres at integers: the image spans [-0.5, W - 0.5).
+    if (u >= -0.5 && u < f.image_width - 0.5 && v >= -0.5 && v < f.image_height - 0.5) {
+      in_view.push_back(i);
+    }
+  }
+  if (in_view.empty()) {
+    throw DataError(source, "",
+                    fmt::format("at least one LiDAR point in camera 2's field of view "
+                                "(depth {}..{} m, inside the {}x{} image)",
+                                config.min_depth, config.max_depth, f.image_width, f.image_height),
+                    fmt::format("none of {} points", points_camera_all.size()));
+  }
+  if (int(in_view.size()) < config.min_points) {
+    throw DataError(source, "",
+                    fmt::format("at least data.min_points = {} LiDAR points in camera 2's view",
+                                config.min_points),
+                    std::to_string(in_view.size()));
+  }
+  std::mt19937_64 rng(sample_seed);
+  std::vector<std::size_t> chosen;
+  const std::size_t n = std::size_t(config.num_points);
+  if (in_view.size() >= n) {
+    std::shuffle(in_view.begin(), in_view.end(), rng);
+    chosen.assign(in_view.begin(), in_view.begin() + long(n));
+  } else {
+    chosen = in_view;
+    std::uniform_int_distribution<std::size_t> pick(0, in_view.size() - 1);
+    while (chosen.size() < n) chosen.push_back(in_view[pick(rng)]);
+  }
+  f.points_camera.reserve(n);
+  f.points_vehicle.reserve(n);
+  for (std::size_t i : chosen) {
+    const Eigen::Vector3f& p = points_camera_all[i];
+    f.points_camera.push_back(p);
+    f.points_vehicle.push_back((camera_to_vehicle * p.cast<double>()).cast<float>());
+  }
+  if (config.point_order == "azimuth") {
+    // Phi mixes across the point index; a fixed order (left to right in the vehicle frame, then
+    // by range) gives the index a meaning, which random order would not.
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::vector<float> key(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3f& q = f.points_vehicle[i];
+      key[i] = std::atan2(q.y(), q.x()) * 1000.0f + std::hypot(q.x(), q.y()) * 1e-3f;
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+    std::vector<Eigen::Vector3f> pc, pv;
+    for (std::size_t i : order) {
+      pc.push_back(f.points_camera[i]);
+      pv.push_back(f.points_vehicle[i]);
+    }
+    f.points_camera.swap(pc);
+    f.points_vehicle.swap(pv);
+  }
+  f.ground = normaliseImage(ground_bgr, cv::Size(config.ground_width, config.ground_height));
+  f.satellite =
+      normaliseImage(satellite_bgr, cv::Size(config.satellite_size, config.satellite_size));
+  return f;
+}
+
+struct CrossViewFrames::Calibration {
+  Eigen::Matrix3d K;
+  cv::Size image_size;
+  Eigen::Isometry3d camera_to_velo, camera_to_imu;
+};
+
+CrossViewFrames::CrossViewFrames(fs::path root, const std::string& split, PidlocDataConfig config)
+    : root_(std::move(root)), layout_(root_), config_(std::move(config)) {
+  entries_ = readSplitFile(layout_.splitFile(split));
+  if (entries_.empty()) {
+    throw DataError(layout_.splitFile(split).string(), "", "at least one frame", "an empty split");
+  }
+}
+
+CrossViewFrames::~CrossViewFrames() = default;
+
+const CrossViewFrames::Calibration& CrossViewFrames::calibration(const std::string& date) const {
+  auto it = calibrations_.find(date);
+  if (it != calibrations_.end()) return *it->second;
+  const fs::path dir = root_ / "raw_data" / date;
+  const CamToCamCalibration cam = readCamToCamCalibration(dir / "calib_cam_to_cam.txt");
+  const RigidCalibration velo = readRigidCalibration(dir / "calib_velo_to_cam.txt");
+  const RigidCalibration imu = readRigidCalibration(dir / "calib_imu_to_velo.txt");
+  auto c = std::make_shared<Calibration>();
+  c->K = cam.cameras[2].P_rect.leftCols<3>();
+  c->image_size = cv::Size(int(std::lround(cam.cameras[2].rectified_size.x())),
+                           int(std::lround(cam.cameras[2].rectified_size.y())));
+  // x_cam2 = T_cam_velo x_velo and x_velo = T_velo_imu x_imu.
+  const Eigen::Isometry3d cam_from_velo = velodyneToRectifiedCamera(cam, velo, 2);
+  const Eigen::Isometry3d velo_from_imu = imu.transform();
+  c->camera_to_velo = cam_from_velo.inverse();
+  c->camera_to_imu = velo_from_imu.inverse() * c->camera_to_velo;
+  return *calibrations_.emplace(date, c).first->second;
+}
+
+Pose2 splitOffset(const SplitEntry& e, const PidlocDataConfig& c) {
+  return {e.shift_x.value_or(0.0) * c.shift_x_m, e.shift_y.value_or(0.0) * c.shift_y_m,
+          e.theta.value_or(0.0) * c.shift_yaw_deg * M_PI / 180.0};
+}
+
+PidlocFrame CrossViewFrames::load(std::size_t i) const {
+  return load(i, splitOffset(entries_.at(i), config_));
+}
+
+PidlocFrame CrossViewFrames::load(std::size_t i, const Pose2& offset) const {
+  const SplitEntry& e = entries_.at(i);
+  const Calibration& calib = calibration(e.date);
+  const fs::path drive = layout_.rawDrive(e.date, e.drive);
+  const cv::Mat ground = readImage(layout_.groundImage(e), calib.image_size);
+  const cv::Mat sat =
+      readImage(layout_.satelliteTile(e), cv::Size(config_.tile_size, config_.tile_size));
+  const fs::path scan_path = drive / "velodyne_points" / "data" / (e.frame + ".bin");
+  const PointCloud scan = readVelodyneScan(scan_path);
+  const OxtsPacket oxts = readOxtsPacket(drive / "oxts" / "data" / (e.frame + ".txt"));
+  const Eigen::Isometry3d velo_to_cam = calib.camera_to_velo.inverse();
+  std::vector<Eigen::Vector3f> cam_points;
+  cam_points.reserve(scan.size());
+  for (const Eigen::Vector3f& p : scan.points)
+    cam_points.push_back((velo_to_cam * p.cast<double>()).cast<float>());
+  std::uint64_t seed = 1469598103934665603ULL;
+  for (unsigned char ch : e.name()) seed = (seed ^ ch) * 1099511628211ULL;
+  PidlocFrame f = makeFrame(config_, ground, sat, cam_points, calib.K, calib.camera_to_imu,
+                            config_.tile_metres_per_pixel, scan_path.string(), seed);
+  f.name = e.name();
+  f.ground_truth = Pose2{0.0, 0.0, wrapAngle(oxts.yaw)};
+  f.initial = Pose2{offset.x, offset.y, wrapAngle(oxts.yaw + offset.yaw)};
+  return f;
+}
+
+}  // namespace pidloc

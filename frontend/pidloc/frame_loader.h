@@ -1,0 +1,84 @@
+#pragma once
+// One PIDLoc input frame from the cross-view KITTI layout (frontend/io/cross_view.h): the
+// ground image of camera 2, the LiDAR points in its field of view, the frame's satellite tile,
+// the ground-truth pose and an initial pose. No LibTorch: the network converts frames itself.
+//
+// Pose convention: p = (x, y, yaw) is the vehicle (IMU) pose in the tile frame, East-North
+// metres from the tile centre, yaw counter-clockwise from East. The tile is centred on the
+// frame's IMU position, so the ground truth is (0, 0, yaw_oxts).
+//
+// Points: the scan is moved to the rectified camera-2 frame; points in front of the camera
+// (data.min_depth..max_depth) that project inside the image are kept. None in view is a
+// DataError; fewer than data.min_points is a DataError; between min_points and num_points the
+// kept points are resampled with replacement up to num_points (duplicates are harmless to the
+// feature comparison and keep the point dimension that Phi needs fixed); more are subsampled
+// without replacement. The draw is seeded by the frame, so a frame always gives the same points.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "frontend/io/cross_view.h"
+#include "frontend/pidloc/pidloc_config.h"
+#include "geometry/pose.h"
+
+namespace pidloc {
+
+struct PidlocFrame {
+  std::string name;
+  cv::Mat ground;     // CV_32FC3 RGB, ImageNet-normalised, data.ground_width x ground_height
+  cv::Mat satellite;  // CV_32FC3 RGB, ImageNet-normalised, data.satellite_size squared
+  std::vector<Eigen::Vector3f> points_camera;       // rectified camera-2 frame, num_points of them
+  std::vector<Eigen::Vector3f> points_vehicle;      // the same points in the IMU frame
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // camera 2 at the original image size
+  int image_width = 0, image_height = 0;            // original ground image size (pixels)
+  int tile_size = 512;                              // original tile size (pixels)
+  double metres_per_pixel = 0.2;                    // of the original tile
+  Pose2 ground_truth, initial;
+};
+
+// Turns BGR 8-bit images into the network's normalised float input of the given size.
+cv::Mat normaliseImage(const cv::Mat& bgr, cv::Size size);
+
+// Builds a frame from images and points already in memory (tests, benchmarks, run-time use).
+// `points_camera_all` are all scan points in the camera frame; `camera_to_vehicle` maps them
+// into the IMU frame. Applies the field-of-view filter and sampling described above; `source`
+// names the scan in errors.
+PidlocFrame makeFrame(const PidlocDataConfig& config, const cv::Mat& ground_bgr,
+                      const cv::Mat& satellite_bgr,
+                      const std::vector<Eigen::Vector3f>& points_camera_all,
+                      const Eigen::Matrix3d& K, const Eigen::Isometry3d& camera_to_vehicle,
+                      double metres_per_pixel, const std::string& source,
+                      std::uint64_t sample_seed);
+
+class CrossViewFrames {
+ public:
+  // Reads `<root>/<split>_files.txt`. Calibration is read once per date.
+  CrossViewFrames(std::filesystem::path root, const std::string& split, PidlocDataConfig config);
+  ~CrossViewFrames();
+
+  std::size_t size() const { return entries_.size(); }
+  const SplitEntry& entry(std::size_t i) const { return entries_.at(i); }
+  // The frame with the split's own perturbation (test splits) or `initial_override` when given.
+  PidlocFrame load(std::size_t i) const;
+  PidlocFrame load(std::size_t i, const Pose2& initial_offset) const;
+
+ private:
+  struct Calibration;
+  const Calibration& calibration(const std::string& date) const;
+
+  std::filesystem::path root_;
+  CrossViewLayout layout_;
+  std::vector<SplitEntry> entries_;
+  PidlocDataConfig config_;
+  mutable std::map<std::string, std::shared_ptr<Calibration>> calibrations_;
+};
+
+// The split line's perturbation in metres and radians: (shift_x * sx, shift_y * sy, theta * syaw).
+Pose2 splitOffset(const SplitEntry& entry, const PidlocDataConfig& config);
+
+}  // namespace pidloc

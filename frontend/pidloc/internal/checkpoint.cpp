@@ -1,0 +1,115 @@
+#include "frontend/pidloc/internal/checkpoint.h"
+
+#include <fmt/format.h>
+
+#include "frontend/io/atomic_file.h"
+#include "frontend/io/data_error.h"
+
+namespace pidloc {
+namespace net {
+namespace {
+
+torch::serialize::InputArchive openArchive(const std::filesystem::path& path,
+                                           const torch::Device& device) {
+  if (!std::filesystem::exists(path))
+    throw DataError(path.string(), "", "a PIDLoc checkpoint", "no such file");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path.string(), device);
+  } catch (const c10::Error& e) {
+    throw DataError(path.string(), "", "a PIDLoc checkpoint (torch archive)",
+                    e.what_without_backtrace());
+  }
+  return archive;
+}
+
+std::string readText(torch::serialize::InputArchive& archive, const std::filesystem::path& path,
+                     const std::string& key) {
+  c10::IValue v;
+  if (!archive.try_read(key, v) || !v.isString()) {
+    throw DataError(path.string(), "key '" + key + "'", "a PIDLoc checkpoint entry", "none");
+  }
+  return v.toStringRef();
+}
+
+long long readInt(torch::serialize::InputArchive& archive, const std::string& key) {
+  c10::IValue v;
+  return archive.try_read(key, v) && v.isInt() ? v.toInt() : 0;
+}
+
+CheckpointInfo readInfo(torch::serialize::InputArchive& archive,
+                        const std::filesystem::path& path) {
+  const std::string format = readText(archive, path, "format");
+  if (format != kCheckpointFormat) {
+    throw DataError(path.string(), "key 'format'", kCheckpointFormat, format);
+  }
+  CheckpointInfo info;
+  info.fingerprint = readText(archive, path, "fingerprint");
+  info.config_text = readText(archive, path, "config");
+  info.epoch = readInt(archive, "epoch");
+  info.step = readInt(archive, "step");
+  torch::serialize::InputArchive opt;
+  info.has_optimizer = archive.try_read("optimizer", opt);
+  return info;
+}
+
+}  // namespace
+
+void saveCheckpoint(const std::filesystem::path& path, const PidlocConfig& config, PidlocNet& net,
+                    torch::optim::Optimizer* optimizer, long long epoch, long long step) {
+  torch::serialize::OutputArchive archive;
+  archive.write("format", c10::IValue(std::string(kCheckpointFormat)));
+  archive.write("fingerprint", c10::IValue(config.fingerprint()));
+  archive.write("config", c10::IValue(config.source_text));
+  archive.write("epoch", c10::IValue(int64_t(epoch)));
+  archive.write("step", c10::IValue(int64_t(step)));
+  torch::serialize::OutputArchive model;
+  net->save(model);
+  archive.write("model", model);
+  if (optimizer) {
+    torch::serialize::OutputArchive opt;
+    optimizer->save(opt);
+    archive.write("optimizer", opt);
+  }
+  writeThroughTemporary(path,
+                        [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
+}
+
+CheckpointInfo loadCheckpoint(const std::filesystem::path& path, const PidlocConfig& config,
+                              PidlocNet& net, torch::optim::Optimizer* optimizer,
+                              const torch::Device& device) {
+  torch::serialize::InputArchive archive = openArchive(path, device);
+  const CheckpointInfo info = readInfo(archive, path);
+  if (info.fingerprint != config.fingerprint()) {
+    throw DataError(
+        path.string(), "key 'fingerprint'",
+        fmt::format("a checkpoint of this configuration (fingerprint {}); it was made with "
+                    "another network or input configuration",
+                    config.fingerprint()),
+        info.fingerprint);
+  }
+  torch::serialize::InputArchive model;
+  if (!archive.try_read("model", model))
+    throw DataError(path.string(), "key 'model'", "network weights", "none");
+  try {
+    net->load(model);
+  } catch (const c10::Error& e) {
+    throw DataError(path.string(), "key 'model'", "weights matching the network",
+                    e.what_without_backtrace());
+  }
+  if (optimizer && info.has_optimizer) {
+    torch::serialize::InputArchive opt;
+    archive.try_read("optimizer", opt);
+    optimizer->load(opt);
+  }
+  return info;
+}
+
+}  // namespace net
+
+CheckpointInfo readCheckpointInfo(const std::filesystem::path& path) {
+  torch::serialize::InputArchive archive = net::openArchive(path, torch::kCPU);
+  return net::readInfo(archive, path);
+}
+
+}  // namespace pidloc

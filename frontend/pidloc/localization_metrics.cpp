@@ -1,0 +1,100 @@
+#include "frontend/pidloc/localization_metrics.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace pidloc {
+
+FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
+                      const std::optional<Eigen::Matrix3d>& covariance) {
+  FrameError e;
+  const Eigen::Vector2d d(est.x - truth.x, est.y - truth.y);
+  e.position_m = d.norm();
+  const double c = std::cos(truth.yaw), s = std::sin(truth.yaw);
+  e.longitudinal_m = std::abs(c * d.x() + s * d.y());
+  e.lateral_m = std::abs(-s * d.x() + c * d.y());
+  e.yaw_deg = std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI;
+  e.latency_ms = latency_ms;
+  if (covariance) {
+    const Eigen::Vector3d r(d.x(), d.y(), wrapAngle(est.yaw - truth.yaw));
+    e.nees = r.dot(covariance->ldlt().solve(r));
+    e.inside_95 = *e.nees <= 7.814727903251178;  // chi-square 3 DoF, 95 %
+  }
+  return e;
+}
+
+namespace {
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / double(v.size());
+}
+double fraction(const std::vector<double>& v, double limit) {
+  std::size_t n = 0;
+  for (double x : v) n += x < limit;
+  return v.empty() ? 0.0 : double(n) / double(v.size());
+}
+}  // namespace
+
+LocalizationMetrics summarize(const std::vector<FrameError>& errors) {
+  if (errors.empty()) throw std::invalid_argument("localization metrics need at least one frame");
+  std::vector<double> pos, lat, lon, yaw, ms, nees;
+  std::size_t inside = 0;
+  bool all_cov = true;
+  for (const FrameError& e : errors) {
+    pos.push_back(e.position_m);
+    lat.push_back(e.lateral_m);
+    lon.push_back(e.longitudinal_m);
+    yaw.push_back(e.yaw_deg);
+    ms.push_back(e.latency_ms);
+    if (e.nees) {
+      nees.push_back(*e.nees);
+      inside += *e.inside_95;
+    } else {
+      all_cov = false;
+    }
+  }
+  LocalizationMetrics m;
+  m.samples = errors.size();
+  m.position_mean = mean(pos);
+  m.position_median = median(pos);
+  m.lateral_recall_1m = fraction(lat, 1.0);
+  m.lateral_recall_5m = fraction(lat, 5.0);
+  m.longitudinal_recall_1m = fraction(lon, 1.0);
+  m.longitudinal_recall_5m = fraction(lon, 5.0);
+  m.yaw_mean = mean(yaw);
+  m.yaw_median = median(yaw);
+  m.yaw_recall_1deg = fraction(yaw, 1.0);
+  m.yaw_recall_5deg = fraction(yaw, 5.0);
+  m.latency_median_ms = median(ms);
+  if (all_cov) {
+    m.nees_mean = mean(nees);
+    m.coverage_95 = double(inside) / double(errors.size());
+  }
+  return m;
+}
+
+std::string toJson(const LocalizationMetrics& m) {
+  nlohmann::json j;
+  j["samples"] = m.samples;
+  j["position_error_m"] = {{"mean", m.position_mean}, {"median", m.position_median}};
+  j["lateral_recall"] = {{"1m", m.lateral_recall_1m}, {"5m", m.lateral_recall_5m}};
+  j["longitudinal_recall"] = {{"1m", m.longitudinal_recall_1m}, {"5m", m.longitudinal_recall_5m}};
+  j["yaw_error_deg"] = {{"mean", m.yaw_mean}, {"median", m.yaw_median}};
+  j["yaw_recall"] = {{"1deg", m.yaw_recall_1deg}, {"5deg", m.yaw_recall_5deg}};
+  j["latency_ms"] = {{"median", m.latency_median_ms}};
+  if (m.nees_mean) j["nees_mean"] = *m.nees_mean;
+  if (m.coverage_95) j["coverage_95"] = *m.coverage_95;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace pidloc

@@ -1,0 +1,42 @@
+#pragma once
+// Single-frame localization metrics of the cross-view protocol (HighlyAccurate / PIDLoc) with
+// the JSON keys of shared/DESIGN.md (`pidloc eval`).
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/pose.h"
+
+namespace pidloc {
+
+struct FrameError {
+  double position_m = 0;      // |estimate - truth| in the plane
+  double lateral_m = 0;       // across the ground-truth heading
+  double longitudinal_m = 0;  // along the ground-truth heading
+  double yaw_deg = 0;         // wrapped to [0, 180]
+  double latency_ms = 0;
+  std::optional<double> nees;     // with a covariance only
+  std::optional<bool> inside_95;  // NEES below the 95 % chi-square bound (3 DoF)
+};
+
+FrameError frameError(const Pose2& estimate, const Pose2& truth, double latency_ms,
+                      const std::optional<Eigen::Matrix3d>& covariance = std::nullopt);
+
+struct LocalizationMetrics {
+  std::size_t samples = 0;
+  double position_mean = 0, position_median = 0;
+  double lateral_recall_1m = 0, lateral_recall_5m = 0;
+  double longitudinal_recall_1m = 0, longitudinal_recall_5m = 0;
+  double yaw_mean = 0, yaw_median = 0;
+  double yaw_recall_1deg = 0, yaw_recall_5deg = 0;
+  double latency_median_ms = 0;
+  std::optional<double> nees_mean, coverage_95;  // only when every frame has a covariance
+};
+
+LocalizationMetrics summarize(const std::vector<FrameError>& errors);
+// Keys exactly as shared/DESIGN.md `eval`; covariance keys only when present.
+std::string toJson(const LocalizationMetrics& metrics);
+
+}  // namespace pidloc

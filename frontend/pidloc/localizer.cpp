@@ -1,0 +1,92 @@
+#include "frontend/pidloc/localizer.h"
+
+#include "frontend/io/data_error.h"
+#include "frontend/pidloc/internal/checkpoint.h"
+
+namespace pidloc {
+
+namespace {
+std::unique_ptr<PidlocLocalizer::Impl> makeImpl(const PidlocConfig& config) {
+  auto impl = std::make_unique<PidlocLocalizer::Impl>();
+  impl->config = config;
+  impl->device = net::parseDevice(config.train.device);
+  setPidlocThreads(config.train.threads);
+  torch::manual_seed(config.train.seed);
+  impl->net = net::PidlocNet(config);
+  if (!config.network.pretrained.empty()) {
+    if (config.network.encoder != "vgg16") {
+      throw DataError(config.network.pretrained, "",
+                      "network.encoder: vgg16 for pretrained weights");
+    }
+    impl->net->unet->loadVgg16(config.network.pretrained);
+  }
+  impl->net->to(impl->device);
+  impl->net->eval();
+  return impl;
+}
+}  // namespace
+
+void setPidlocThreads(int threads) {
+  if (threads > 0) torch::set_num_threads(threads);
+}
+
+PidlocLocalizer::PidlocLocalizer(const PidlocConfig& config) : impl_(makeImpl(config)) {}
+PidlocLocalizer::PidlocLocalizer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PidlocLocalizer::PidlocLocalizer(PidlocLocalizer&&) noexcept = default;
+PidlocLocalizer& PidlocLocalizer::operator=(PidlocLocalizer&&) noexcept = default;
+PidlocLocalizer::~PidlocLocalizer() = default;
+
+PidlocLocalizer PidlocLocalizer::load(const std::filesystem::path& checkpoint) {
+  const CheckpointInfo info = readCheckpointInfo(checkpoint);
+  PidlocConfig config =
+      parsePidlocConfig(info.config_text, checkpoint.string() + " (stored configuration)");
+  config.network.pretrained.clear();  // the checkpoint holds the weights
+  return load(checkpoint, config);
+}
+
+PidlocLocalizer PidlocLocalizer::load(const std::filesystem::path& checkpoint,
+                                      const PidlocConfig& expected) {
+  PidlocConfig config = expected;
+  config.network.pretrained.clear();
+  auto impl = makeImpl(config);
+  net::loadCheckpoint(checkpoint, config, impl->net, nullptr, impl->device);
+  impl->net->eval();
+  return PidlocLocalizer(std::move(impl));
+}
+
+std::vector<PidlocResult> PidlocLocalizer::localize(const std::vector<PidlocFrame>& frames) const {
+  torch::NoGradGuard no_grad;
+  const net::FrameBatch batch = net::collate(frames).to(impl_->device);
+  const net::PidlocOutput out = impl_->net->forward(batch);
+  std::vector<torch::Tensor> levels;
+  for (const torch::Tensor& t : out.levels) levels.push_back(t.to(torch::kCPU).to(torch::kDouble));
+  std::vector<PidlocResult> results(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    for (const torch::Tensor& t : levels) {
+      auto a = t.accessor<double, 2>();
+      results[i].levels.push_back(Pose2{a[long(i)][0], a[long(i)][1], wrapAngle(a[long(i)][2])});
+    }
+    results[i].pose = results[i].levels.back();
+  }
+  return results;
+}
+
+PidlocResult PidlocLocalizer::localize(const PidlocFrame& frame) const {
+  return localize(std::vector<PidlocFrame>{frame}).front();
+}
+
+void PidlocLocalizer::save(const std::filesystem::path& checkpoint) const {
+  net::saveCheckpoint(checkpoint, impl_->config, impl_->net, nullptr, 0, 0);
+}
+
+const PidlocConfig& PidlocLocalizer::config() const {
+  return impl_->config;
+}
+
+std::size_t PidlocLocalizer::parameterCount() const {
+  std::size_t n = 0;
+  for (const torch::Tensor& p : impl_->net->parameters()) n += std::size_t(p.numel());
+  return n;
+}
+
+}  // namespace pidloc

@@ -1,0 +1,175 @@
+#include "frontend/pidloc/trainer.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <fstream>
+#include <numeric>
+#include <random>
+
+#include "frontend/io/data_error.h"
+#include "frontend/io/progress_bar.h"
+#include "frontend/pidloc/frame_loader.h"
+#include "frontend/pidloc/internal/checkpoint.h"
+
+namespace pidloc {
+namespace {
+namespace fs = std::filesystem;
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a * 0x9e3779b97f4a7c15ULL + b + 0x632be59bd9b4e019ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+std::vector<std::size_t> epochOrder(std::size_t n, std::uint64_t seed, long long epoch) {
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(mix(seed, std::uint64_t(epoch)));
+  std::shuffle(order.begin(), order.end(), rng);
+  return order;
+}
+
+Pose2 trainingOffset(const PidlocDataConfig& d, std::uint64_t seed, long long epoch,
+                     std::size_t k) {
+  std::mt19937_64 rng(mix(mix(seed, std::uint64_t(epoch) + 0x51ed), k));
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double a = u(rng), b = u(rng), c = u(rng);
+  return {a * d.shift_x_m, b * d.shift_y_m, c * d.shift_yaw_deg * M_PI / 180.0};
+}
+
+}  // namespace
+
+TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
+  const PidlocTrainConfig& t = config.train;
+  torch::set_num_threads(t.threads);
+  if (config.data.root.empty())
+    throw DataError(config.train.out, "", "data.root in the configuration");
+  const CrossViewFrames frames(config.data.root, config.data.train_split, config.data);
+  const torch::Device device = net::parseDevice(t.device);
+  torch::manual_seed(t.seed);
+  net::PidlocNet model(config);
+  if (!config.network.pretrained.empty()) model->unet->loadVgg16(config.network.pretrained);
+  model->to(device);
+  model->train();
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(t.learning_rate));
+
+  const fs::path out(t.out), last = fs::path(t.out) / "last.pt";
+  fs::create_directories(out);
+  const long long steps_per_epoch = (long long)(frames.size() / std::size_t(t.batch_size));
+  if (steps_per_epoch == 0) {
+    throw DataError(config.data.root, "",
+                    fmt::format("at least train.batch_size = {} training frames", t.batch_size),
+                    std::to_string(frames.size()));
+  }
+  long long step = 0;
+  if (resume) {
+    const CheckpointInfo info = net::loadCheckpoint(last, config, model, &optimizer, device);
+    step = info.step;
+    spdlog::info("resuming from {} at step {} (epoch {})", last.string(), step,
+                 step / steps_per_epoch);
+  }
+  const long long total = steps_per_epoch * t.epochs;
+  TrainSummary summary;
+  summary.checkpoint = last;
+  // A plain loss curve beside the checkpoints: the progress bar only keeps the latest value.
+  const bool new_log = !fs::exists(out / "train_log.csv");
+  std::ofstream log(out / "train_log.csv", std::ios::app);
+  if (new_log) log << "step,epoch,loss,samples_per_s,elapsed_s\n";
+  ProgressBar bar("train", std::size_t(total), "steps");
+  if (step > 0) bar.advance(std::size_t(std::min(step, total)));
+  const auto start = std::chrono::steady_clock::now();
+  long long samples = 0;
+  double loss_sum = 0.0;
+  int loss_count = 0;
+  std::vector<std::size_t> order;
+  long long order_epoch = -1;
+  std::vector<std::shared_ptr<PidlocFrame>> cache(frames.size());
+  while (step < total) {
+    const long long epoch = step / steps_per_epoch, in_epoch = step % steps_per_epoch;
+    if (epoch != order_epoch) {
+      order = epochOrder(frames.size(), t.seed, epoch);
+      order_epoch = epoch;
+    }
+    std::vector<PidlocFrame> batch_frames;
+    for (int b = 0; b < t.batch_size; ++b) {
+      const std::size_t k = std::size_t(in_epoch * t.batch_size + b), index = order[k];
+      const Pose2 offset = trainingOffset(config.data, t.seed, epoch, k);
+      if (!t.cache_frames) {
+        batch_frames.push_back(frames.load(index, offset));
+        continue;
+      }
+      // A frame's points are drawn from a seed of its own, so a cached frame is the frame that
+      // loading it again would give; only the initial pose changes.
+      if (!cache[index]) cache[index] = std::make_shared<PidlocFrame>(frames.load(index, Pose2{}));
+      PidlocFrame f = *cache[index];
+      f.initial = Pose2{f.ground_truth.x + offset.x, f.ground_truth.y + offset.y,
+                        wrapAngle(f.ground_truth.yaw + offset.yaw)};
+      batch_frames.push_back(std::move(f));
+    }
+    const net::FrameBatch batch = net::collate(batch_frames).to(device);
+    optimizer.zero_grad();
+    const net::PidlocOutput output = model->forward(batch);
+    torch::Tensor loss = net::pidlocLoss(output, batch.ground_truth, t.yaw_loss_weight);
+    loss.backward();
+    // The clipping the paper uses as the I branch's anti-windup.
+    if (t.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), t.grad_clip);
+    optimizer.step();
+    ++step;
+    samples += t.batch_size;
+    summary.last_loss = loss.item<double>();
+    loss_sum += summary.last_loss;
+    ++loss_count;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    summary.samples_per_second = double(samples) / std::max(elapsed, 1e-9);
+    if (step % t.log_every == 0 || step == total) {
+      bar.setStatus(fmt::format("loss {:.3f} {:.2f} samples/s", loss_sum / loss_count,
+                                summary.samples_per_second));
+      log << step << ',' << epoch << ',' << loss_sum / loss_count << ','
+          << summary.samples_per_second << ',' << elapsed << std::endl;
+      loss_sum = 0.0;
+      loss_count = 0;
+    }
+    bar.advance();
+    const bool epoch_end = step % steps_per_epoch == 0;
+    const bool out_of_time = t.max_minutes > 0 && elapsed > t.max_minutes * 60.0;
+    if (epoch_end || step % t.checkpoint_every == 0 || step == total || out_of_time) {
+      net::saveCheckpoint(last, config, model, &optimizer, step / steps_per_epoch, step);
+    }
+    if (out_of_time) {
+      summary.stopped_by_budget = true;
+      spdlog::warn("train.max_minutes = {} reached at step {}; resume with --resume", t.max_minutes,
+                   step);
+      break;
+    }
+  }
+  bar.finish();
+  net::saveCheckpoint(out / "model.pt", config, model, nullptr, step / steps_per_epoch, step);
+  summary.steps = step;
+  summary.epochs_completed = step / steps_per_epoch;
+  return summary;
+}
+
+LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer, const fs::path& root,
+                                   const std::string& split, std::size_t max_frames) {
+  const CrossViewFrames frames(root, split, localizer.config().data);
+  const std::size_t n = max_frames > 0 ? std::min(max_frames, frames.size()) : frames.size();
+  std::vector<FrameError> errors;
+  ProgressBar bar("eval", n, "frames");
+  for (std::size_t i = 0; i < n; ++i) {
+    const PidlocFrame f = frames.load(i);
+    const auto t0 = std::chrono::steady_clock::now();
+    const PidlocResult r = localizer.localize(f);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    errors.push_back(frameError(r.pose, f.ground_truth, ms, r.covariance));
+    bar.advance();
+  }
+  bar.finish();
+  return summarize(errors);
+}
+
+}  // namespace pidloc

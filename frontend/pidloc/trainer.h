@@ -1,0 +1,39 @@
+#pragma once
+// Training and evaluation loops behind `pidloc train` and `pidloc eval`.
+//
+// Determinism: weights are initialised from train.seed; epoch e visits the training frames in
+// an order shuffled by (seed, e); the initial-pose noise of the k-th visit of epoch e is drawn
+// from (seed, e, k). A resumed run therefore sees exactly the batches the uninterrupted run
+// would have seen (data loading is single-threaded).
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "frontend/pidloc/localization_metrics.h"
+#include "frontend/pidloc/localizer.h"
+#include "frontend/pidloc/pidloc_config.h"
+
+namespace pidloc {
+
+struct TrainSummary {
+  long long steps = 0, epochs_completed = 0;
+  double last_loss = 0.0;
+  double samples_per_second = 0.0;
+  bool stopped_by_budget = false;
+  std::filesystem::path checkpoint;  // <out>/last.pt
+};
+
+// Trains on <data.root>/<data.train_split>_files.txt. Checkpoints go to <train.out>/last.pt
+// every train.checkpoint_every steps and at every epoch end; the final weights also to
+// <train.out>/model.pt, the loss curve to <train.out>/train_log.csv. With `resume`, continues from
+// <train.out>/last.pt, which must come from the same configuration (fingerprint). Shows a progress
+// bar on stderr.
+TrainSummary trainPidloc(const PidlocConfig& config, bool resume);
+
+// Runs the localizer on every frame of `root`/<split>_files.txt with the split's perturbations.
+LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer,
+                                   const std::filesystem::path& root, const std::string& split,
+                                   std::size_t max_frames = 0);
+
+}  // namespace pidloc

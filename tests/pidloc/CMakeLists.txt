@@ -1,0 +1,11 @@
+# PIDLoc network (issue 6). The network tests include frontend/pidloc/internal headers and so
+# need LibTorch themselves; the data and metrics tests use only the public headers.
+find_package(Torch REQUIRED)
+pidloc_add_test(test_pidloc
+  SOURCES
+    config_test.cpp
+    frame_loader_test.cpp
+    metrics_test.cpp
+    network_test.cpp
+    trainer_test.cpp
+  LIBS pidloc::pidloc pidloc::io ${TORCH_LIBRARIES})

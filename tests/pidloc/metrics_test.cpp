@@ -1,0 +1,57 @@
+// The cross-view protocol's metrics and the `pidloc eval` JSON keys.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "frontend/pidloc/localization_metrics.h"
+
+namespace pidloc {
+namespace {
+
+TEST(PidlocMetrics, LateralAndLongitudinalInTheGroundTruthVehicleFrame) {
+  // Heading north: longitudinal is the north error, lateral the east error.
+  const FrameError e = frameError(Pose2{3.0, 4.0, M_PI / 2 + 0.1}, Pose2{0.0, 0.0, M_PI / 2}, 12.0);
+  EXPECT_NEAR(e.position_m, 5.0, 1e-12);
+  EXPECT_NEAR(e.longitudinal_m, 4.0, 1e-12);
+  EXPECT_NEAR(e.lateral_m, 3.0, 1e-12);
+  EXPECT_NEAR(e.yaw_deg, 0.1 * 180 / M_PI, 1e-9);
+  // Wrapped: 359 degrees apart is 1 degree.
+  EXPECT_NEAR(
+      frameError(Pose2{0, 0, M_PI - 0.00872665}, Pose2{0, 0, -M_PI + 0.00872665}, 0).yaw_deg, 1.0,
+      1e-4);
+}
+
+TEST(PidlocMetrics, JsonHasExactlyTheDesignKeys) {
+  std::vector<FrameError> errors{frameError({0.5, 0, 0}, {0, 0, 0}, 10),
+                                 frameError({0, 6, 0.2}, {0, 0, 0}, 30)};
+  const LocalizationMetrics m = summarize(errors);
+  const nlohmann::json j = nlohmann::json::parse(toJson(m));
+  EXPECT_EQ(j["samples"], 2);
+  EXPECT_NEAR(j["position_error_m"]["mean"].get<double>(), 3.25, 1e-12);
+  EXPECT_NEAR(j["position_error_m"]["median"].get<double>(), 3.25, 1e-12);
+  EXPECT_NEAR(j["lateral_recall"]["1m"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(j["lateral_recall"]["5m"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(j["longitudinal_recall"]["1m"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["longitudinal_recall"]["5m"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["yaw_recall"]["1deg"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(j["yaw_recall"]["5deg"].get<double>(), 0.5, 1e-12);
+  EXPECT_TRUE(j["yaw_error_deg"].contains("mean"));
+  EXPECT_TRUE(j["yaw_error_deg"].contains("median"));
+  EXPECT_NEAR(j["latency_ms"]["median"].get<double>(), 20.0, 1e-12);
+  EXPECT_FALSE(j.contains("nees_mean"));  // no covariance, no covariance keys
+  EXPECT_FALSE(j.contains("coverage_95"));
+  EXPECT_EQ(j.size(), 7u);
+}
+
+TEST(PidlocMetrics, CovarianceKeysWhenEveryFrameHasOne) {
+  const Eigen::Matrix3d cov = Eigen::Vector3d(1.0, 1.0, 0.01).asDiagonal();
+  const FrameError e = frameError({1, 0, 0}, {0, 0, 0}, 0, cov);
+  ASSERT_TRUE(e.nees.has_value());
+  EXPECT_NEAR(*e.nees, 1.0, 1e-12);
+  const nlohmann::json j = nlohmann::json::parse(toJson(summarize({e})));
+  EXPECT_NEAR(j["nees_mean"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["coverage_95"].get<double>(), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace pidloc

@@ -1,0 +1,66 @@
+#pragma once
+// A tiny cross-view KITTI layout on disk, written with frontend/io's writers.
+#include <filesystem>
+
+#include "frontend/io/cross_view.h"
+#include "frontend/io/image.h"
+#include "frontend/io/kitti_calibration.h"
+#include "frontend/io/oxts.h"
+#include "frontend/io/point_cloud.h"
+#include "tests/pidloc/tiny.h"
+
+namespace pidloc::testing {
+namespace fs = std::filesystem;
+
+// A two-frame cross-view layout: 64x32 camera, 64x64 tile, velodyne = IMU frame; both frames in
+// train_files.txt, the first in test2_files.txt with a perturbation.
+struct MiniLayout {
+  fs::path root;
+  SplitEntry entry{"2026_01_01", "2026_01_01_drive_0001_sync", "0000000000", 0.5, -0.25, 0.1};
+
+  explicit MiniLayout(const std::string& name, cv::Size image_size = {64, 32},
+                      std::vector<Eigen::Vector3f> velo_points = {}) {
+    root = fs::temp_directory_path() / ("pidloc_frames_" + name);
+    fs::remove_all(root);
+    const fs::path date = root / "raw_data" / entry.date, drive = date / entry.drive;
+    CamToCamCalibration cam;
+    for (CameraCalibration& c : cam.cameras) {
+      c.size = c.rectified_size = Eigen::Vector2d(64, 32);
+      c.P_rect.leftCols<3>() = tinyK();
+    }
+    writeCamToCamCalibration(date / "calib_cam_to_cam.txt", cam);
+    RigidCalibration velo;  // x_cam = -y, y_cam = -z, z_cam = x
+    velo.R << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+    writeRigidCalibration(date / "calib_velo_to_cam.txt", velo);
+    writeRigidCalibration(date / "calib_imu_to_velo.txt", RigidCalibration{});
+    const bool given = !velo_points.empty();
+    std::vector<SplitEntry> train;
+    for (int k = 0; k < 2; ++k) {
+      const std::string frame = k == 0 ? "0000000000" : "0000000001";
+      writeImage(drive / "image_02" / "data" / (frame + ".png"),
+                 randomImage(image_size.width, image_size.height, 1 + 10 * k));
+      writeImage(root / "satmap" / entry.date / entry.drive / (frame + ".png"),
+                 randomImage(64, 64, 2 + 10 * k));
+      if (!given) {
+        velo_points.clear();
+        for (const Eigen::Vector3f& p : viewPoints(40, 3 + 10 * k))
+          velo_points.emplace_back(p.z(), -p.x(), -p.y());
+      }
+      PointCloud cloud;
+      cloud.points = velo_points;
+      cloud.reflectance.assign(velo_points.size(), 0.5f);
+      writeVelodyneScan(drive / "velodyne_points" / "data" / (frame + ".bin"), cloud);
+      OxtsPacket oxts;
+      oxts.lat = 49.015;
+      oxts.lon = 8.43;
+      oxts.yaw = 0.7 - 0.2 * k;
+      writeOxtsPacket(drive / "oxts" / "data" / (frame + ".txt"), oxts);
+      train.push_back(SplitEntry{entry.date, entry.drive, frame, {}, {}, {}});
+    }
+    writeSplitFile(root / "train_files.txt", train);
+    writeSplitFile(root / "test2_files.txt", {entry});
+  }
+  ~MiniLayout() { fs::remove_all(root); }
+};
+
+}  // namespace pidloc::testing

@@ -1,0 +1,63 @@
+// The training loop: checkpoints, --resume equal to an uninterrupted run, fingerprint check on
+// resume, and the evaluation loop on a tiny on-disk layout.
+#include "frontend/pidloc/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "frontend/io/data_error.h"
+#include "frontend/pidloc/localizer.h"
+#include "tests/pidloc/mini_layout.h"
+#include "tests/pidloc/tiny.h"
+
+namespace pidloc {
+namespace {
+namespace fs = std::filesystem;
+
+PidlocConfig trainConfig(const fs::path& root, const fs::path& out, int epochs,
+                         const std::string& branches = "PID") {
+  PidlocConfig c = testing::tinyConfig(branches);
+  c.data.root = root.string();
+  c.data.tile_metres_per_pixel = 0.5;
+  c.train.out = out.string();
+  c.train.batch_size = 1;
+  c.train.epochs = epochs;
+  c.train.checkpoint_every = 1;
+  c.train.log_every = 1;
+  return c;
+}
+
+TEST(PidlocTrainer, ResumeContinuesExactlyLikeAnUninterruptedRun) {
+  testing::MiniLayout layout("train");
+  const fs::path a = layout.root / "run_a", b = layout.root / "run_b";
+  const TrainSummary full = trainPidloc(trainConfig(layout.root, a, 2), false);
+  EXPECT_EQ(full.steps, 4);
+  EXPECT_TRUE(fs::exists(a / "last.pt"));
+  EXPECT_TRUE(fs::exists(a / "model.pt"));
+  EXPECT_TRUE(fs::exists(a / "train_log.csv"));
+  // No temporary files left beside the checkpoints.
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(a)) files += e.is_regular_file();
+  EXPECT_EQ(files, 3u);
+
+  EXPECT_EQ(trainPidloc(trainConfig(layout.root, b, 1), false).steps, 2);
+  EXPECT_EQ(trainPidloc(trainConfig(layout.root, b, 2), true).steps, 4);
+  const PidlocLocalizer la = PidlocLocalizer::load(a / "model.pt");
+  const PidlocLocalizer lb = PidlocLocalizer::load(b / "model.pt");
+  const PidlocFrame f = testing::tinyFrame(la.config(), 41);
+  EXPECT_DOUBLE_EQ(la.localize(f).pose.x, lb.localize(f).pose.x);
+  EXPECT_DOUBLE_EQ(la.localize(f).pose.yaw, lb.localize(f).pose.yaw);
+
+  // Resuming into another configuration is refused.
+  EXPECT_THROW(trainPidloc(trainConfig(layout.root, b, 3, "P"), true), DataError);
+
+  const LocalizationMetrics m = evaluatePidloc(la, layout.root, "test2");
+  EXPECT_EQ(m.samples, 1u);
+  EXPECT_GT(m.latency_median_ms, 0.0);
+  EXPECT_THROW(evaluatePidloc(la, layout.root, "test1"), DataError);  // no such split
+}
+
+}  // namespace
+}  // namespace pidloc
