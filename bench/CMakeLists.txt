@@ -8,12 +8,13 @@ function(pidloc_add_benchmark name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endfunction()
 
-# Back end (issue 4): window-update timings and the KITTI 00 fusion report. Neither needs
-# pidloc::io (a local KITTI reader lives in tests/backend/support); io-dependent benchmarks
-# belong inside if(TARGET pidloc::io).
+# Back end (issue 4): window-update timings, and the KITTI 00 fusion report (which reads KITTI
+# through pidloc::io and shares its simulation with tests/backend/support).
 if(TARGET pidloc::backend)
   pidloc_add_benchmark(smoother_benchmark SOURCES smoother_benchmark.cpp LIBS pidloc::backend)
-  pidloc_add_benchmark(kitti_fusion_report SOURCES kitti_fusion_report.cpp LIBS pidloc::backend)
+endif()
+if(TARGET pidloc::backend AND TARGET pidloc::io)
+  pidloc_add_benchmark(kitti_fusion_report SOURCES kitti_fusion_report.cpp LIBS pidloc::backend pidloc::io)
   target_include_directories(kitti_fusion_report PRIVATE ${PROJECT_SOURCE_DIR}/tests/backend)
 endif()
 

@@ -46,6 +46,12 @@ Eigen::Vector2d transformPoint(const Pose2& pose, const Eigen::Vector2d& point);
 // Jacobians of c = compose(a, b) with respect to the vector forms (x, y, yaw) of a and b.
 void composeJacobians(const Pose2& a, const Pose2& b, Eigen::Matrix3d* d_a, Eigen::Matrix3d* d_b);
 
+// KITTI's cameras (x right, y down, z forward) -> the vehicle convention (x forward, y left,
+// z up): v = R c. A camera-frame trajectory T becomes R T R^T in the vehicle convention.
+inline Eigen::Matrix3d vehicleFromCameraAxes() {
+  return (Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished();
+}
+
 // Makes a matrix read from a file into an exact rotation (nearest in Frobenius norm, det +1).
 Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& m);
 // True when |R^T R - I| and |det R - 1| are below `tolerance`.

@@ -5,4 +5,4 @@ pidloc_add_test(test_backend
     batch_optimizer_test.cpp
     sliding_window_smoother_test.cpp
     kitti_fusion_test.cpp
-  LIBS pidloc::backend)
+  LIBS pidloc::backend pidloc::io)

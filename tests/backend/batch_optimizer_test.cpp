@@ -11,14 +11,14 @@ namespace {
 
 // Offline smoothing over the whole of KITTI 00 with 20 % gross outliers.
 TEST(BatchOptimizer, SmoothsAWholeTrajectoryAndRejectsOutliers) {
-  const auto truth = sim::loadKittiPoses(sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00"));
-  sim::SimulationConfig config;
+  const auto truth = fusion_sim::loadKittiPoses(fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00"));
+  fusion_sim::SimulationConfig config;
   config.outlier_fraction = 0.2;
-  const auto frames = sim::simulate(truth, config);
-  const auto odometry = sim::deadReckoning(truth[0], frames);
+  const auto frames = fusion_sim::simulate(truth, config);
+  const auto odometry = fusion_sim::deadReckoning(truth[0], frames);
   PoseGraph graph;
   for (size_t i = 0; i < truth.size(); ++i) graph.poses[i] = odometry[i];
-  graph.priors.push_back({0, truth[0], sim::initialCovariance()});
+  graph.priors.push_back({0, truth[0], fusion_sim::initialCovariance()});
   int outliers = 0;
   for (size_t i = 1; i < frames.size(); ++i) {
     graph.relatives.push_back(
@@ -32,8 +32,8 @@ TEST(BatchOptimizer, SmoothsAWholeTrajectoryAndRejectsOutliers) {
   ASSERT_TRUE(result.usable);
   std::vector<Pose3> smoothed;
   for (const auto& [key, pose] : result.poses) smoothed.push_back(pose);
-  const double odometry_ate = sim::ateRmse(truth, odometry, 0, truth.size(), true);
-  const double batch_ate = sim::ateRmse(truth, smoothed, 0, truth.size(), true);
+  const double odometry_ate = fusion_sim::ateRmse(truth, odometry, 0, truth.size(), true);
+  const double batch_ate = fusion_sim::ateRmse(truth, smoothed, 0, truth.size(), true);
   std::printf(
       "batch, %zu frames: horizontal ATE odometry %.2f m, batch %.3f m; rejected %d "
       "fixes (%d outliers among %zu)\n",

@@ -16,7 +16,7 @@ class KittiFusion : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     truth_ =
-        new std::vector<Pose3>(sim::loadKittiPoses(sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00")));
+        new std::vector<Pose3>(fusion_sim::loadKittiPoses(fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00")));
   }
   static void TearDownTestSuite() { delete truth_; }
   static std::vector<Pose3>* truth_;
@@ -26,23 +26,23 @@ std::vector<Pose3>* KittiFusion::truth_ = nullptr;
 TEST_F(KittiFusion, FixesRemoveTheDriftOutliersBarelyMatterAndCovarianceIsConsistent) {
   const std::vector<Pose3>& truth = *truth_;
   ASSERT_EQ(truth.size(), 4541u);
-  const sim::SimulationConfig clean;
-  const auto frames = sim::simulate(truth, clean);
-  const auto odometry = sim::deadReckoning(truth[0], frames);
-  const sim::FusionRun fused = sim::runFusion(truth, frames);
+  const fusion_sim::SimulationConfig clean;
+  const auto frames = fusion_sim::simulate(truth, clean);
+  const auto odometry = fusion_sim::deadReckoning(truth[0], frames);
+  const fusion_sim::FusionRun fused = fusion_sim::runFusion(truth, frames);
 
-  sim::SimulationConfig dirty = clean;
+  fusion_sim::SimulationConfig dirty = clean;
   dirty.outlier_fraction = 0.2;
-  const sim::FusionRun robust = sim::runFusion(truth, sim::simulate(truth, dirty));
+  const fusion_sim::FusionRun robust = fusion_sim::runFusion(truth, fusion_sim::simulate(truth, dirty));
 
   const size_t n = truth.size(), half = n / 2;
-  const double odometry_ate = sim::ateRmse(truth, odometry, 0, n, true);
-  const double odometry_second = sim::ateRmse(truth, odometry, half, n, true);
-  const double fused_ate = sim::ateRmse(truth, fused.online, 0, n, true);
-  const double fused_first = sim::ateRmse(truth, fused.online, 0, half, true);
-  const double fused_second = sim::ateRmse(truth, fused.online, half, n, true);
-  const double robust_ate = sim::ateRmse(truth, robust.online, 0, n, true);
-  const sim::KittiSegmentError drift = sim::kittiSegmentError(truth, odometry);
+  const double odometry_ate = fusion_sim::ateRmse(truth, odometry, 0, n, true);
+  const double odometry_second = fusion_sim::ateRmse(truth, odometry, half, n, true);
+  const double fused_ate = fusion_sim::ateRmse(truth, fused.online, 0, n, true);
+  const double fused_first = fusion_sim::ateRmse(truth, fused.online, 0, half, true);
+  const double fused_second = fusion_sim::ateRmse(truth, fused.online, half, n, true);
+  const double robust_ate = fusion_sim::ateRmse(truth, robust.online, 0, n, true);
+  const fusion_sim::KittiSegmentError drift = fusion_sim::kittiSegmentError(truth, odometry);
   std::printf(
       "KITTI 00 (%zu frames), odometry t_err %.2f %% r_err %.4f deg/m\n"
       "  horizontal ATE RMSE: odometry %.2f m, fused %.3f m (first half %.3f, second half %.3f)\n"
@@ -51,7 +51,7 @@ TEST_F(KittiFusion, FixesRemoveTheDriftOutliersBarelyMatterAndCovarianceIsConsis
       "accepted\n"
       "  NEES 6-DoF %.2f (dim 6), x-y-yaw %.2f (dim 3), over %d keyframes\n",
       n, drift.translation_percent, drift.rotation_deg_per_m, odometry_ate, fused_ate, fused_first,
-      fused_second, sim::ateRmse(truth, odometry), sim::ateRmse(truth, fused.online), robust_ate,
+      fused_second, fusion_sim::ateRmse(truth, odometry), fusion_sim::ateRmse(truth, fused.online), robust_ate,
       100.0 * (robust_ate / fused_ate - 1.0), robust.outliers_accepted, robust.outliers,
       robust.fixes_accepted, robust.fixes, fused.nees(), fused.neesPlanar(), fused.nees_count);
 

@@ -1,7 +1,7 @@
 #pragma once
 // Test and benchmark support: KITTI ground truth in a vehicle frame, simulated drifting odometry
 // and noisy absolute fixes along it, the smoother run over it, and the figures we judge it by.
-// Header-only and free of pidloc::io on purpose (factor/backend tests must not need it).
+// Header-only; the backend library itself stays free of pidloc::io, its tests read KITTI with it.
 
 #include <cmath>
 #include <fstream>
@@ -13,33 +13,20 @@
 #include <vector>
 
 #include "backend/sliding_window_smoother.h"
+#include "frontend/io/trajectory.h"
 
-namespace pidloc::sim {
+namespace pidloc::fusion_sim {
 
-// KITTI odometry poses: 12 numbers a line, T_world_cam of the left camera (x right, y down,
-// z forward). Returned in a vehicle-like frame (x forward, y left, z up): T = C T_cam C^-1 with
-// C the fixed axis change, so the first pose stays the identity and the drive is in the x-y plane.
+// KITTI odometry poses (camera 0: x right, y down, z forward), read by pidloc's own reader and
+// returned in the vehicle convention (x forward, y left, z up), T = C T_cam C^-1, so the first
+// pose stays the identity and the drive lies in the x-y plane.
 inline std::vector<Pose3> loadKittiPoses(const std::string& path, size_t max_poses = 0) {
-  std::ifstream file(path);
-  if (!file) throw std::runtime_error("loadKittiPoses: cannot open " + path);
-  Eigen::Matrix3d c;
-  c << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // vehicle <- camera
+  const Trajectory camera = readTrajectory(path, TrajectoryFormat::kKitti);
   Pose3 axes = Pose3::Identity();
-  axes.linear() = c;
+  axes.linear() = vehicleFromCameraAxes();
   std::vector<Pose3> poses;
-  std::string line;
-  for (size_t number = 1; std::getline(file, line); ++number) {
-    if (line.empty()) continue;
-    std::istringstream in(line);
-    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-    for (int i = 0; i < 12; ++i) {
-      if (!(in >> m(i / 4, i % 4))) {
-        throw std::runtime_error(path + ":" + std::to_string(number) + ": expected 12 numbers");
-      }
-    }
-    Pose3 camera(m);
-    camera.linear() = nearestRotation(camera.linear());
-    poses.push_back(axes * camera * axes.inverse());
+  for (const Pose3& pose : camera.poses) {
+    poses.push_back(axes * pose * axes.inverse());
     if (max_poses && poses.size() == max_poses) break;
   }
   return poses;
@@ -239,4 +226,4 @@ inline std::string kittiPosesPath(const std::string& shared_data, const std::str
   return shared_data + "/kitti_odometry_gt/poses/" + sequence + ".txt";
 }
 
-}  // namespace pidloc::sim
+}  // namespace pidloc::fusion_sim
