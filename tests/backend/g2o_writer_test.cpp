@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "tests/support/scratch_dir.h"
+
 namespace pidloc {
 namespace {
 
@@ -59,9 +61,8 @@ TEST(G2oWriter, WritesVerticesEdgesAndPriorsInG2oConventions) {
 }
 
 TEST(G2oWriter, WritesAtomicallyAndReportsFailures) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("pidloc_g2o_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const testing::ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   const std::string path = (dir / "graph.g2o").string();
   writeG2o(smallGraph(), path);
   std::ifstream in(path);
@@ -71,7 +72,6 @@ TEST(G2oWriter, WritesAtomicallyAndReportsFailures) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     EXPECT_EQ(entry.path().filename(), "graph.g2o");  // no temporary left behind
   }
-  std::filesystem::remove_all(dir);
   EXPECT_THROW(writeG2o(smallGraph(), "/nonexistent-dir/x/graph.g2o"), std::runtime_error);
   PoseGraph broken = smallGraph();
   broken.relatives[0].to = 42;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "frontend/io/data_error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc::testing {
 
@@ -21,25 +22,6 @@ inline std::filesystem::path rawDate() {
 inline std::filesystem::path rawDrive() {
   return rawDate() / "2011_09_26_drive_0001_sync";
 }
-
-// A fresh folder under the system's temp dir, removed when the object goes.
-class ScratchDir {
- public:
-  ScratchDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("pidloc_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() { std::filesystem::remove_all(path_); }
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
 
 inline void writeText(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());
