@@ -13,12 +13,12 @@ odometry:
   initial_threshold: 2.0    # m; correspondence sigma until the vehicle has moved
   min_motion: 0.1           # m; prediction errors below this do not update the adaptive sigma
 
-  registration:
+  registration:                   # the ICP solve
     max_iterations: 500           # ICP iterations; a frame that needs more is flagged failed
     convergence_threshold: 0.0001 # stop when the Gauss-Newton step (m, rad) is below this
     max_threads: 0                # 0: all cores (TBB), 1: serial
 
-  health:
+  health:                         # when a frame counts as failed or degenerate
     min_points: 100               # ICP source points needed, else the frame fails
     min_correspondences: 50       # correspondences needed at the last iteration, else it fails
     degenerate_ratio: 0.001       # flag degenerate when lambda_min / lambda_max of the ICP

@@ -3,7 +3,7 @@
 # and `network` shape the network: a checkpoint only loads into the configuration it was trained
 # with (its fingerprint). `train` keys and data.root may change between runs (--resume works).
 
-data:
+data:                             # where the samples come from and how they are perturbed
   root: /tmp/pidloc-net/sim       # cross-view layout to train on (pidloc simulate --out); --data overrides
   train_split: train              # <root>/<split>_files.txt
   ground_width: 256               # network input width; camera images are resized to it (K follows)
@@ -20,7 +20,7 @@ data:
   shift_y_m: 20.0                 # north
   shift_yaw_deg: 10.0             # yaw, degrees
 
-network:
+network:                          # the architecture (part of the checkpoint fingerprint)
   encoder: custom                 # custom (widths below, from scratch) | vgg16 (paper; 64..512, 13 convs)
   encoder_depth: 3                # encoder stages (custom only); outputs at strides 4, 2, 1
   encoder_widths: [8, 16, 32]     # channels per stage (the decoder mirrors them)
@@ -46,7 +46,7 @@ network:
   i_scale_with_level: true        # shrink the candidate radius with level_scale (coarse to fine)
   d_mode: norm                    # norm (||de/dp|| over directions) | signed (the three derivatives)
 
-train:
+train:                            # the optimisation
   epochs: 40                      # passes over the training split (max_minutes may stop it first)
   batch_size: 4                   # frames per step (paper: 4)
   learning_rate: 0.0003           # Adam (paper: 1e-4; higher here for the short CPU budget)

@@ -3,7 +3,7 @@
 # (ImageNet weights when `pretrained` names a file), 3 levels x 5 iterations, batch 4, 30 epochs,
 # Adam 1e-4, initial noise +-20 m / +-10 deg. Keys as in configs/pidloc_cpu.yaml.
 
-data:
+data:                             # where the samples come from and how they are perturbed
   root: data/kitti_cross_view     # cross-view KITTI (HighlyAccurate layout) or pidloc simulate output
   train_split: train              # <root>/<split>_files.txt
   ground_width: 1242              # KITTI camera 2 at full size
@@ -20,7 +20,7 @@ data:
   shift_y_m: 20.0                 # +-20 m
   shift_yaw_deg: 10.0             # +-10 deg
 
-network:
+network:                          # the architecture (part of the checkpoint fingerprint)
   encoder: vgg16                  # VGG-16 encoder (13 convs, 64..512 channels), random decoder
   encoder_depth: 5                # the five VGG stages
   feature_dims: [128, 128, 32]    # output channels, coarse to fine (dev code)
@@ -44,7 +44,7 @@ network:
   i_scale_with_level: true        # shrink with level_scale
   d_mode: norm                    # ||de/dp||
 
-train:
+train:                            # the optimisation
   epochs: 30                      # paper
   batch_size: 4                   # paper
   learning_rate: 0.0001           # Adam, paper

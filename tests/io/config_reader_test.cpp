@@ -1,5 +1,6 @@
 #include "frontend/io/config_reader.h"
 
+#include "frontend/io/text.h"
 #include "test_support.h"
 
 namespace pidloc {
@@ -66,6 +67,19 @@ TEST(ConfigReader, EveryShippedConfigIsValidYamlMapping) {
   for (const auto& entry : std::filesystem::directory_iterator(configs)) {
     if (entry.path().extension() != ".yaml") continue;
     EXPECT_NO_THROW(ConfigFile::load(entry.path())) << entry.path();
+    // Every key says what it is: a comment on its line, or a comment line just above it.
+    const std::string text = readTextFile(entry.path());
+    bool previous_was_comment = false;
+    for (const TextLine& line : splitLines(text)) {
+      const std::string_view t = trim(line.text);
+      const bool comment_line = !t.empty() && t.front() == '#';
+      const bool key_line = !t.empty() && !comment_line && t.find(':') != std::string_view::npos;
+      if (key_line) {
+        EXPECT_TRUE(t.find('#') != std::string_view::npos || previous_was_comment)
+            << entry.path().string() << ":" << line.number << " has no comment: " << t;
+      }
+      previous_was_comment = comment_line;
+    }
   }
 }
 
