@@ -12,7 +12,7 @@ using namespace pidloc;
 
 // KITTI-size camera image and tile, and a scan's worth of camera-frame points.
 struct SyntheticInputs {
-  cv::Mat ground{375, 1242, CV_8UC3}, sat{512, 512, CV_8UC3};
+  cv::Mat ground = cv::Mat(375, 1242, CV_8UC3), sat = cv::Mat(512, 512, CV_8UC3);
   std::vector<Eigen::Vector3f> points;
   Eigen::Matrix3d K;
   Eigen::Isometry3d cam_to_vehicle = Eigen::Isometry3d::Identity();

@@ -6,7 +6,7 @@ date: 2026_01_01            # KITTI raw date folder of the written drives
 initial_heading_deg: 0.0    # heading of drive 1's first frame, counter-clockwise from East
 same_area_drives: 1         # drives in the training area (frames go to train / test1)
 cross_area_drives: 0        # drives each in an unseen area of its own (frames go to test2)
-test_fraction: 0.2          # same-area frames held out for test1, in blocks of 50 frames
+test_fraction: 0.2          # same-area frames held out for test1, in blocks of min(50, frames/10)
 
 origin:                     # geodetic origin of the map frame (East-North-Up)
   lat: 49.015               # degrees; KITTI's Karlsruhe

@@ -223,9 +223,11 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
 
         SplitEntry entry{config.date, drive, frame, std::nullopt, std::nullopt, std::nullopt};
         const double a = shift(split_rng), b = shift(split_rng), c = shift(split_rng);
-        const bool held_out =
-            (i / 50) % std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction))) ==
-            std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction))) - 1;
+        // Held-out blocks of consecutive frames (50, or a tenth of a short drive), so test1
+        // frames are not the neighbours of training frames.
+        const std::size_t block = std::max<std::size_t>(1, std::min<std::size_t>(50, config.frames / 10));
+        const std::size_t period = std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction)));
+        const bool held_out = (i / block) % period == period - 1;
         if (cross_area || held_out) {
           entry.shift_x = a;
           entry.shift_y = b;

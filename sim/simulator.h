@@ -43,7 +43,7 @@ struct SimulationConfig {
   GroundMapConfig ground;
   double satellite_metres_per_pixel = cross_view::metresPerPixel();
   int tile_size = cross_view::kTileSize;
-  double test_fraction = 0.2;  // same-area frames held out for test1 (in blocks of 50)
+  double test_fraction = 0.2;  // same-area frames held out for test1 (blocks of min(50, frames/10))
 };
 
 struct SimulationSummary {

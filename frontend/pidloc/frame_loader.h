@@ -63,7 +63,8 @@ class CrossViewFrames {
 
   std::size_t size() const { return entries_.size(); }
   const SplitEntry& entry(std::size_t i) const { return entries_.at(i); }
-  // The frame with the split's own perturbation (test splits) or `initial_override` when given.
+  // The frame with the split line's perturbation (zero for training lines), or with
+  // `initial_offset` (x, y metres, yaw radians) added to the ground truth.
   PidlocFrame load(std::size_t i) const;
   PidlocFrame load(std::size_t i, const Pose2& initial_offset) const;
 

@@ -66,7 +66,11 @@ TEST(Simulator, WritesRealLayoutsThatTheReadersTake) {
   EXPECT_NEAR(map.metresPerPixel(), cross_view::metresPerPixel(), 1e-12);
   const auto train = readSplitFile(out / "train_files.txt");
   const auto test2 = readSplitFile(out / "test2_files.txt");
-  EXPECT_EQ(train.size(), 12u);
+  const auto test1 = readSplitFile(out / "test1_files.txt");
+  // A 12-frame drive holds out every fifth frame (blocks of a tenth of the drive) for test1.
+  EXPECT_EQ(train.size(), 10u);
+  EXPECT_EQ(test1.size(), 2u);
+  EXPECT_TRUE(test1[0].shift_x.has_value());
   EXPECT_EQ(test2.size(), 12u);
   EXPECT_TRUE(test2[0].shift_x.has_value());
   EXPECT_EQ(test2[0].drive, summary.drives[1]);
