@@ -10,7 +10,7 @@ odometry:
   max_points_per_voxel: 20  # map points kept per voxel
   deskew: true              # constant-velocity motion compensation (per-point time from azimuth)
   scan_period: 0.1          # s; one sweep (10 Hz); scales the deskew motion when frames drop
-  initial_threshold: 2.0    # m; correspondence sigma until the vehicle has moved
+  initial_threshold: 4.0    # m; correspondence sigma until the vehicle has moved (KISS-ICP: 2.0)
   min_motion: 0.1           # m; prediction errors below this do not update the adaptive sigma
 
   registration:                   # the ICP solve

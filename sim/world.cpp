@@ -125,6 +125,7 @@ class Placer {
     const std::uint32_t roof_id = mesh_->addObject(roof);
     const float top = base + 0.3f + h.height;
     mesh_->addBox(centre, yaw, h.length, h.depth, base, top, wall_id, /*with_top=*/false);
+    addFacadeRelief(centre, yaw, h.length, h.depth, base + 0.3f, top, wall_id);
     if (h.gable) {
       mesh_->addGableRoof(centre, yaw, h.length + 0.6f, h.depth + 0.6f, top, 0.35f * h.depth,
                           roof_id);
@@ -134,6 +135,45 @@ class Placer {
     }
     ++stats_->buildings;
     return true;
+  }
+
+  // Pilasters between window bays and a sill under every window: real facades are not flat, and
+  // a LiDAR needs that relief to see motion along a street of walls (flat walls leave the
+  // longitudinal direction unobserved, and ICP then under-estimates the motion). Bays sit where
+  // World::surfaceAt draws the windows: pilasters at whole multiples of the window spacing
+  // along the wall, windows between them.
+  void addFacadeRelief(const Eigen::Vector2f& centre, float yaw, float length, float depth,
+                       float floor0, float top, std::uint32_t wall) {
+    const float spacing = style_.window_spacing;
+    const Eigen::Vector2f along(std::cos(yaw), std::sin(yaw)),
+        across(-std::sin(yaw), std::cos(yaw));
+    struct Face {
+      Eigen::Vector2f normal;
+      float half_extent, offset;
+    };
+    const Face faces[4] = {{across, 0.5f * length, 0.5f * depth},
+                           {-across, 0.5f * length, 0.5f * depth},
+                           {along, 0.5f * depth, 0.5f * length},
+                           {-along, 0.5f * depth, 0.5f * length}};
+    for (const Face& f : faces) {
+      const Eigen::Vector2f n = f.normal, t(-n.y(), n.x());  // t as surfaceAt's "along"
+      const Eigen::Vector2f face_centre = centre + f.offset * n;
+      const float a_centre = t.dot(face_centre);
+      const float a0 = a_centre - f.half_extent + 0.4f, a1 = a_centre + f.half_extent - 0.4f;
+      const float face_yaw = std::atan2(t.y(), t.x());
+      for (int k = int(std::ceil(a0 / spacing)); k <= int(std::floor(a1 / spacing)); ++k) {
+        const Eigen::Vector2f at = face_centre + (k * spacing - a_centre) * t + 0.05f * n;
+        mesh_->addBox(at, face_yaw, 0.3f, 0.1f, floor0 - 0.3f, top, wall);
+        const float window = k * spacing + 0.5f * spacing;  // the bay's window centre
+        if (window > a1) continue;
+        const Eigen::Vector2f sill = face_centre + (window - a_centre) * t + 0.06f * n;
+        for (float floor = floor0; floor + 3.0f <= top + 0.01f; floor += 3.0f) {
+          const float z = floor + 0.35f * 3.0f;
+          if (z - floor0 < 0.8f) continue;
+          mesh_->addBox(sill, face_yaw, 0.4f * spacing + 0.2f, 0.12f, z - 0.08f, z, wall);
+        }
+      }
+    }
   }
 
   bool tree(const Eigen::Vector2f& p, float min_road) {

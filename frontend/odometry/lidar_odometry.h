@@ -33,8 +33,11 @@ struct LidarOdometryConfig {
   int max_points_per_voxel = 20;
   bool deskew = true;
   double scan_period = 0.1;  // s, one sweep; scales the deskew motion when frames were dropped
-  double initial_threshold = 2.0;  // m, sigma until the vehicle has moved
-  double min_motion = 0.1;         // m, see AdaptiveThreshold
+  // m, sigma until the vehicle has moved. KISS-ICP uses 2.0; with this kernel (see
+  // registration.h) a car already at speed in the first frames was under-tracked at 2.0 on
+  // simulated drives (demo drive: APE 13.8 m and KITTI t_err 2.13 % at 2.0; 4.5 m, 0.68 % at 4.0).
+  double initial_threshold = 4.0;
+  double min_motion = 0.1;  // m, see AdaptiveThreshold
   RegistrationConfig registration;
 
   // Health checks (frames that fail them fall back to the constant-velocity prediction).
