@@ -6,6 +6,7 @@
 #include <array>
 #include <memory>
 
+#include "backend/solve.h"
 #include "factors/absolute_pose_factor.h"
 #include "factors/chi_square.h"
 #include "factors/prior_factor.h"
@@ -54,15 +55,7 @@ ceres::Solver::Summary solve(const PoseGraph& graph, const std::vector<bool>& us
     }
     state->costs.push_back(std::move(factor));
   }
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = options.linear_solver;
-  solver_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.num_threads = options.num_threads;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-  return summary;
+  return solveQuietly(&problem, options.linear_solver, options.max_iterations, options.num_threads);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "backend/solve.h"
 #include "factors/chi_square.h"
 
 namespace pidloc {
@@ -235,14 +236,7 @@ void SlidingWindowSmoother::optimize() {
   ceres::Problem problem(problemOptions());
   const std::vector<double*> blocks =
       buildProblem(window_, manifold_.get(), marginal_prior_.get(), &problem);
-  ceres::Solver::Options options;
-  options.linear_solver_type = config_.linear_solver;
-  options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  options.max_num_iterations = config_.max_iterations;
-  options.num_threads = config_.num_threads;
-  options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  solveQuietly(&problem, config_.linear_solver, config_.max_iterations, config_.num_threads);
   newest_covariance_ = marginalFromProblem(&problem, blocks, blocks.size() - 1);
 }
 
