@@ -54,6 +54,7 @@ if(PIDLOC_BUILD_APPS)
   if(EXISTS ${PROJECT_SOURCE_DIR}/eval/CMakeLists.txt)
     add_subdirectory(eval)
   endif()
+  add_subdirectory(pipeline)
   add_subdirectory(apps)
 endif()
 

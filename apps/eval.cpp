@@ -7,13 +7,14 @@
 
 #include "apps/subcommands.h"
 #include "frontend/io/atomic_file.h"
+#include "frontend/io/data_error.h"
 #include "frontend/pidloc/localizer.h"
 #include "frontend/pidloc/trainer.h"
 
 namespace pidloc::apps {
 namespace {
 struct EvalOptions {
-  std::filesystem::path model, data, json;
+  std::filesystem::path model, data, json, calibrate;
   std::string split = "test2";
   std::size_t max_frames = 0;
   int threads = 0;
@@ -22,9 +23,23 @@ struct EvalOptions {
 void runEval(const EvalOptions& options) {
   PidlocLocalizer localizer = PidlocLocalizer::load(options.model);
   setPidlocThreads(options.threads > 0 ? options.threads : localizer.config().train.threads);
-  const LocalizationMetrics m =
-      evaluatePidloc(localizer, options.data, options.split, options.max_frames);
-  const std::string json = toJson(m);
+  std::vector<FrameError> errors =
+      evaluatePidlocFrames(localizer, options.data, options.split, options.max_frames);
+  if (!options.calibrate.empty()) {
+    if (!localizer.hasCovariance()) {
+      throw DataError(options.model.string(), "",
+                      "a model with a covariance head (network.covariance_head) to calibrate");
+    }
+    // The errors were measured with the model's current scale; the new one replaces it.
+    const double relative = meanMatchingCovarianceScale(errors);
+    const double scale = localizer.covarianceScale() * relative;
+    errors = withCovarianceScaled(std::move(errors), relative);
+    localizer.setCovarianceScale(scale);
+    localizer.save(options.calibrate);
+    spdlog::info("covariance scale {:.4g} fitted on {} frames of '{}'; calibrated model: {}", scale,
+                 errors.size(), options.split, options.calibrate.string());
+  }
+  const std::string json = toJson(summarize(errors));
   writeFileAtomically(options.json, json);
   std::cout << json;
 }
@@ -45,6 +60,9 @@ CLI::App* registerEval(CLI::App& program) {
   command->add_option("--json", options->json, "metrics JSON to write")->required();
   command->add_option("--max-frames", options->max_frames,
                       "evaluate only the first N frames (0: all)");
+  command->add_option("--calibrate", options->calibrate,
+                      "fit the covariance scale on this split (mean NEES = 3) and write the "
+                      "calibrated model here; the JSON then reports the calibrated covariance");
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");
   command->callback([options] { runEval(*options); });

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   pidloc::apps::registerTrajEval(program);
   pidloc::apps::registerTrain(program);
   pidloc::apps::registerEval(program);
+  pidloc::apps::registerRun(program);
 
   try {
     program.parse(argc, argv);

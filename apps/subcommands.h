@@ -13,5 +13,6 @@ CLI::App* registerOdometry(CLI::App& program);
 CLI::App* registerTrajEval(CLI::App& program);
 CLI::App* registerTrain(CLI::App& program);
 CLI::App* registerEval(CLI::App& program);
+CLI::App* registerRun(CLI::App& program);
 
 }  // namespace pidloc::apps

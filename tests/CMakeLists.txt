@@ -15,7 +15,7 @@ function(pidloc_add_test name)
 endfunction()
 
 # Every folder with code has its suite here.
-foreach(dir geometry factors io odometry sim backend eval apps pidloc install)
+foreach(dir geometry factors io odometry sim backend eval apps pidloc pipeline install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     if(dir STREQUAL "geometry" OR dir STREQUAL "factors" OR PIDLOC_BUILD_APPS)
       add_subdirectory(${dir})

@@ -54,6 +54,8 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
   std::vector<Pose3> poses;
   for (const OxtsPacket& packet : packets) poses.push_back(enu.poseOf(packet) * velo_to_imu);
   ground_truth_ = std::move(poses);
+  oxts_ = std::move(packets);
+  vehicle_from_lidar_ = velo_to_imu;
 }
 
 KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "frontend/io/oxts.h"
 #include "frontend/io/point_cloud.h"
 #include "geometry/pose.h"
 
@@ -52,6 +53,10 @@ class Sequence {
   // for odometry sequences (poses/XX.txt), the LiDAR itself otherwise. A LiDAR trajectory T
   // becomes B T B^-1 in that frame, so it compares with those files directly.
   const Pose3& groundTruthBodyFromLidar() const { return body_from_lidar_; }
+  // Raw drives only: the OXTS packet of every frame (the GNSS/INS the ground truth comes from)
+  // and the IMU (vehicle) frame from the LiDAR, T_imu_velo, from calib_imu_to_velo.txt.
+  const std::optional<std::vector<OxtsPacket>>& oxts() const { return oxts_; }
+  const std::optional<Pose3>& vehicleFromLidar() const { return vehicle_from_lidar_; }
 
  protected:
   Sequence() = default;
@@ -62,6 +67,8 @@ class Sequence {
   CameraRig camera_;
   std::optional<std::vector<Pose3>> ground_truth_;
   Pose3 body_from_lidar_ = Pose3::Identity();
+  std::optional<std::vector<OxtsPacket>> oxts_;
+  std::optional<Pose3> vehicle_from_lidar_;
 };
 
 // The sorted files with `extension` in `folder`; a missing or empty folder is a DataError.

@@ -7,6 +7,9 @@
 #include <stdexcept>
 
 namespace pidloc {
+namespace {
+constexpr double kChiSquare3Dof95 = 7.814727903251178;  // chi-square quantile, 3 DoF, 0.95
+}  // namespace
 
 FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
                       const std::optional<Eigen::Matrix3d>& covariance) {
@@ -21,7 +24,7 @@ FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
   if (covariance) {
     const Eigen::Vector3d r(d.x(), d.y(), wrapAngle(est.yaw - truth.yaw));
     e.nees = r.dot(covariance->ldlt().solve(r));
-    e.inside_95 = *e.nees <= 7.814727903251178;  // chi-square 3 DoF, 95 %
+    e.inside_95 = *e.nees <= kChiSquare3Dof95;
   }
   return e;
 }
@@ -95,6 +98,25 @@ std::string toJson(const LocalizationMetrics& m) {
   if (m.nees_mean) j["nees_mean"] = *m.nees_mean;
   if (m.coverage_95) j["coverage_95"] = *m.coverage_95;
   return j.dump(2) + "\n";
+}
+
+double meanMatchingCovarianceScale(const std::vector<FrameError>& errors) {
+  double sum = 0.0;
+  for (const FrameError& e : errors) {
+    if (!e.nees) throw std::invalid_argument("covariance calibration: a frame has no covariance");
+    sum += *e.nees;
+  }
+  if (errors.empty()) throw std::invalid_argument("covariance calibration: no frames");
+  return std::max(sum / double(errors.size()) / 3.0, 1e-12);
+}
+
+std::vector<FrameError> withCovarianceScaled(std::vector<FrameError> errors, double scale) {
+  for (FrameError& e : errors) {
+    if (!e.nees) continue;
+    e.nees = *e.nees / scale;
+    e.inside_95 = *e.nees <= kChiSquare3Dof95;
+  }
+  return errors;
 }
 
 }  // namespace pidloc

@@ -36,6 +36,15 @@ struct LocalizationMetrics {
 };
 
 LocalizationMetrics summarize(const std::vector<FrameError>& errors);
+
+// Covariance calibration: the scalar s for which Sigma' = s Sigma gives a mean NEES equal to the
+// 3 degrees of freedom on these frames (s = mean NEES / 3; NEES scales as 1/s). Matching the
+// mean, not a quantile, because the back end's least squares weighs each fix by its inverse
+// covariance: a factor is consistent on average when its expected chi-square is its DoF.
+// Frames without a covariance are a std::invalid_argument.
+double meanMatchingCovarianceScale(const std::vector<FrameError>& errors);
+// The same frames as if every covariance had been multiplied by `scale`.
+std::vector<FrameError> withCovarianceScaled(std::vector<FrameError> errors, double scale);
 // Keys exactly as shared/DESIGN.md `eval`; covariance keys only when present.
 std::string toJson(const LocalizationMetrics& metrics);
 

@@ -60,8 +60,21 @@ std::vector<PidlocResult> PidlocLocalizer::localize(const std::vector<PidlocFram
   const net::PidlocOutput out = impl_->net->forward(batch);
   std::vector<torch::Tensor> levels;
   for (const torch::Tensor& t : out.levels) levels.push_back(t.to(torch::kCPU).to(torch::kDouble));
+  torch::Tensor covariance;
+  if (impl_->net->covariance_head) {
+    covariance = net::mapCovariance(out, impl_->net->range, impl_->net->covariance_scale)
+                     .to(torch::kCPU)
+                     .to(torch::kDouble);
+  }
   std::vector<PidlocResult> results(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (covariance.defined()) {
+      auto a = covariance.accessor<double, 3>();
+      Eigen::Matrix3d C;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) C(r, c) = a[long(i)][r][c];
+      results[i].covariance = C;
+    }
     for (const torch::Tensor& t : levels) {
       auto a = t.accessor<double, 2>();
       results[i].levels.push_back(Pose2{a[long(i)][0], a[long(i)][1], wrapAngle(a[long(i)][2])});
@@ -77,6 +90,19 @@ PidlocResult PidlocLocalizer::localize(const PidlocFrame& frame) const {
 
 void PidlocLocalizer::save(const std::filesystem::path& checkpoint) const {
   net::saveCheckpoint(checkpoint, impl_->config, impl_->net, nullptr, 0, 0);
+}
+
+bool PidlocLocalizer::hasCovariance() const {
+  return bool(impl_->net->covariance_head);
+}
+
+double PidlocLocalizer::covarianceScale() const {
+  return impl_->net->covariance_scale.item<double>();
+}
+
+void PidlocLocalizer::setCovarianceScale(double scale) {
+  torch::NoGradGuard g;
+  impl_->net->covariance_scale.fill_(scale);
 }
 
 const PidlocConfig& PidlocLocalizer::config() const {

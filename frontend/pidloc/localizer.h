@@ -26,7 +26,8 @@ namespace pidloc {
 struct PidlocResult {
   Pose2 pose;
   std::vector<Pose2> levels;  // after each level, coarse to fine
-  // Issue 7 fills this (x, y, yaw order); the metrics use it when present.
+  // Map-frame covariance of `pose` (x, y, yaw order), from network.covariance_head; none
+  // without one.
   std::optional<Eigen::Matrix3d> covariance;
 };
 
@@ -48,6 +49,11 @@ class PidlocLocalizer {
   void save(const std::filesystem::path& checkpoint) const;  // weights + configuration
   const PidlocConfig& config() const;
   std::size_t parameterCount() const;
+  // The covariance head's calibration: every covariance is multiplied by this scalar (stored
+  // in checkpoints; 1 after training). See calibrateCovarianceScale in trainer.h.
+  bool hasCovariance() const;
+  double covarianceScale() const;
+  void setCovarianceScale(double scale);
 
   struct Impl;
   Impl& impl() { return *impl_; }

@@ -58,7 +58,9 @@ std::string PidlocConfig::describeArchitecture() const {
       n.branches, n.pose_head, n.positional_encoding, n.iterations, join(n.level_scale),
       n.detach_between_levels, n.update_frame, n.head_channels, join(n.point_mlp), join(n.pe_dims),
       join(n.psi_dims), n.i_radius_fraction, n.i_samples_per_side, n.i_layout, n.i_yaw,
-      n.i_scale_with_level, n.d_mode);
+      n.i_scale_with_level, n.d_mode) +
+         // Appended only when present, so checkpoints made before the head keep their fingerprint.
+         (n.covariance_head == "none" ? std::string() : " cov=" + n.covariance_head);
 }
 
 std::string PidlocConfig::fingerprint() const {
@@ -126,6 +128,7 @@ PidlocConfig parsePidlocConfig(const std::string& text, const std::string& sourc
   n.i_yaw = net.flag("i_yaw", n.i_yaw);
   n.i_scale_with_level = net.flag("i_scale_with_level", n.i_scale_with_level);
   n.d_mode = net.text("d_mode", n.d_mode, {"norm", "signed"});
+  n.covariance_head = net.text("covariance_head", n.covariance_head, {"none", "diagonal"});
 
   ConfigSection train = root.section("train");
   PidlocTrainConfig& t = c.train;
@@ -134,6 +137,7 @@ PidlocConfig parsePidlocConfig(const std::string& text, const std::string& sourc
   t.learning_rate = train.number("learning_rate", t.learning_rate, 1e-8, 1.0);
   t.grad_clip = train.number("grad_clip", t.grad_clip, 0.0, 1e6);
   t.yaw_loss_weight = train.number("yaw_loss_weight", t.yaw_loss_weight, 0.0, 1e3);
+  t.nll_weight = train.number("nll_weight", t.nll_weight, 0.0, 1e3);
   t.seed = std::uint64_t(train.integer("seed", (long long)t.seed, 0, (1LL << 62)));
   t.device = train.text("device", t.device);
   t.threads = int(train.integer("threads", t.threads, 1, 1024));

@@ -48,6 +48,9 @@ struct PidlocNetworkConfig {
   bool i_yaw = true;              // candidates along yaw as well
   bool i_scale_with_level = true;
   std::string d_mode = "norm";  // norm | signed
+  // none | diagonal: a head that predicts the standard deviations of the final estimate
+  // (longitudinal, lateral, yaw in the estimate's frame), trained by a Gaussian NLL (network.h).
+  std::string covariance_head = "none";
 };
 
 struct PidlocTrainConfig {
@@ -56,6 +59,7 @@ struct PidlocTrainConfig {
   double learning_rate = 1e-4;
   double grad_clip = 1.0;        // max gradient norm over all parameters
   double yaw_loss_weight = 1.0;  // per degree, against metres for x and y
+  double nll_weight = 1.0;       // weight of the covariance head's NLL (covariance_head only)
   std::uint64_t seed = 1;
   std::string device = "cpu";
   int threads = 1;

@@ -113,6 +113,9 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
     optimizer.zero_grad();
     const net::PidlocOutput output = model->forward(batch);
     torch::Tensor loss = net::pidlocLoss(output, batch.ground_truth, t.yaw_loss_weight);
+    if (model->covariance_head) {
+      loss = loss + t.nll_weight * net::covarianceNll(output, batch.ground_truth, model->range);
+    }
     loss.backward();
     // The clipping the paper uses as the I branch's anti-windup.
     if (t.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), t.grad_clip);
@@ -153,8 +156,9 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
   return summary;
 }
 
-LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer, const fs::path& root,
-                                   const std::string& split, std::size_t max_frames) {
+std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
+                                             const fs::path& root, const std::string& split,
+                                             std::size_t max_frames) {
   const CrossViewFrames frames(root, split, localizer.config().data);
   const std::size_t n = max_frames > 0 ? std::min(max_frames, frames.size()) : frames.size();
   std::vector<FrameError> errors;
@@ -169,7 +173,12 @@ LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer, const fs::p
     bar.advance();
   }
   bar.finish();
-  return summarize(errors);
+  return errors;
+}
+
+LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer, const fs::path& root,
+                                   const std::string& split, std::size_t max_frames) {
+  return summarize(evaluatePidlocFrames(localizer, root, split, max_frames));
 }
 
 }  // namespace pidloc

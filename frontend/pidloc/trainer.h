@@ -32,6 +32,10 @@ struct TrainSummary {
 TrainSummary trainPidloc(const PidlocConfig& config, bool resume);
 
 // Runs the localizer on every frame of `root`/<split>_files.txt with the split's perturbations.
+std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
+                                             const std::filesystem::path& root,
+                                             const std::string& split,
+                                             std::size_t max_frames = 0);
 LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer,
                                    const std::filesystem::path& root, const std::string& split,
                                    std::size_t max_frames = 0);

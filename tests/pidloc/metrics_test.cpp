@@ -53,5 +53,21 @@ TEST(PidlocMetrics, CovarianceKeysWhenEveryFrameHasOne) {
   EXPECT_NEAR(j["coverage_95"].get<double>(), 1.0, 1e-12);
 }
 
+TEST(PidlocMetrics, MeanMatchingScaleMakesTheMeanNeesThree) {
+  const Eigen::Matrix3d cov = Eigen::Vector3d(1.0, 1.0, 0.01).asDiagonal();
+  std::vector<FrameError> errors;
+  for (double x : {0.5, 1.0, 2.0, 3.0}) errors.push_back(frameError({x, 0, 0}, {0, 0, 0}, 0, cov));
+  const double s = meanMatchingCovarianceScale(errors);
+  EXPECT_NEAR(s, (0.25 + 1.0 + 4.0 + 9.0) / 4.0 / 3.0, 1e-12);
+  const std::vector<FrameError> scaled = withCovarianceScaled(errors, s);
+  double mean = 0.0;
+  for (const FrameError& e : scaled) mean += *e.nees / 4.0;
+  EXPECT_NEAR(mean, 3.0, 1e-12);
+  EXPECT_NEAR(*scaled[3].nees, 9.0 / s, 1e-12);
+  EXPECT_EQ(*scaled[3].inside_95, 9.0 / s <= 7.814727903251178);
+  errors.push_back(frameError({1, 0, 0}, {0, 0, 0}, 0));
+  EXPECT_THROW(meanMatchingCovarianceScale(errors), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace pidloc

@@ -3,6 +3,7 @@
 #include "frontend/pidloc/internal/network.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -180,6 +181,73 @@ TEST(PidlocTraining, OneStepOnATinyBatchLowersTheLoss) {
   // The gains are learnable and received gradients.
   EXPECT_TRUE(model->k_p.grad().defined());
   EXPECT_TRUE(model->k_d.grad().defined());
+}
+
+PidlocConfig withCovarianceHead(const PidlocConfig& c) {
+  std::string yaml = c.source_text;
+  yaml.replace(yaml.find("network:\n"), 9, "network:\n  covariance_head: diagonal\n");
+  return parsePidlocConfig(yaml, "<tiny with covariance head>");
+}
+
+TEST(PidlocCovarianceHead, NllTrainsTheHeadWithoutMovingTheEstimate) {
+  const PidlocConfig c = withCovarianceHead(tinyConfig());
+  EXPECT_NE(c.fingerprint(), tinyConfig().fingerprint());
+  torch::manual_seed(5);
+  net::PidlocNet model(c);
+  ASSERT_TRUE(model->covariance_head);
+  torch::optim::Adam adam(model->parameters(), torch::optim::AdamOptions(1e-2));
+  const net::FrameBatch b = tinyBatch(c);
+  const net::PidlocOutput out = model->forward(b);
+  ASSERT_EQ(out.log_sigma.sizes(), (std::vector<int64_t>{2, 3}));
+  const torch::Tensor before = net::covarianceNll(out, b.ground_truth, model->range);
+  adam.zero_grad();
+  before.backward();
+  // Only the head learns from its NLL: the features and the pose regressor get no gradient.
+  for (const auto& p : model->named_parameters()) {
+    const bool head = p.key().rfind("covariance_head", 0) == 0;
+    const bool has_grad =
+        p.value().grad().defined() && p.value().grad().abs().sum().item<double>() > 0;
+    EXPECT_EQ(has_grad, head) << p.key();
+  }
+  adam.step();
+  const net::PidlocOutput after = model->forward(b);
+  EXPECT_LT(net::covarianceNll(after, b.ground_truth, model->range).item<double>(),
+            before.item<double>());
+  EXPECT_TRUE(torch::equal(after.levels.back(), out.levels.back()));
+}
+
+TEST(PidlocCovarianceHead, MapCovarianceTurnsWithTheEstimateAndScales) {
+  net::PidlocOutput out;
+  out.levels.push_back(torch::tensor({{0.0f, 0.0f, float(M_PI / 2)}}));
+  // sigma = range * exp(o): longitudinal 2 m, lateral 1 m, yaw 0.1 rad with range (4, 4, 0.2).
+  out.log_sigma = torch::log(torch::tensor({{0.5f, 0.25f, 0.5f}}));
+  const torch::Tensor range = torch::tensor({4.0f, 4.0f, 0.2f});
+  const torch::Tensor cov = net::mapCovariance(out, range, torch::tensor({2.0f}));
+  // Heading north: longitudinal is y, lateral is x.
+  EXPECT_NEAR(cov[0][0][0].item<double>(), 2.0 * 1.0, 1e-5);
+  EXPECT_NEAR(cov[0][1][1].item<double>(), 2.0 * 4.0, 1e-5);
+  EXPECT_NEAR(cov[0][2][2].item<double>(), 2.0 * 0.01, 1e-6);
+  EXPECT_NEAR(cov[0][0][1].item<double>(), 0.0, 1e-5);
+}
+
+TEST(PidlocCovarianceHead, LocalizerReportsTheScaledCovarianceAndKeepsTheScale) {
+  const PidlocConfig c = withCovarianceHead(tinyConfig());
+  PidlocLocalizer a(c);
+  ASSERT_TRUE(a.hasCovariance());
+  EXPECT_DOUBLE_EQ(a.covarianceScale(), 1.0);
+  const PidlocFrame f = tinyFrame(c, 31);
+  const Eigen::Matrix3d c1 = *a.localize(f).covariance;
+  EXPECT_GT(c1.determinant(), 0.0);
+  a.setCovarianceScale(3.0);
+  const Eigen::Matrix3d c3 = *a.localize(f).covariance;
+  EXPECT_LT((c3 - 3.0 * c1).norm(), 1e-5 * c3.norm());
+  const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                     ("pidloc_test_cov_" + std::to_string(::getpid()) + ".pt");
+  a.save(path);
+  const PidlocLocalizer b = PidlocLocalizer::load(path);
+  EXPECT_DOUBLE_EQ(b.covarianceScale(), 3.0);
+  std::filesystem::remove(path);
+  EXPECT_FALSE(PidlocLocalizer(tinyConfig()).localize(f).covariance.has_value());
 }
 
 TEST(PidlocCheckpoint, RoundTripGivesTheSameOutput) {

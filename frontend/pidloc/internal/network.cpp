@@ -281,6 +281,24 @@ torch::Tensor PoseHeadImpl::forward(const torch::Tensor& features) {
   return (torch::tanh(o.slice(2, 0, 3)) * w).sum(1);
 }
 
+CovarianceHeadImpl::CovarianceHeadImpl(int64_t in_channels, int64_t hidden) {
+  project = register_module("project", torch::nn::Linear(in_channels, hidden));
+  mlp = register_module("mlp", torch::nn::Sequential(torch::nn::Linear(2 * hidden, 32),
+                                                     torch::nn::ReLU(), torch::nn::Linear(32, 3)));
+  // Start at sigma = range / 10: the head then only has to learn where it is better or worse.
+  torch::NoGradGuard g;
+  auto last = mlp->ptr<torch::nn::LinearImpl>(2);
+  last->weight.mul_(0.1);
+  last->bias.fill_(std::log(0.1));
+}
+
+torch::Tensor CovarianceHeadImpl::forward(const torch::Tensor& features) {
+  // Mean and max over points: how well the views agree on average and at their worst.
+  const torch::Tensor x = torch::relu(project->forward(features.transpose(1, 2)));  // [B, N, H]
+  const torch::Tensor pooled = torch::cat({x.mean(1), std::get<0>(x.max(1))}, 1);
+  return mlp->forward(pooled).clamp(-8.0, 3.0);
+}
+
 // ---------------------------------------------------------------------------------------------
 PidlocNetImpl::PidlocNetImpl(const PidlocConfig& c) : config(c) {
   const PidlocNetworkConfig& n = c.network;
@@ -297,6 +315,11 @@ PidlocNetImpl::PidlocNetImpl(const PidlocConfig& c) : config(c) {
     heads.push_back(register_module(fmt::format("pose_head{}", l),
                                     PoseHead(n, inputChannels(l), c.data.num_points)));
   }
+  if (n.covariance_head != "none") {
+    covariance_head =
+        register_module("covariance_head", CovarianceHead(inputChannels(2), n.head_channels));
+  }
+  covariance_scale = register_buffer("covariance_scale", torch::ones({1}));
   k_p = register_parameter("k_p", torch::ones({3}));
   k_i = register_parameter("k_i", torch::ones({3}));
   k_d = register_parameter("k_d", torch::ones({3}));
@@ -444,15 +467,17 @@ PidlocOutput PidlocNetImpl::forward(const FrameBatch& batch) {
   const std::vector<torch::Tensor> fs_maps = unet->forward(batch.satellite);
   const auto [ug, vg] = projectToGround(batch.points_camera, batch.K);
   const int64_t B = batch.size();
+  // Ground features at the points' pixels of one level's map: they do not depend on the pose.
+  auto ground_features = [&, ug = ug, vg = vg](const torch::Tensor& gmap) {
+    const torch::Tensor sx = (gmap.size(3) / batch.image_size.select(1, 0)).view({B, 1});
+    const torch::Tensor sy = (gmap.size(2) / batch.image_size.select(1, 1)).view({B, 1});
+    return bilinearSample(gmap, (ug + 0.5) * sx - 0.5, (vg + 0.5) * sy - 0.5, false).value;
+  };
   PidlocOutput out;
   torch::Tensor pose = batch.initial;
   const torch::Tensor r = range.to(pose.options());
   for (int l = 0; l < 3; ++l) {
-    const torch::Tensor& gmap = fg_maps[std::size_t(l)];
-    const torch::Tensor sx = (gmap.size(3) / batch.image_size.select(1, 0)).view({B, 1});
-    const torch::Tensor sy = (gmap.size(2) / batch.image_size.select(1, 1)).view({B, 1});
-    const torch::Tensor fg =
-        bilinearSample(gmap, (ug + 0.5) * sx - 0.5, (vg + 0.5) * sy - 0.5, false).value;
+    const torch::Tensor fg = ground_features(fg_maps[std::size_t(l)]);
     const double step = n.level_scale[std::size_t(l)];
     for (int it = 0; it < n.iterations; ++it) {
       const torch::Tensor features = pointFeatures(l, pose, fg, fs_maps[std::size_t(l)], batch);
@@ -463,7 +488,48 @@ PidlocOutput PidlocNetImpl::forward(const FrameBatch& batch) {
     out.levels.push_back(pose);
     if (n.detach_between_levels) pose = pose.detach();
   }
+  if (covariance_head) {
+    // Everything the head sees is detached: its NLL must not move the estimate or the features.
+    const torch::Tensor features =
+        pointFeatures(2, out.levels.back().detach(), ground_features(fg_maps[2]).detach(),
+                      fs_maps[2].detach(), batch);
+    out.log_sigma = covariance_head->forward(features.detach());
+  }
   return out;
+}
+
+namespace {
+// The final estimate's error in its own frame (longitudinal, lateral, wrapped yaw), [B, 3].
+torch::Tensor errorInEstimateFrame(const torch::Tensor& estimate, const torch::Tensor& gt) {
+  const torch::Tensor d = estimate - gt;
+  const torch::Tensor c = torch::cos(estimate.select(1, 2)), s = torch::sin(estimate.select(1, 2));
+  return torch::stack(
+      {c * d.select(1, 0) + s * d.select(1, 1), -s * d.select(1, 0) + c * d.select(1, 1),
+       torch::atan2(torch::sin(d.select(1, 2)), torch::cos(d.select(1, 2)))},
+      1);
+}
+}  // namespace
+
+torch::Tensor covarianceNll(const PidlocOutput& output, const torch::Tensor& gt,
+                            const torch::Tensor& range) {
+  const torch::Tensor z =
+      errorInEstimateFrame(output.levels.back().detach(), gt) / range.view({1, 3});
+  const torch::Tensor& o = output.log_sigma;
+  return (0.5 * z.pow(2) * torch::exp(-2.0 * o) + o).sum(1).mean();
+}
+
+torch::Tensor mapCovariance(const PidlocOutput& output, const torch::Tensor& range,
+                            const torch::Tensor& covariance_scale) {
+  const torch::Tensor sigma = range.view({1, 3}) * torch::exp(output.log_sigma);  // [B, 3]
+  const torch::Tensor yaw = output.levels.back().select(1, 2);
+  const torch::Tensor c = torch::cos(yaw), s = torch::sin(yaw), zero = torch::zeros_like(yaw),
+                      one = torch::ones_like(yaw);
+  // Columns of J: the estimate's longitudinal and lateral axes in the map, and yaw.
+  const torch::Tensor J =
+      torch::stack({torch::stack({c, -s, zero}, 1), torch::stack({s, c, zero}, 1),
+                    torch::stack({zero, zero, one}, 1)},
+                   1);  // [B, 3, 3], rows x, y, yaw
+  return J.matmul(torch::diag_embed(sigma.pow(2))).matmul(J.transpose(1, 2)) * covariance_scale;
 }
 
 torch::Tensor pidlocLoss(const PidlocOutput& output, const torch::Tensor& gt, double yaw_weight) {

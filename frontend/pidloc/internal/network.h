@@ -90,9 +90,31 @@ struct PoseHeadImpl : torch::nn::Module {
 };
 TORCH_MODULE(PoseHead);
 
+// The covariance head (network.covariance_head: diagonal). The final estimate's error, in the
+// estimate's own frame r = (longitudinal, lateral, yaw), is modelled as zero-mean Gaussian with
+// independent components, sigma_d = range_d * exp(o_d), o = head(features at the final pose).
+// Longitudinal and lateral are the natural axes: along a street the satellite view constrains
+// the lateral offset far better than the position along the road (the paper's recalls differ
+// the same way). Trained by the negative log-likelihood
+//   NLL = sum_d 1/2 (r_d / sigma_d)^2 + log sigma_d,
+// with r and the head's inputs detached, so the head learns the spread of the estimator without
+// changing the estimate. The map-frame covariance is J diag(sigma^2) J^T, J = rotation by the
+// estimate's yaw on (x, y), times `covariance_scale`, a scalar fitted afterwards on held-out
+// areas (`pidloc eval --calibrate`) because errors on unseen areas are larger than on the
+// training area.
+struct CovarianceHeadImpl : torch::nn::Module {
+  CovarianceHeadImpl(int64_t in_channels, int64_t hidden);
+  torch::Tensor forward(const torch::Tensor& features);  // [B, C, N] -> o [B, 3]
+
+  torch::nn::Linear project{nullptr};
+  torch::nn::Sequential mlp{nullptr};
+};
+TORCH_MODULE(CovarianceHead);
+
 struct PidlocOutput {
   std::vector<torch::Tensor> levels;      // pose after each level [B, 3]
   std::vector<torch::Tensor> iterations;  // pose after every iteration [B, 3]
+  torch::Tensor log_sigma;                // o [B, 3] (see CovarianceHead); undefined without one
 };
 
 struct PidlocNetImpl : torch::nn::Module {
@@ -114,8 +136,10 @@ struct PidlocNetImpl : torch::nn::Module {
   UNet unet{nullptr};
   torch::nn::Sequential pe{nullptr};
   std::vector<PoseHead> heads;
-  torch::Tensor k_p, k_i, k_d;  // [3] learnable gains, one per level, initialised to 1
-  torch::Tensor range;          // [3] shift range (m, m, rad), a buffer
+  CovarianceHead covariance_head{nullptr};
+  torch::Tensor covariance_scale;  // [1] buffer, 1 until calibrated
+  torch::Tensor k_p, k_i, k_d;     // [3] learnable gains, one per level, initialised to 1
+  torch::Tensor range;             // [3] shift range (m, m, rad), a buffer
 };
 TORCH_MODULE(PidlocNet);
 
@@ -123,6 +147,15 @@ TORCH_MODULE(PidlocNet);
 // yaw_weight * |dyaw| in degrees (wrapped).
 torch::Tensor pidlocLoss(const PidlocOutput& output, const torch::Tensor& ground_truth,
                          double yaw_weight);
+
+// The covariance head's Gaussian NLL for the final level (see CovarianceHead), batch mean.
+torch::Tensor covarianceNll(const PidlocOutput& output, const torch::Tensor& ground_truth,
+                            const torch::Tensor& range);
+
+// Map-frame covariances [B, 3, 3] (x, y, yaw) of the final estimates, scaled by
+// covariance_scale.
+torch::Tensor mapCovariance(const PidlocOutput& output, const torch::Tensor& range,
+                            const torch::Tensor& covariance_scale);
 
 torch::Device parseDevice(const std::string& name);
 

@@ -1,0 +1,248 @@
+// pidloc run: the main job. LiDAR odometry on every scan, PIDLoc against the satellite map
+// every few metres, fused in the sliding-window smoother; no GNSS after one coarse fix at the
+// start (pipeline/cross_view_fusion.h).
+//
+//   pidloc run --sequence DRIVE --out DIR [--config FILE] [--map GEOTIFF] [--model M]
+//              [--max-frames N] [--quiet]
+//
+// The satellite map defaults to the simulator's place for it (<root>/satellite/<drive>.tif for
+// <root>/raw_data/<date>/<drive>); the model to the shipped tracker. DIR (new or empty) gets,
+// all poses being the vehicle (IMU) in the map frame:
+//   fused.txt / fused.tum          the fused trajectory (fixed-lag smoothed), KITTI and TUM
+//   odometry.txt / odometry.tum    LiDAR odometry alone from the same initial fix
+//   ground_truth.txt / .tum        the drive's OXTS poses, when it has them
+//   fixes.csv                      every PIDLoc fix: prediction, estimate, sigmas, decision
+//   metrics.json                   fused / odometry (traj-eval keys), fixes, gaps, timings
+//   plots/trajectory_map.png       ground truth, odometry, fused over the satellite map
+//   plots/ape_over_distance.png    position error against distance travelled
+// The folder is written under DIR.partial<pid> and renamed when complete.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "apps/subcommands.h"
+#include "eval/trajectory_evaluation.h"
+#include "eval/trajectory_plots.h"
+#include "eval/trajectory_report.h"
+#include "frontend/io/atomic_file.h"
+#include "frontend/io/config_reader.h"
+#include "frontend/io/data_error.h"
+#include "frontend/io/geodesy.h"
+#include "frontend/io/progress_bar.h"
+#include "frontend/io/trajectory.h"
+#include "pipeline/cross_view_fusion.h"
+#include "pipeline/map_plot.h"
+#include "pipeline/run_report.h"
+
+namespace pidloc::apps {
+namespace {
+namespace fs = std::filesystem;
+
+struct RunOptions {
+  fs::path sequence, out, config, map, model;
+  std::size_t max_frames = 0;
+  bool quiet = false;
+};
+
+fs::path defaultMap(const fs::path& drive) {
+  // <root>/raw_data/<date>/<drive> -> <root>/satellite/<drive>.tif
+  const fs::path d = fs::absolute(drive).lexically_normal();
+  const fs::path name = d.filename().empty() ? d.parent_path().filename() : d.filename();
+  const fs::path base = d.filename().empty() ? d.parent_path() : d;
+  return base.parent_path().parent_path().parent_path() / "satellite" / (name.string() + ".tif");
+}
+
+void requireEmptyOutput(const fs::path& out) {
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  if (!fs::is_directory(out, ec) || !fs::is_empty(out, ec)) {
+    throw DataError(out.string(), "", "a new or empty output folder (nothing is overwritten)",
+                    "an existing file or a folder with content");
+  }
+}
+
+Trajectory withStamps(const std::vector<Pose3>& poses, const std::vector<double>& stamps) {
+  Trajectory t;
+  t.poses = poses;
+  t.stamps.assign(stamps.begin(), stamps.begin() + long(poses.size()));
+  return t;
+}
+
+std::vector<Eigen::Vector2d> planar(const std::vector<Pose3>& poses) {
+  std::vector<Eigen::Vector2d> p;
+  for (const Pose3& x : poses) p.push_back(x.translation().head<2>());
+  return p;
+}
+
+void runRun(const RunOptions& options) {
+  FusionConfig config;
+  if (!options.config.empty()) {
+    ConfigFile file = ConfigFile::load(options.config);
+    config = readFusionConfig(file.root());
+    file.finish();
+  }
+  requireEmptyOutput(options.out);
+  const std::unique_ptr<Sequence> sequence = Sequence::open(options.sequence);
+  if (!sequence->oxts()) {
+    throw DataError(options.sequence.string(), "",
+                    "a KITTI raw drive with oxts/ (the start pose and the ground truth)");
+  }
+  const fs::path map_path = options.map.empty() ? defaultMap(options.sequence) : options.map;
+  if (!fs::exists(map_path)) {
+    throw DataError(map_path.string(), "", "the drive's satellite GeoTIFF (give --map)",
+                    "no such file");
+  }
+  const SatelliteMap map = SatelliteMap::open(map_path);
+  if (!map.origin()) {
+    throw DataError(map_path.string(), "metadata PIDLOC_ORIGIN_LAT/LON/ALT",
+                    "the map frame's geodetic origin (as `pidloc simulate` writes it)");
+  }
+  fs::path model_path = options.model;
+  if (model_path.empty()) model_path = config.localization.model;
+  if (model_path.empty()) model_path = PIDLOC_DEFAULT_MODEL;
+  config.localization.model = model_path.string();
+  const PidlocLocalizer localizer = PidlocLocalizer::load(model_path);
+  setPidlocThreads(config.localization.threads);
+
+  // Ground truth: the OXTS (IMU = vehicle) poses in the satellite map's frame.
+  const LocalEnuFrame enu(*map.origin());
+  std::vector<Pose3> truth;
+  for (const OxtsPacket& packet : *sequence->oxts()) truth.push_back(enu.poseOf(packet));
+  const std::size_t frames =
+      options.max_frames > 0 ? std::min(options.max_frames, sequence->size()) : sequence->size();
+  truth.resize(frames);
+
+  const Pose3 initial = initialFixPose(truth.front(), config.initial_fix);
+  CrossViewFusion fusion(config, *sequence, map, localizer, initial);
+  std::vector<FusionFrame> results;
+  std::optional<ProgressBar> bar;
+  if (!options.quiet) bar.emplace("run", frames, "frames");
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t accepted = 0, attempted = 0;
+  for (std::size_t i = 0; i < frames; ++i) {
+    results.push_back(fusion.step());
+    const FusionFrame& f = results.back();
+    if (!f.warning.empty()) spdlog::warn("{}", f.warning);
+    if (f.fix) {
+      ++attempted;
+      accepted += f.fix->decision == AbsoluteDecision::kAccepted;
+    }
+    if (bar) {
+      const double error = (f.online_pose.translation() - truth[i].translation()).head<2>().norm();
+      bar->setStatus(fmt::format("fixes {}/{} error {:.2f} m", accepted, attempted, error));
+      bar->advance();
+    }
+  }
+  if (bar) bar->finish();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::vector<Pose3> odometry;
+  for (const FusionFrame& f : results) odometry.push_back(f.odometry_pose);
+  const std::vector<Pose3> fused = fusion.smoothedTrajectory();
+
+  const fs::path out = fs::absolute(options.out).lexically_normal();
+  const fs::path staging =
+      out.parent_path() / (out.filename().string() + ".partial" + std::to_string(::getpid()));
+  fs::remove_all(staging);
+  fs::create_directories(staging / "plots");
+  try {
+    const std::vector<double>& stamps = sequence->times();
+    const std::pair<const char*, const std::vector<Pose3>*> outputs[] = {
+        {"fused", &fused}, {"odometry", &odometry}, {"ground_truth", &truth}};
+    for (const auto& [name, poses] : outputs) {
+      const Trajectory t = withStamps(*poses, stamps);
+      writeTrajectory(staging / (std::string(name) + ".txt"), t, TrajectoryFormat::kKitti);
+      writeTrajectory(staging / (std::string(name) + ".tum"), t, TrajectoryFormat::kTum);
+    }
+    writeFileAtomically(staging / "fixes.csv", fixesCsv(results, &truth));
+
+    // Absolute figures in the map frame, no alignment: the point of the run is where the car is.
+    const Trajectory truth_t = withStamps(truth, stamps);
+    const eval::TrajectoryEvaluation fused_eval =
+        eval::evaluateTrajectory(truth_t, withStamps(fused, stamps));
+    const eval::TrajectoryEvaluation odometry_eval =
+        eval::evaluateTrajectory(truth_t, withStamps(odometry, stamps));
+    const double fused_rmse = fused_eval.ape.translation_m.rmse;
+    const double odometry_rmse = odometry_eval.ape.translation_m.rmse;
+    nlohmann::json metrics = {
+        {"sequence", fs::absolute(options.sequence).string()},
+        {"map", fs::absolute(map_path).string()},
+        {"model", fs::absolute(model_path).string()},
+        {"frames", frames},
+        {"fused", eval::evaluationToJson(fused_eval)},
+        {"odometry", eval::evaluationToJson(odometry_eval)},
+        {"odometry_to_fused_ape_rmse_ratio",
+         fused_rmse > 0 ? nlohmann::json(odometry_rmse / fused_rmse) : nlohmann::json(nullptr)},
+        {"fixes", fixesToJson(results)},
+        {"gaps", gapsToJson(results)},
+        {"timings", timingsToJson(results, wall)},
+        {"initial_fix",
+         {{"error_x_m", config.initial_fix.error_x_m},
+          {"error_y_m", config.initial_fix.error_y_m},
+          {"error_yaw_deg", config.initial_fix.error_yaw_deg}}}};
+    writeFileAtomically(staging / "metrics.json", metrics.dump(2) + "\n");
+
+    std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes;
+    for (const FusionFrame& f : results) {
+      if (!f.fix || !f.fix->measured) continue;
+      (f.fix->decision == AbsoluteDecision::kAccepted ? accepted_fixes : rejected_fixes)
+          .push_back(f.fix->measured->translation());
+    }
+    writeTrajectoriesOverMap(
+        staging / "plots" / "trajectory_map.png", map,
+        {{"ground truth", planar(truth), cv::Scalar(80, 220, 80), 3},
+         {"LiDAR odometry", planar(odometry), cv::Scalar(60, 60, 230), 2},
+         {"fused (odometry + PIDLoc)", planar(fused), cv::Scalar(250, 180, 40), 2}},
+        {{"PIDLoc fix, accepted", accepted_fixes, cv::Scalar(0, 255, 255)},
+         {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)}},
+        sequence->path().filename().string());
+    const std::vector<double> distance = eval::travelledDistances(truth);
+    eval::writeErrorOverDistancePlot(staging / "plots" / "ape_over_distance.png",
+                                     {{"LiDAR odometry", distance, odometry_eval.ape.errors},
+                                      {"fused", distance, fused_eval.ape.errors}},
+                                     "position error, " + sequence->path().filename().string());
+    std::error_code ec;
+    if (fs::exists(out, ec)) fs::remove(out);  // empty, checked above
+    fs::rename(staging, out);
+    std::printf(
+        "run: %zu frames in %.1f s (%.1f Hz); fixes %zu accepted of %zu attempted\n"
+        "  ATE RMSE fused %.3f m, odometry only %.3f m (ratio %.1f)\n"
+        "  results in %s (metrics.json, fused.txt, plots/trajectory_map.png)\n",
+        frames, wall, wall > 0 ? frames / wall : 0.0, accepted, attempted, fused_rmse,
+        odometry_rmse, fused_rmse > 0 ? odometry_rmse / fused_rmse : 0.0, out.c_str());
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+    throw;
+  }
+}
+}  // namespace
+
+CLI::App* registerRun(CLI::App& program) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* command = program.add_subcommand(
+      "run", "The main job: LiDAR odometry fused with PIDLoc satellite fixes over a drive");
+  command->add_option("--sequence", options->sequence, "KITTI raw drive (real or simulated)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  command->add_option("--out", options->out, "output folder (new or empty)")->required();
+  command->add_option("--config", options->config, "YAML configuration (configs/run.yaml)")
+      ->check(CLI::ExistingFile);
+  command->add_option("--map", options->map,
+                      "satellite GeoTIFF (default: <root>/satellite/<drive>.tif)");
+  command->add_option("--model", options->model,
+                      "PIDLoc checkpoint with a covariance head (default: the shipped tracker)");
+  command->add_option("--max-frames", options->max_frames, "process only the first N frames");
+  command->add_flag("--quiet", options->quiet, "no progress bar");
+  command->callback([options] { runRun(*options); });
+  return command;
+}
+
+}  // namespace pidloc::apps

@@ -1,0 +1,61 @@
+# pidloc run: LiDAR odometry fused with PIDLoc satellite fixes (pipeline/cross_view_fusion.h).
+# Every key is optional; the value shown is the default. Unknown keys are errors.
+# `pidloc run --config configs/run.yaml` reads this file; --model overrides localization.model.
+
+localization:                   # PIDLoc as an absolute pose factor
+  model: ""                     # checkpoint with a covariance head; "" = models/pidloc_cpu_track.pt
+  interval_m: 10.0              # metres travelled between PIDLoc fixes (each becomes a keyframe)
+  threads: 1                    # LibTorch threads for inference
+  max_nodata_fraction: 0.05     # tiles with more black (no-data) pixels give no fix
+  floor_sigma_xy_m: 0.1         # m, added to every fix's sigma in x and y (map registration error)
+  floor_sigma_yaw_deg: 0.1      # deg, likewise for yaw
+
+initial_fix:                    # the one coarse fix at the start (no GNSS after it)
+  error_x_m: 1.5                # m, error applied to the first true pose, east
+  error_y_m: -1.0               # m, north
+  error_yaw_deg: 1.0            # deg, heading
+  sigma_xy_m: 2.0               # m, 1 sigma the run assumes for it, east and north
+  sigma_yaw_deg: 2.0            # deg, heading
+  sigma_z_m: 0.5                # m, height
+  sigma_roll_pitch_deg: 0.5     # deg, tilt (from an INS or the car being level)
+
+smoother:                       # the sliding window (backend/sliding_window_smoother.h)
+  window_size: 20               # keyframes optimized together; older ones are marginalized
+  keyframe_distance_m: 1.0      # new keyframe after this much translation ...
+  keyframe_angle_deg: 10.0      # ... or this much rotation
+  absolute_loss: huber          # robust loss of the fixes: none | huber | cauchy | tukey
+  absolute_loss_threshold: 1.345  # its threshold in whitened units (GTSAM's defaults: 1.345 huber)
+  gate_confidence: 0.99         # chi-square(3) gate on fixes against the prediction; 0 disables it
+  max_consecutive_rejections: 5 # after this many rejected fixes in a row the next is let through
+  max_iterations: 10            # Ceres iterations per window update
+
+# LiDAR odometry, as configs/odometry.yaml:
+odometry:
+  max_range: 100.0          # m; points farther are dropped (sparse, noisy)
+  min_range: 5.0            # m; points nearer are dropped (the vehicle itself, blind zone)
+  voxel_size: 1.0           # m; local-map voxel; keep about max_range / 100. Scans are sampled
+                            # at 0.5 x voxel_size for the map and 1.5 x voxel_size for ICP
+  max_points_per_voxel: 20  # map points kept per voxel
+  deskew: true              # constant-velocity motion compensation (per-point time from azimuth)
+  scan_period: 0.1          # s; one sweep (10 Hz); scales the deskew motion when frames drop
+  initial_threshold: 4.0    # m; correspondence sigma until the vehicle has moved (KISS-ICP: 2.0)
+  min_motion: 0.1           # m; prediction errors below this do not update the adaptive sigma
+
+  registration:                   # the ICP solve
+    max_iterations: 500           # ICP iterations; a frame that needs more is flagged failed
+    convergence_threshold: 0.0001 # stop when the Gauss-Newton step (m, rad) is below this
+    max_threads: 0                # 0: all cores (TBB), 1: serial
+
+  health:                         # when a frame counts as failed or degenerate
+    min_points: 100               # ICP source points needed, else the frame fails
+    min_correspondences: 50       # correspondences needed at the last iteration, else it fails
+    degenerate_ratio: 0.001       # flag degenerate when lambda_min / lambda_max of the ICP
+                                  # information (rotation as arc length at the scan's RMS
+                                  # range) is below this
+    max_consecutive_failures: 5   # after this many failed frames in a row the map restarts
+
+  covariance:                     # 1-sigma per axis; see LidarOdometryConfig for why the floor
+    floor_sigma_translation: 0.02    # m, added to every registered frame's covariance
+    floor_sigma_rotation_deg: 0.05   # deg, likewise
+    failed_sigma_translation: 1.0    # m, a failed frame's constant-velocity prediction
+    failed_sigma_rotation_deg: 5.0   # deg, likewise

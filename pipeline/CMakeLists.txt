@@ -1,0 +1,10 @@
+# pidloc::pipeline: `pidloc run`'s loop, wiring odometry, PIDLoc and the smoother.
+pidloc_add_component(pipeline
+  SOURCES
+    cross_view_fusion.cpp
+    fusion_config.cpp
+    map_plot.cpp
+    run_report.cpp
+  PUBLIC_DEPS pidloc::backend pidloc::odometry pidloc::pidloc pidloc::io
+    nlohmann_json::nlohmann_json
+  PRIVATE_DEPS fmt::fmt)

@@ -1,0 +1,273 @@
+#include "pipeline/cross_view_fusion.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <opencv2/imgproc.hpp>
+
+#include "frontend/io/data_error.h"
+#include "geometry/lie.h"
+
+namespace pidloc {
+namespace {
+constexpr double kDegree = M_PI / 180.0;
+
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// Pixels that are black in every band: GDAL's usual no-data value for imagery, and what a
+// mosaic shows where it has no picture.
+double noDataFraction(const cv::Mat& image) {
+  cv::Mat grey;
+  if (image.channels() == 3) {
+    cv::Mat max_band;
+    std::vector<cv::Mat> bands;
+    cv::split(image, bands);
+    cv::max(bands[0], bands[1], max_band);
+    cv::max(max_band, bands[2], grey);
+  } else {
+    grey = image;
+  }
+  return 1.0 - double(cv::countNonZero(grey)) / double(grey.total());
+}
+}  // namespace
+
+const char* gapName(GapKind kind) {
+  switch (kind) {
+    case GapKind::kScan:
+      return "scan";
+    case GapKind::kImage:
+      return "image";
+    case GapKind::kMap:
+      return "map";
+    case GapKind::kView:
+      return "view";
+    case GapKind::kNone:
+      break;
+  }
+  return "";
+}
+
+Pose3 initialFixPose(const Pose3& true_pose, const InitialFixConfig& c) {
+  Pose3 pose = true_pose;
+  pose.translation() += Eigen::Vector3d(c.error_x_m, c.error_y_m, 0.0);
+  pose.linear() =
+      Eigen::AngleAxisd(c.error_yaw_deg * kDegree, Eigen::Vector3d::UnitZ()) * true_pose.linear();
+  return pose;
+}
+
+Matrix6d initialFixCovariance(const InitialFixConfig& c) {
+  Vector6d sigma;
+  const double tilt = c.sigma_roll_pitch_deg * kDegree;
+  sigma << c.sigma_xy_m, c.sigma_xy_m, c.sigma_z_m, tilt, tilt, c.sigma_yaw_deg * kDegree;
+  // The rotation part of lie.h's tangent is body-frame; for a vehicle that is nearly level,
+  // body roll/pitch/yaw are the map's, close enough for a prior this loose.
+  return sigma.cwiseAbs2().asDiagonal();
+}
+
+Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
+                                    const Matrix6d& covariance) {
+  const Eigen::Matrix3d R_V = V.linear();
+  const Eigen::Vector3d a = R_V.transpose() * V.translation();
+  Matrix6d J = Matrix6d::Zero();
+  J.topLeftCorner<3, 3>() = R_V;
+  J.topRightCorner<3, 3>() = R_V * motion.linear() * skew(a);
+  J.bottomRightCorner<3, 3>() = R_V;
+  return J * covariance * J.transpose();
+}
+
+CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& sequence,
+                                 const SatelliteMap& map, const PidlocLocalizer& localizer,
+                                 const Pose3& initial_pose)
+    : config_(config),
+      sequence_(sequence),
+      map_(map),
+      localizer_(localizer),
+      initial_pose_(initial_pose),
+      odometry_(config.odometry),
+      smoother_(config.smoother) {
+  if (!sequence.vehicleFromLidar()) {
+    throw DataError(sequence.path().string(), "",
+                    "a KITTI raw drive (calib_imu_to_velo.txt gives the vehicle frame PIDLoc "
+                    "estimates)",
+                    "a " + sequence.layout() + " sequence");
+  }
+  vehicle_from_lidar_ = *sequence.vehicleFromLidar();
+  const PidlocDataConfig& data = localizer.config().data;
+  if (std::abs(map.metresPerPixel() / data.tile_metres_per_pixel - 1.0) > 0.01) {
+    throw DataError(map.path().string(), "resolution",
+                    fmt::format("{:.5f} m per pixel, the model's data.tile_metres_per_pixel",
+                                data.tile_metres_per_pixel),
+                    fmt::format("{:.5f}", map.metresPerPixel()));
+  }
+  if (!localizer.hasCovariance()) {
+    throw DataError(config.localization.model, "",
+                    "a PIDLoc model with a covariance head (network.covariance_head: diagonal)",
+                    "a model without one");
+  }
+  if (sequence.size() == 0) throw DataError(sequence.path().string(), "", "at least one scan");
+  prefetch_ = std::async(std::launch::async, [this] { return sequence_.scan(0); });
+}
+
+CrossViewFusion::~CrossViewFusion() {
+  if (prefetch_.valid()) prefetch_.wait();
+}
+
+std::optional<PointCloud> CrossViewFusion::nextScan(std::string* error) {
+  std::optional<PointCloud> scan;
+  try {
+    scan = prefetch_.get();
+  } catch (const std::exception& e) {
+    *error = e.what();
+  }
+  // Reading a 2 MB scan takes about as long as registering one: read the next meanwhile.
+  const std::size_t following = next_ + 1;
+  if (following < sequence_.size()) {
+    prefetch_ =
+        std::async(std::launch::async, [this, following] { return sequence_.scan(following); });
+  }
+  return scan;
+}
+
+FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<PointCloud>& scan,
+                                       const Pose3& predicted, GapKind* gap,
+                                       std::string* warning) const {
+  FixAttempt fix;
+  fix.predicted = toPose2(predicted);
+  const PidlocDataConfig& data = localizer_.config().data;
+  const Eigen::Vector2d centre = fix.predicted.translation();
+  auto skip = [&](GapKind kind, const std::string& why) {
+    *gap = kind;
+    *warning = fmt::format("frame {}: no PIDLoc fix: {}", frame, why);
+    return fix;
+  };
+  if (!scan) return skip(GapKind::kScan, "the scan is unreadable");
+  if (!map_.covers(centre, data.tile_size, data.tile_size)) {
+    return skip(GapKind::kMap, fmt::format("the satellite map {} does not cover ({:.1f}, {:.1f}) m",
+                                           map_.path().string(), centre.x(), centre.y()));
+  }
+  SatelliteTile tile = map_.tileAround(centre, data.tile_size, data.tile_size);
+  const double nodata = noDataFraction(tile.image);
+  if (nodata > config_.localization.max_nodata_fraction) {
+    return skip(GapKind::kMap, fmt::format("{:.0f} % of the satellite tile at ({:.1f}, {:.1f}) m "
+                                           "has no data",
+                                           100.0 * nodata, centre.x(), centre.y()));
+  }
+  if (tile.image.channels() == 1) cv::cvtColor(tile.image, tile.image, cv::COLOR_GRAY2BGR);
+  if (!sequence_.hasImage(frame)) return skip(GapKind::kImage, "the camera image is missing");
+  PidlocFrame input;
+  try {
+    const cv::Mat image = sequence_.image(frame);
+    const Pose3& velo_to_camera = sequence_.camera().velo_to_camera;
+    std::vector<Eigen::Vector3f> points;
+    points.reserve(scan->points.size());
+    for (const Eigen::Vector3f& p : scan->points) {
+      points.push_back((velo_to_camera * p.cast<double>()).cast<float>());
+    }
+    input = makeFrame(data, image, tile.image, points, sequence_.camera().K,
+                      vehicle_from_lidar_ * velo_to_camera.inverse(), tile.metres_per_pixel,
+                      sequence_.path().string() + fmt::format(" frame {}", frame), frame);
+  } catch (const DataError& e) {
+    return skip(std::string(e.what()).find("LiDAR point") != std::string::npos ? GapKind::kView
+                                                                               : GapKind::kImage,
+                e.what());
+  }
+  // The tile is centred on the prediction: PIDLoc starts at (0, 0, predicted yaw) in its frame.
+  input.initial = Pose2{0.0, 0.0, fix.predicted.yaw};
+  input.ground_truth = input.initial;
+  const PidlocResult result = localizer_.localize(input);
+  fix.measured = Pose2{centre.x() + result.pose.x, centre.y() + result.pose.y, result.pose.yaw};
+  const double floor_yaw = config_.localization.floor_sigma_yaw_deg * kDegree;
+  // The network computes in float: symmetrize before the factor checks it.
+  fix.covariance = 0.5 * (*result.covariance + result.covariance->transpose());
+  fix.covariance.diagonal() +=
+      Eigen::Vector3d(std::pow(config_.localization.floor_sigma_xy_m, 2),
+                      std::pow(config_.localization.floor_sigma_xy_m, 2), floor_yaw * floor_yaw);
+  return fix;
+}
+
+FusionFrame CrossViewFusion::step() {
+  if (done()) throw std::logic_error("CrossViewFusion::step: every frame is processed");
+  FusionFrame out;
+  out.index = next_;
+  out.time = sequence_.time(next_);
+  const Key key = Key(next_);
+
+  const auto t_odometry = std::chrono::steady_clock::now();
+  std::string scan_error;
+  const std::optional<PointCloud> scan = nextScan(&scan_error);
+  odometry::OdometryFrame odo;
+  if (scan) {
+    odo = odometry_.registerFrame(*scan, out.time);
+  } else {
+    // No points: the odometry fails the frame and keeps the constant-velocity prediction.
+    odo = odometry_.registerFrame(std::vector<Eigen::Vector3d>{}, {}, out.time);
+    out.gap = GapKind::kScan;
+    out.warning =
+        fmt::format("frame {}: scan unreadable, odometry predicts it: {}", next_, scan_error);
+  }
+  out.odometry_flags = odo.flags;
+  const Pose3& V = vehicle_from_lidar_;
+  const Pose3 motion = V * odo.motion * V.inverse();
+  const Matrix6d motion_covariance = conjugatedMotionCovariance(V, odo.motion, odo.covariance);
+  out.odometry_pose = initial_pose_ * V * odo.pose * V.inverse();
+  out.odometry_ms = millisecondsSince(t_odometry);
+
+  // PIDLoc at the first frame and then every interval_m metres, from the predicted pose.
+  const Pose3 predicted = next_ == 0 ? initial_pose_ : smoother_.currentPose() * motion;
+  if (next_ > 0) distance_since_fix_ += motion.translation().norm();
+  std::optional<AbsoluteMeasurement> absolute;
+  if (!first_fix_done_ || distance_since_fix_ >= config_.localization.interval_m) {
+    first_fix_done_ = true;
+    distance_since_fix_ = 0.0;
+    const auto t_pidloc = std::chrono::steady_clock::now();
+    GapKind gap = GapKind::kNone;
+    std::string warning;
+    out.fix = attemptFix(next_, scan, predicted, &gap, &warning);
+    if (out.gap == GapKind::kNone) {
+      out.gap = gap;
+      out.warning = warning;
+    }
+    if (out.fix->measured) absolute = AbsoluteMeasurement{*out.fix->measured, out.fix->covariance};
+    out.pidloc_ms = millisecondsSince(t_pidloc);
+  }
+
+  const auto t_backend = std::chrono::steady_clock::now();
+  SmootherUpdate update;
+  if (next_ == 0) {
+    smoother_.initialize(key, initial_pose_, initialFixCovariance(config_.initial_fix));
+    if (absolute) update = smoother_.addAbsolute(key, *absolute);
+    update.keyframe = true;
+  } else {
+    update = smoother_.addFrame(key, motion, motion_covariance, absolute);
+  }
+  out.backend_ms = millisecondsSince(t_backend);
+  if (out.fix) {
+    out.fix->decision = update.absolute;
+    out.fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
+  }
+  out.keyframe = update.keyframe;
+  out.online_pose = smoother_.currentPose();
+
+  if (out.keyframe) {
+    last_keyframe_ = key;
+    since_keyframe_ = Pose3::Identity();
+  } else {
+    since_keyframe_ = since_keyframe_ * motion;
+  }
+  anchors_.emplace_back(last_keyframe_, since_keyframe_);
+  ++next_;
+  return out;
+}
+
+std::vector<Pose3> CrossViewFusion::smoothedTrajectory() const {
+  const std::map<Key, Pose3> keyframes = smoother_.trajectory();
+  std::vector<Pose3> poses;
+  poses.reserve(anchors_.size());
+  for (const auto& [key, since] : anchors_) poses.push_back(keyframes.at(key) * since);
+  return poses;
+}
+
+}  // namespace pidloc

@@ -1,0 +1,112 @@
+#pragma once
+// CrossViewFusion: the loop of `pidloc run`. Every scan goes through LiDAR odometry into the
+// sliding-window smoother; every `localization.interval_m` metres PIDLoc refines the smoother's
+// predicted pose against the satellite tile cut around it, and its estimate, with the covariance
+// head's calibrated covariance, enters the window as a gated, robust AbsolutePoseFactor. After
+// the one coarse fix that starts the run there is no other absolute information.
+//
+// Frames. The smoother's state is the vehicle (IMU) pose T in the satellite map's frame
+// (East-North-Up at the map's origin): that is the body PIDLoc estimates (x, y, yaw) of. LiDAR
+// odometry measures the LiDAR's motion M_l; with V = T_imu_velo the vehicle moves by
+//   M_v = V M_l V^-1.
+// In geometry/lie.h's tangent (t + d_t, R Exp(d_theta)) the perturbed M_l gives, to first order,
+//   d_theta_v = R_V d_theta,   d_t_v = R_V d_t + R_V R_l [a]x d_theta,   a = R_V^T t_V
+// (from R_V R_l Exp(d_theta) R_V^T = R_v Exp(R_V d_theta) and the translation
+// t_v = R_V t_l + t_V - R_V R_l a), so Sigma_v = J Sigma_l J^T with
+//   J = [ R_V  R_V R_l [a]x ; 0  R_V ].
+//
+// Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
+// constant-velocity prediction with failed_sigma_*), a missing image, a tile outside the map or
+// over no-data pixels, or a frame with no LiDAR point in view skips that fix. Each is reported
+// in the frame's `gap` and `warning`.
+
+#include <future>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backend/sliding_window_smoother.h"
+#include "frontend/io/satellite_map.h"
+#include "frontend/io/sequence.h"
+#include "frontend/odometry/lidar_odometry.h"
+#include "frontend/pidloc/localizer.h"
+#include "pipeline/fusion_config.h"
+
+namespace pidloc {
+
+// One PIDLoc fix attempt.
+struct FixAttempt {
+  Pose2 predicted;                // map frame: where PIDLoc started (the smoother's prediction)
+  std::optional<Pose2> measured;  // PIDLoc's estimate, when it ran
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of `measured`, floors included
+  AbsoluteDecision decision = AbsoluteDecision::kNone;
+  double mahalanobis_squared = 0.0;  // the gate's statistic
+};
+
+enum class GapKind { kNone, kScan, kImage, kMap, kView };
+const char* gapName(GapKind kind);  // "", "scan", "image", "map", "view"
+
+struct FusionFrame {
+  std::size_t index = 0;
+  double time = 0.0;
+  Pose3 odometry_pose = Pose3::Identity();  // odometry alone, anchored at the initial fix
+  Pose3 online_pose = Pose3::Identity();    // the smoother's estimate once this frame was added
+  bool keyframe = false;
+  unsigned odometry_flags = 0;
+  std::optional<FixAttempt> fix;
+  GapKind gap = GapKind::kNone;
+  std::string warning;  // names the frame and what was wrong; empty when nothing was
+  double odometry_ms = 0.0, pidloc_ms = 0.0, backend_ms = 0.0;  // scan reading in odometry_ms
+};
+
+// The initial vehicle pose from the first frame's true pose and the configured error (x, y in
+// the map frame, yaw about the map's up axis), and its 6x6 covariance (lie.h tangent).
+Pose3 initialFixPose(const Pose3& true_pose, const InitialFixConfig& config);
+Matrix6d initialFixCovariance(const InitialFixConfig& config);
+
+// Covariance of V M V^-1 from that of M (see above).
+Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
+                                    const Matrix6d& covariance);
+
+class CrossViewFusion {
+ public:
+  // `sequence` must be a raw drive (it needs the IMU calibration); the map's resolution must be
+  // the model's data.tile_metres_per_pixel, and the model needs a covariance head. DataError
+  // otherwise. The references must outlive the fusion.
+  CrossViewFusion(const FusionConfig& config, const Sequence& sequence, const SatelliteMap& map,
+                  const PidlocLocalizer& localizer, const Pose3& initial_pose);
+  ~CrossViewFusion();
+
+  bool done() const { return next_ >= sequence_.size(); }
+  FusionFrame step();  // processes the next frame
+
+  // One vehicle pose per processed frame: each keyframe's smoothed estimate (as it left the
+  // window, or its current one) carried to the frames after it by their odometry.
+  std::vector<Pose3> smoothedTrajectory() const;
+  const SlidingWindowSmoother& smoother() const { return smoother_; }
+
+ private:
+  std::optional<PointCloud> nextScan(std::string* error);
+  FixAttempt attemptFix(std::size_t frame, const std::optional<PointCloud>& scan,
+                        const Pose3& predicted, GapKind* gap, std::string* warning) const;
+
+  FusionConfig config_;
+  const Sequence& sequence_;
+  const SatelliteMap& map_;
+  const PidlocLocalizer& localizer_;
+  Pose3 vehicle_from_lidar_;
+  Pose3 initial_pose_;
+  odometry::LidarOdometry odometry_;
+  SlidingWindowSmoother smoother_;
+  std::size_t next_ = 0;
+  std::future<PointCloud> prefetch_;
+  double distance_since_fix_ = 0.0;
+  bool first_fix_done_ = false;
+  // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.
+  std::vector<std::pair<Key, Pose3>> anchors_;
+  Pose3 since_keyframe_ = Pose3::Identity();
+  Key last_keyframe_ = 0;
+};
+
+}  // namespace pidloc

@@ -1,0 +1,56 @@
+#include "pipeline/fusion_config.h"
+
+#include "frontend/odometry/odometry_config.h"
+
+namespace pidloc {
+namespace {
+// The fixes' robust loss: kind and threshold in whitened units (GTSAM's definitions).
+MEstimator readLoss(ConfigSection s, const MEstimator& fallback) {
+  const char* names[] = {"none", "huber", "cauchy", "tukey"};
+  const std::string kind =
+      s.text("absolute_loss", names[int(fallback.kind())], {"none", "huber", "cauchy", "tukey"});
+  const double k = s.number("absolute_loss_threshold", fallback.threshold(), 0.0, 100.0);
+  if (kind == "none") return MEstimator::none();
+  if (kind == "cauchy") return MEstimator::cauchy(k);
+  if (kind == "tukey") return MEstimator::tukey(k);
+  return MEstimator::huber(k);
+}
+}  // namespace
+
+FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) {
+  FusionConfig c = defaults;
+  c.odometry = odometry::readOdometryConfig(root.section("odometry"), c.odometry);
+
+  ConfigSection s = root.section("smoother");
+  SmootherConfig& w = c.smoother;
+  w.window_size = int(s.integer("window_size", w.window_size, 1, 10000));
+  w.keyframe_distance_m = s.number("keyframe_distance_m", w.keyframe_distance_m, 0.0, 1000.0);
+  w.keyframe_angle_deg = s.number("keyframe_angle_deg", w.keyframe_angle_deg, 0.0, 180.0);
+  w.absolute_loss = readLoss(s, w.absolute_loss);
+  w.gate_confidence = s.number("gate_confidence", w.gate_confidence, 0.0, 0.999999);
+  w.max_consecutive_rejections =
+      int(s.integer("max_consecutive_rejections", w.max_consecutive_rejections, 1, 1000000));
+  w.max_iterations = int(s.integer("max_iterations", w.max_iterations, 1, 1000));
+
+  ConfigSection l = root.section("localization");
+  LocalizationConfig& p = c.localization;
+  p.model = l.text("model", p.model);
+  p.interval_m = l.number("interval_m", p.interval_m, 0.0, 1e6);
+  p.threads = int(l.integer("threads", p.threads, 1, 1024));
+  p.max_nodata_fraction = l.number("max_nodata_fraction", p.max_nodata_fraction, 0.0, 1.0);
+  p.floor_sigma_xy_m = l.number("floor_sigma_xy_m", p.floor_sigma_xy_m, 0.0, 100.0);
+  p.floor_sigma_yaw_deg = l.number("floor_sigma_yaw_deg", p.floor_sigma_yaw_deg, 0.0, 90.0);
+
+  ConfigSection f = root.section("initial_fix");
+  InitialFixConfig& i = c.initial_fix;
+  i.error_x_m = f.number("error_x_m", i.error_x_m, -1000.0, 1000.0);
+  i.error_y_m = f.number("error_y_m", i.error_y_m, -1000.0, 1000.0);
+  i.error_yaw_deg = f.number("error_yaw_deg", i.error_yaw_deg, -180.0, 180.0);
+  i.sigma_xy_m = f.number("sigma_xy_m", i.sigma_xy_m, 1e-3, 1000.0);
+  i.sigma_yaw_deg = f.number("sigma_yaw_deg", i.sigma_yaw_deg, 1e-3, 180.0);
+  i.sigma_z_m = f.number("sigma_z_m", i.sigma_z_m, 1e-3, 1000.0);
+  i.sigma_roll_pitch_deg = f.number("sigma_roll_pitch_deg", i.sigma_roll_pitch_deg, 1e-3, 90.0);
+  return c;
+}
+
+}  // namespace pidloc

@@ -1,0 +1,45 @@
+#pragma once
+// The configuration of `pidloc run` (configs/run.yaml documents every key): plain structs with
+// defaults, filled from YAML by readFusionConfig. The odometry and smoother keep their own
+// structs; this file adds what the fusion itself decides.
+
+#include <string>
+
+#include "backend/sliding_window_smoother.h"
+#include "frontend/io/config_reader.h"
+#include "frontend/odometry/lidar_odometry.h"
+
+namespace pidloc {
+
+// When and how PIDLoc runs, and how its estimate becomes a factor.
+struct LocalizationConfig {
+  std::string model;         // checkpoint with a covariance head; empty: the shipped tracker
+  double interval_m = 10.0;  // travelled distance between PIDLoc fixes (each at a keyframe)
+  int threads = 1;           // LibTorch threads for inference
+  double max_nodata_fraction = 0.05;  // a tile with more black/no-data pixels gives no fix
+  // Floors added to every fix covariance (1 sigma): what the network cannot see, e.g. a
+  // satellite image registered to the map with a small error of its own.
+  double floor_sigma_xy_m = 0.1;
+  double floor_sigma_yaw_deg = 0.1;
+};
+
+// The one coarse fix at the start (a GNSS fix before entering the area, or a user's pin): the
+// first frame's true pose moved by a known error, with the uncertainty the user claims for it.
+struct InitialFixConfig {
+  double error_x_m = 1.5, error_y_m = -1.0, error_yaw_deg = 1.0;  // the error actually applied
+  double sigma_xy_m = 2.0, sigma_yaw_deg = 2.0;                   // 1 sigma claimed for it
+  double sigma_z_m = 0.5, sigma_roll_pitch_deg = 0.5;  // height and tilt (from an INS or level)
+};
+
+struct FusionConfig {
+  odometry::LidarOdometryConfig odometry;
+  SmootherConfig smoother;
+  LocalizationConfig localization;
+  InitialFixConfig initial_fix;
+};
+
+// Reads sections odometry, smoother, localization and initial_fix; the caller calls
+// ConfigFile::finish() so that unknown keys are errors.
+FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults = {});
+
+}  // namespace pidloc

@@ -1,0 +1,136 @@
+#include "pipeline/run_report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace pidloc {
+namespace {
+const char* decisionName(AbsoluteDecision d) {
+  switch (d) {
+    case AbsoluteDecision::kAccepted:
+      return "accepted";
+    case AbsoluteDecision::kRejectedByGate:
+      return "rejected_by_gate";
+    case AbsoluteDecision::kNotKeyframe:
+      return "not_keyframe";
+    case AbsoluteDecision::kNone:
+      break;
+  }
+  return "none";
+}
+
+nlohmann::json statistics(std::vector<double> v) {
+  if (v.empty()) return {{"median", nullptr}, {"mean", nullptr}, {"max", nullptr}, {"count", 0}};
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  const double median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return {{"median", median},
+          {"mean", std::accumulate(v.begin(), v.end(), 0.0) / double(n)},
+          {"max", v.back()},
+          {"count", n}};
+}
+
+bool isFixGap(GapKind k) {
+  return k == GapKind::kImage || k == GapKind::kMap || k == GapKind::kView;
+}
+}  // namespace
+
+nlohmann::json gapsToJson(const std::vector<FusionFrame>& frames) {
+  nlohmann::json gaps = nlohmann::json::array();
+  GapKind open = GapKind::kNone;
+  std::size_t first = 0, last = 0, count = 0;
+  auto close = [&] {
+    if (open == GapKind::kNone) return;
+    gaps.push_back(
+        {{"kind", gapName(open)}, {"first_frame", first}, {"last_frame", last}, {"frames", count}});
+    open = GapKind::kNone;
+  };
+  for (const FusionFrame& f : frames) {
+    // Frames without a fix attempt neither open nor close a fix gap.
+    const bool fix_frame = f.fix.has_value();
+    if (!fix_frame && f.gap == GapKind::kNone && isFixGap(open)) continue;
+    if (f.gap != open) {
+      close();
+      if (f.gap != GapKind::kNone) {
+        open = f.gap;
+        first = f.index;
+        count = 0;
+      }
+    }
+    if (f.gap != GapKind::kNone) {
+      last = f.index;
+      ++count;
+    }
+  }
+  close();
+  return gaps;
+}
+
+nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames) {
+  std::size_t attempted = 0, accepted = 0, rejected = 0, skipped = 0;
+  for (const FusionFrame& f : frames) {
+    if (!f.fix) continue;
+    ++attempted;
+    if (!f.fix->measured) ++skipped;
+    if (f.fix->decision == AbsoluteDecision::kAccepted) ++accepted;
+    if (f.fix->decision == AbsoluteDecision::kRejectedByGate) ++rejected;
+  }
+  return {{"attempted", attempted},
+          {"accepted", accepted},
+          {"rejected_by_gate", rejected},
+          {"skipped", skipped}};
+}
+
+nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall_seconds) {
+  std::vector<double> odometry, pidloc, backend;
+  for (const FusionFrame& f : frames) {
+    odometry.push_back(f.odometry_ms);
+    backend.push_back(f.backend_ms);
+    if (f.fix && f.fix->measured) pidloc.push_back(f.pidloc_ms);
+  }
+  return {{"odometry_ms", statistics(odometry)},
+          {"pidloc_ms", statistics(pidloc)},
+          {"backend_ms", statistics(backend)},
+          {"wall_s", wall_seconds},
+          {"frames_per_second", wall_seconds > 0 ? double(frames.size()) / wall_seconds : 0.0}};
+}
+
+std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth) {
+  std::string csv =
+      "frame,time,predicted_x,predicted_y,predicted_yaw_deg,measured_x,measured_y,"
+      "measured_yaw_deg,sigma_x,sigma_y,sigma_yaw_deg,decision,mahalanobis_squared,gap";
+  if (truth) csv += ",predicted_error_m,measured_error_m,measured_yaw_error_deg";
+  csv += "\n";
+  const double deg = 180.0 / M_PI;
+  for (const FusionFrame& f : frames) {
+    if (!f.fix) continue;
+    const FixAttempt& x = *f.fix;
+    csv += fmt::format("{},{:.6f},{:.3f},{:.3f},{:.3f}", f.index, f.time, x.predicted.x,
+                       x.predicted.y, x.predicted.yaw * deg);
+    if (x.measured) {
+      csv += fmt::format(",{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}", x.measured->x, x.measured->y,
+                         x.measured->yaw * deg, std::sqrt(x.covariance(0, 0)),
+                         std::sqrt(x.covariance(1, 1)), std::sqrt(x.covariance(2, 2)) * deg);
+    } else {
+      csv += ",,,,,,";
+    }
+    csv += fmt::format(",{},{:.3f},{}", decisionName(x.decision), x.mahalanobis_squared,
+                       gapName(f.gap));
+    if (truth && f.index < truth->size()) {
+      const Pose2 t = toPose2((*truth)[f.index]);
+      csv += fmt::format(",{:.3f}", (x.predicted.translation() - t.translation()).norm());
+      if (x.measured) {
+        csv += fmt::format(",{:.3f},{:.3f}", (x.measured->translation() - t.translation()).norm(),
+                           std::abs(wrapAngle(x.measured->yaw - t.yaw)) * deg);
+      } else {
+        csv += ",,";
+      }
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
+}  // namespace pidloc

@@ -1,0 +1,8 @@
+# `pidloc run`'s loop (issue 7): real simulated drives, real GeoTIFFs, a real (untrained) PIDLoc
+# network with a covariance head, real Ceres solves.
+pidloc_add_test(test_pipeline
+  SOURCES
+    fusion_test.cpp
+    run_cli_test.cpp
+  LIBS pidloc::pipeline pidloc::sim pidloc::io nlohmann_json::nlohmann_json opencv_imgcodecs)
+add_dependencies(test_pipeline pidloc)

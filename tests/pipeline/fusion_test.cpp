@@ -1,0 +1,242 @@
+// The fusion loop on a real simulated drive: every frame is processed whatever the input does,
+// each kind of bad input is reported by frame, and the pieces (the odometry's change of frame,
+// the initial fix, the configuration, the gap report, the map picture) do what they say.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+
+#include "frontend/io/data_error.h"
+#include "geometry/lie.h"
+#include "pipeline/cross_view_fusion.h"
+#include "pipeline/map_plot.h"
+#include "pipeline/run_report.h"
+#include "tests/pipeline/pipeline_test_support.h"
+#include "tests/support/scratch_dir.h"
+
+namespace pidloc {
+namespace {
+namespace fs = std::filesystem;
+using testing::pipelineData;
+using testing::ScratchDir;
+
+Pose3 randomPose(std::mt19937& rng, double scale) {
+  std::normal_distribution<double> n(0.0, scale);
+  Vector6d xi;
+  for (int i = 0; i < 6; ++i) xi[i] = n(rng);
+  return retract(Pose3::Identity(), xi);
+}
+
+TEST(ConjugatedMotion, CovarianceMatchesFiniteDifferences) {
+  std::mt19937 rng(4);
+  const Pose3 V = randomPose(rng, 0.8), M = randomPose(rng, 1.0);
+  const Pose3 nominal = V * M * V.inverse();
+  // Column k of J: the vehicle-motion tangent of a small step along tangent k of M.
+  Matrix6d J;
+  const double h = 1e-6;
+  for (int k = 0; k < 6; ++k) {
+    const Vector6d step = Vector6d::Unit(k) * h;
+    J.col(k) = localCoordinates(nominal, V * retract(M, step) * V.inverse()) / h;
+  }
+  Matrix6d A = Matrix6d::Random();
+  const Matrix6d sigma = A * A.transpose() + Matrix6d::Identity();
+  const Matrix6d expected = J * sigma * J.transpose();
+  EXPECT_LT((conjugatedMotionCovariance(V, M, sigma) - expected).norm(), 1e-4 * expected.norm());
+}
+
+TEST(InitialFix, MovesTheTruePoseByTheConfiguredError) {
+  InitialFixConfig c;
+  c.error_x_m = 3.0;
+  c.error_y_m = -2.0;
+  c.error_yaw_deg = 5.0;
+  Pose3 truth = Pose3::Identity();
+  truth.translation() << 10.0, 20.0, 1.0;
+  truth.linear() = rotationFromRollPitchYaw(0.02, -0.01, 0.7);
+  const Pose3 fix = initialFixPose(truth, c);
+  EXPECT_NEAR(fix.translation().x(), 13.0, 1e-12);
+  EXPECT_NEAR(fix.translation().y(), 18.0, 1e-12);
+  EXPECT_NEAR(fix.translation().z(), 1.0, 1e-12);
+  EXPECT_NEAR(wrapAngle(yawOf(fix.linear()) - 0.7), 5.0 * M_PI / 180.0, 1e-9);
+  const Matrix6d cov = initialFixCovariance(c);
+  EXPECT_NEAR(std::sqrt(cov(0, 0)), c.sigma_xy_m, 1e-12);
+  EXPECT_NEAR(std::sqrt(cov(5, 5)), c.sigma_yaw_deg * M_PI / 180.0, 1e-12);
+}
+
+TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
+  ConfigFile file = ConfigFile::load(PIDLOC_SOURCE_DIR "/configs/run.yaml");
+  const FusionConfig read = readFusionConfig(file.root());
+  EXPECT_NO_THROW(file.finish());
+  const FusionConfig defaults;
+  EXPECT_EQ(read.localization.interval_m, defaults.localization.interval_m);
+  EXPECT_EQ(read.localization.model, defaults.localization.model);
+  EXPECT_EQ(read.initial_fix.error_x_m, defaults.initial_fix.error_x_m);
+  EXPECT_EQ(read.initial_fix.sigma_yaw_deg, defaults.initial_fix.sigma_yaw_deg);
+  EXPECT_EQ(read.smoother.window_size, defaults.smoother.window_size);
+  EXPECT_EQ(read.smoother.absolute_loss.kind(), defaults.smoother.absolute_loss.kind());
+  EXPECT_EQ(read.smoother.absolute_loss.threshold(), defaults.smoother.absolute_loss.threshold());
+  EXPECT_EQ(read.smoother.gate_confidence, defaults.smoother.gate_confidence);
+  EXPECT_EQ(read.odometry.initial_threshold, defaults.odometry.initial_threshold);
+}
+
+TEST(FusionConfig, UnknownKeysAndBadValuesAreErrors) {
+  ConfigFile typo = ConfigFile::parse("localization:\n  interval: 5\n", "run.yaml");
+  readFusionConfig(typo.root());
+  EXPECT_THROW(typo.finish(), DataError);
+  ConfigFile bad = ConfigFile::parse("smoother:\n  absolute_loss: l2\n", "run.yaml");
+  EXPECT_THROW(readFusionConfig(bad.root()), DataError);
+}
+
+FusionFrame frameWith(std::size_t index, bool fix, GapKind gap) {
+  FusionFrame f;
+  f.index = index;
+  f.gap = gap;
+  if (fix) f.fix = FixAttempt{};
+  return f;
+}
+
+TEST(RunReport, GapsMergeConsecutiveFramesAndFixAttempts) {
+  std::vector<FusionFrame> frames;
+  for (std::size_t i = 0; i < 30; ++i) {
+    const bool fix = i % 5 == 0;
+    GapKind gap = GapKind::kNone;
+    if (i == 3 || i == 4) gap = GapKind::kScan;
+    if (fix && i >= 10 && i <= 20) gap = GapKind::kMap;  // fixes at 10, 15, 20 have no map
+    frames.push_back(frameWith(i, fix, gap));
+  }
+  const nlohmann::json gaps = gapsToJson(frames);
+  ASSERT_EQ(gaps.size(), 2u) << gaps.dump();
+  EXPECT_EQ(gaps[0]["kind"], "scan");
+  EXPECT_EQ(gaps[0]["first_frame"], 3);
+  EXPECT_EQ(gaps[0]["last_frame"], 4);
+  EXPECT_EQ(gaps[0]["frames"], 2);
+  EXPECT_EQ(gaps[1]["kind"], "map");
+  EXPECT_EQ(gaps[1]["first_frame"], 10);
+  EXPECT_EQ(gaps[1]["last_frame"], 20);
+  EXPECT_EQ(gaps[1]["frames"], 3);
+  const nlohmann::json fixes = fixesToJson(frames);
+  EXPECT_EQ(fixes["attempted"], 6);
+  EXPECT_EQ(fixes["skipped"], 6);  // none of them has a measurement
+}
+
+// Copies the fixture's date folder (calibration + drive) so a test can break it.
+fs::path copyDrive(const ScratchDir& dir) {
+  const fs::path date = pipelineData().drive.parent_path();
+  fs::copy(date, dir / date.filename().string(), fs::copy_options::recursive);
+  return dir / date.filename().string() / pipelineData().drive.filename();
+}
+
+struct FusionRun {
+  std::vector<FusionFrame> frames;
+  std::vector<Pose3> smoothed;
+};
+
+FusionRun runFusion(const fs::path& drive, const fs::path& map_path, double interval_m) {
+  const auto sequence = Sequence::open(drive);
+  const SatelliteMap map = SatelliteMap::open(map_path);
+  const PidlocLocalizer localizer = PidlocLocalizer::load(pipelineData().model);
+  FusionConfig config;
+  config.localization.interval_m = interval_m;
+  const LocalEnuFrame enu(*SatelliteMap::open(pipelineData().map).origin());
+  const Pose3 start = initialFixPose(enu.poseOf(sequence->oxts()->front()), config.initial_fix);
+  CrossViewFusion fusion(config, *sequence, map, localizer, start);
+  FusionRun run;
+  while (!fusion.done()) run.frames.push_back(fusion.step());
+  run.smoothed = fusion.smoothedTrajectory();
+  return run;
+}
+
+TEST(CrossViewFusion, GoesOnThroughACorruptScanAndAMissingImageAndNamesThem) {
+  ScratchDir dir;
+  const fs::path drive = copyDrive(dir);
+  const fs::path scan = drive / "velodyne_points" / "data" / "0000000012.bin";
+  fs::resize_file(scan, 10);  // not a whole number of points
+  fs::remove(drive / "image_02" / "data" / "0000000020.png");
+
+  const FusionRun run = runFusion(drive, pipelineData().map, 0.0);  // a fix at every frame
+  ASSERT_EQ(run.frames.size(), 40u);
+  ASSERT_EQ(run.smoothed.size(), 40u);
+  for (const Pose3& p : run.smoothed) EXPECT_TRUE(p.matrix().allFinite());
+  EXPECT_EQ(run.frames[12].gap, GapKind::kScan);
+  EXPECT_NE(run.frames[12].warning.find("frame 12"), std::string::npos);
+  EXPECT_NE(run.frames[12].warning.find("0000000012.bin"), std::string::npos)
+      << run.frames[12].warning;
+  EXPECT_TRUE(run.frames[12].odometry_flags & odometry::kOdometryFailed);
+  EXPECT_EQ(run.frames[20].gap, GapKind::kImage);
+  EXPECT_NE(run.frames[20].warning.find("frame 20"), std::string::npos);
+  ASSERT_TRUE(run.frames[20].fix);
+  EXPECT_FALSE(run.frames[20].fix->measured);
+  std::size_t measured = 0;
+  for (const FusionFrame& f : run.frames) {
+    ASSERT_TRUE(f.fix);
+    measured += f.fix->measured.has_value();
+    if (f.index != 12 && f.index != 20) {
+      EXPECT_EQ(f.gap, GapKind::kNone) << f.warning;
+    }
+  }
+  EXPECT_EQ(measured, 38u);
+  const nlohmann::json gaps = gapsToJson(run.frames);
+  ASSERT_EQ(gaps.size(), 2u) << gaps.dump();
+  EXPECT_EQ(gaps[0]["kind"], "scan");
+  EXPECT_EQ(gaps[1]["kind"], "image");
+}
+
+TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
+  ScratchDir dir;
+  // A real GeoTIFF of the same origin and resolution, 2 km away from the drive.
+  const SatelliteMap real = SatelliteMap::open(pipelineData().map);
+  const fs::path far = dir / "far.tif";
+  SatelliteMap::write(far, cv::Mat(600, 600, CV_8UC3, cv::Scalar(90, 120, 100)), *real.origin(),
+                      real.metresPerPixel(), Eigen::Vector2d(2000.0, 2000.0));
+  const FusionRun run = runFusion(pipelineData().drive, far, 5.0);
+  std::size_t attempts = 0;
+  for (const FusionFrame& f : run.frames) {
+    if (!f.fix) continue;
+    ++attempts;
+    EXPECT_EQ(f.gap, GapKind::kMap);
+    EXPECT_FALSE(f.fix->measured);
+    EXPECT_NE(f.warning.find("does not cover"), std::string::npos) << f.warning;
+  }
+  EXPECT_GE(attempts, 2u);
+  // Nothing but the initial prior and odometry: the smoothed trajectory is the odometry chain.
+  for (std::size_t i = 0; i < run.frames.size(); ++i) {
+    EXPECT_LT((run.smoothed[i].translation() - run.frames[i].odometry_pose.translation()).norm(),
+              1e-3)
+        << "frame " << i;
+  }
+}
+
+TEST(CrossViewFusion, RefusesAModelWithoutCovarianceHead) {
+  ScratchDir dir;
+  PidlocConfig plain = loadPidlocConfig(PIDLOC_SOURCE_DIR "/configs/pidloc_cpu.yaml");
+  PidlocLocalizer localizer(plain);
+  const auto sequence = Sequence::open(pipelineData().drive);
+  const SatelliteMap map = SatelliteMap::open(pipelineData().map);
+  EXPECT_THROW(CrossViewFusion(FusionConfig{}, *sequence, map, localizer, Pose3::Identity()),
+               DataError);
+}
+
+TEST(MapPlot, DrawsTracksOverTheSatelliteImage) {
+  ScratchDir dir;
+  const SatelliteMap map = SatelliteMap::open(pipelineData().map);
+  const Eigen::Vector2d c = 0.5 * (map.topLeft() + map.bottomRight());
+  MapTrack track{
+      "line", {c - Eigen::Vector2d(20, 0), c + Eigen::Vector2d(20, 5)}, cv::Scalar(0, 0, 255), 3};
+  writeTrajectoriesOverMap(dir / "map.png", map, {track}, {}, "test", 400);
+  const cv::Mat image = cv::imread((dir / "map.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty());
+  EXPECT_LE(std::max(image.cols, image.rows), 400);
+  // Wider than tall, like the 40 m x 5 m track plus equal margins.
+  EXPECT_GT(image.cols, image.rows);
+  // The map shows through (not the grey of "outside the map") and the red track is drawn.
+  const cv::Vec3b centre_pixel = image.at<cv::Vec3b>(image.rows / 2 - 20, image.cols / 2);
+  EXPECT_NE(centre_pixel, cv::Vec3b(128, 128, 128));
+  cv::Mat red;
+  cv::inRange(image, cv::Scalar(0, 0, 200), cv::Scalar(60, 60, 255), red);
+  EXPECT_GT(cv::countNonZero(red), 50);
+  EXPECT_THROW(writeTrajectoriesOverMap(dir / "none.png", map, {}, {}, "empty"),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pidloc

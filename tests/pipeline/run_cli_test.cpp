@@ -1,0 +1,109 @@
+// `pidloc run` as a user runs it: the output folder with every file the README promises, the
+// metrics.json keys of shared/DESIGN.md, and one-line errors that name the bad input.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "frontend/io/text.h"
+#include "frontend/io/trajectory.h"
+#include "tests/pipeline/pipeline_test_support.h"
+#include "tests/support/scratch_dir.h"
+
+namespace pidloc {
+namespace {
+namespace fs = std::filesystem;
+using testing::pipelineData;
+using testing::ScratchDir;
+
+struct Result {
+  int status = 0;
+  std::string output;
+};
+
+Result runPidloc(const std::string& arguments) {
+  const std::string command = std::string(PIDLOC_BINARY_DIR) + "/bin/pidloc " + arguments + " 2>&1";
+  Result result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::array<char, 4096> buffer{};
+  std::size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
+  ScratchDir dir;
+  const fs::path out = dir / "run";
+  const Result r =
+      runPidloc("run --quiet --sequence " + pipelineData().drive.string() + " --model " +
+                pipelineData().model.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* name : {"fused.txt", "fused.tum", "odometry.txt", "odometry.tum",
+                           "ground_truth.txt", "ground_truth.tum", "fixes.csv", "metrics.json",
+                           "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
+  }
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(readTrajectory(out / "fused.txt").size(), 40u);
+  EXPECT_EQ(readTrajectory(out / "odometry.tum").size(), 40u);
+
+  const nlohmann::json m = nlohmann::json::parse(readTextFile(out / "metrics.json"));
+  for (const char* run : {"fused", "odometry"}) {
+    ASSERT_TRUE(m.contains(run)) << m.dump(2);
+    EXPECT_EQ(m[run]["poses"], 40);
+    EXPECT_EQ(m[run]["alignment"], "none");
+    EXPECT_GE(m[run]["ape_trans_m"]["rmse"].get<double>(), 0.0);
+    EXPECT_TRUE(m[run].contains("rpe_trans_m"));
+    EXPECT_TRUE(m[run].contains("kitti_t_err_pct"));
+  }
+  EXPECT_TRUE(m["gaps"].is_array());
+  EXPECT_EQ(m["gaps"].size(), 0u);
+  EXPECT_GE(m["fixes"]["attempted"].get<int>(), 1);
+  EXPECT_GT(m["timings"]["frames_per_second"].get<double>(), 0.0);
+  EXPECT_GT(m["timings"]["odometry_ms"]["median"].get<double>(), 0.0);
+  // The odometry starts from the configured initial fix error (configs/run.yaml defaults).
+  const Trajectory odometry = readTrajectory(out / "odometry.txt");
+  const Trajectory truth = readTrajectory(out / "ground_truth.txt");
+  EXPECT_NEAR(odometry.poses[0].translation().x() - truth.poses[0].translation().x(), 1.5, 1e-6);
+  EXPECT_NEAR(odometry.poses[0].translation().y() - truth.poses[0].translation().y(), -1.0, 1e-6);
+}
+
+TEST(RunCommand, BadInputGivesOneLineNamingIt) {
+  ScratchDir dir;
+  const std::string drive = " --sequence " + pipelineData().drive.string();
+  const std::string model = " --model " + pipelineData().model.string();
+  // An output folder with something in it is never overwritten.
+  fs::create_directories(dir / "full");
+  std::ofstream(dir / "full" / "keep.txt") << "mine\n";
+  Result r = runPidloc("run --quiet" + drive + model + " --out " + (dir / "full").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("empty output folder"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "full" / "keep.txt"));
+  // A map that does not exist.
+  r = runPidloc("run --quiet" + drive + model + " --map " + (dir / "none.tif").string() +
+                " --out " + (dir / "a").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("none.tif"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "a"));
+  // A model without a covariance head.
+  PidlocLocalizer(loadPidlocConfig(PIDLOC_SOURCE_DIR "/configs/pidloc_cpu.yaml"))
+      .save(dir / "plain.pt");
+  r = runPidloc("run --quiet" + drive + " --model " + (dir / "plain.pt").string() + " --out " +
+                (dir / "b").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("covariance head"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "b"));
+}
+
+}  // namespace
+}  // namespace pidloc
