@@ -31,3 +31,11 @@ if(TARGET pidloc::pidloc)
   target_include_directories(pidloc_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(pidloc_benchmark PRIVATE PIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The main job (issue 7): a satellite map with a gap for bench/run_report.sh.
+if(TARGET pidloc::io)
+  add_executable(blank_map_stretch blank_map_stretch.cpp)
+  target_compile_options(blank_map_stretch PRIVATE -Wall -Wextra)
+  target_link_libraries(blank_map_stretch PRIVATE pidloc::io opencv_imgproc)
+  set_target_properties(blank_map_stretch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endif()

@@ -148,18 +148,27 @@ FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<Po
     return skip(GapKind::kMap, fmt::format("the satellite map {} does not cover ({:.1f}, {:.1f}) m",
                                            map_.path().string(), centre.x(), centre.y()));
   }
-  SatelliteTile tile = map_.tileAround(centre, data.tile_size, data.tile_size);
+  SatelliteTile tile;
+  try {
+    tile = map_.tileAround(centre, data.tile_size, data.tile_size);
+  } catch (const DataError& e) {
+    return skip(GapKind::kMap, e.what());  // an unreadable block of the GeoTIFF
+  }
   const double nodata = noDataFraction(tile.image);
   if (nodata > config_.localization.max_nodata_fraction) {
     return skip(GapKind::kMap, fmt::format("{:.0f} % of the satellite tile at ({:.1f}, {:.1f}) m "
                                            "has no data",
                                            100.0 * nodata, centre.x(), centre.y()));
   }
-  if (tile.image.channels() == 1) cv::cvtColor(tile.image, tile.image, cv::COLOR_GRAY2BGR);
   if (!sequence_.hasImage(frame)) return skip(GapKind::kImage, "the camera image is missing");
+  cv::Mat image;
+  try {
+    image = sequence_.image(frame);
+  } catch (const DataError& e) {
+    return skip(GapKind::kImage, e.what());
+  }
   PidlocFrame input;
   try {
-    const cv::Mat image = sequence_.image(frame);
     const Pose3& velo_to_camera = sequence_.camera().velo_to_camera;
     std::vector<Eigen::Vector3f> points;
     points.reserve(scan->points.size());
@@ -170,9 +179,7 @@ FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<Po
                       vehicle_from_lidar_ * velo_to_camera.inverse(), tile.metres_per_pixel,
                       sequence_.path().string() + fmt::format(" frame {}", frame), frame);
   } catch (const DataError& e) {
-    return skip(std::string(e.what()).find("LiDAR point") != std::string::npos ? GapKind::kView
-                                                                               : GapKind::kImage,
-                e.what());
+    return skip(GapKind::kView, e.what());  // too few LiDAR points in the camera's view
   }
   // The tile is centred on the prediction: PIDLoc starts at (0, 0, predicted yaw) in its frame.
   input.initial = Pose2{0.0, 0.0, fix.predicted.yaw};

@@ -49,7 +49,6 @@ void writeTrajectoriesOverMap(const std::filesystem::path& path, const Satellite
     const Eigen::Vector2d centre = 0.5 * (inner_low + inner_high);
     if (map.covers(centre, inner_w, inner_h)) {
       SatelliteTile tile = map.tileAround(centre, inner_w, inner_h);
-      if (tile.image.channels() == 1) cv::cvtColor(tile.image, tile.image, cv::COLOR_GRAY2BGR);
       const cv::Point2d a = toPixel(tile.mapPointOf({0.0, 0.0}));
       const cv::Point2d b = toPixel(tile.mapPointOf({double(inner_w), double(inner_h)}));
       const cv::Rect target(cv::Point(int(std::round(a.x)), int(std::round(a.y))),

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's first command: installs, builds, and runs pidloc end to end on an embedded default:
-# a drive simulated on the spot along the first frames of the real KITTI 00 trajectory, LiDAR
-# odometry on it, and the odometry evaluated against the ground truth (JSON + PNG plots).
+# a drive simulated on the spot along the first frames of the real KITTI 00 trajectory (in an
+# area style the shipped model never saw), then `pidloc run` on it: LiDAR odometry fused with
+# PIDLoc satellite fixes, evaluated against the ground truth (JSON + PNG plots).
 # Usage: scripts/demo.sh [OUT_DIR]   (FRAMES=300 by default)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,12 +19,14 @@ mkdir -p "$out"
 "$pidloc" simulate --out "$out/dataset" --frames "$frames" --seed 1
 drive=$(ls -d "$out"/dataset/raw_data/*/*_sync | head -1)
 name=$(basename "$drive")
-"$pidloc" odometry --sequence "$drive" --out "$out/odometry.txt"
-"$pidloc" traj-eval --gt "$out/dataset/ground_truth/$name.txt" --est "$out/odometry.txt" \
-  --json "$out/odometry_eval.json" --plot "$out/plots"
+# The main job: LiDAR odometry fused with PIDLoc fixes (the shipped model) against the drive's
+# satellite GeoTIFF; no GNSS after the coarse fix at the start.
+"$pidloc" run --sequence "$drive" --out "$out/run" --config configs/run.yaml
 echo
 echo "pidloc demo: results in $out"
 echo "  dataset (KITTI raw layout, satellite GeoTIFF and tiles): $out/dataset"
-echo "  pictures of the drive:            $out/dataset/previews/$name/"
-echo "  LiDAR odometry trajectory:        $out/odometry.txt"
-echo "  its evaluation (JSON, plots):     $out/odometry_eval.json, $out/plots/"
+echo "  pictures of the drive:               $out/dataset/previews/$name/"
+echo "  fused / odometry-only trajectories:  $out/run/fused.txt, $out/run/odometry.txt (+ .tum)"
+echo "  metrics (ATE fused vs odometry, fixes, gaps, timings): $out/run/metrics.json"
+echo "  over the satellite map:              $out/run/plots/trajectory_map.png"
+echo "  error over distance:                 $out/run/plots/ape_over_distance.png"

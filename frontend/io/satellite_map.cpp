@@ -200,4 +200,17 @@ SatelliteTile SatelliteMap::tileAround(const Eigen::Vector2d& centre, int width,
   return tile;
 }
 
+cv::Mat SatelliteMap::image() const {
+  cv::Mat raster(height_, width_, bands_ == 3 ? CV_8UC3 : CV_8UC1);
+  int band_map[3] = {3, 2, 1};
+  int grey_band[1] = {1};
+  if (dataset_->RasterIO(GF_Read, 0, 0, width_, height_, raster.data, width_, height_, GDT_Byte,
+                         bands_, bands_ == 3 ? band_map : grey_band, bands_, bands_ * width_,
+                         1) != CE_None) {
+    throw DataError(path_.string(), "", "a readable raster", lastGdalError());
+  }
+  if (bands_ == 1) cv::cvtColor(raster, raster, cv::COLOR_GRAY2BGR);
+  return raster;
+}
+
 }  // namespace pidloc

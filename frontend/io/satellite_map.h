@@ -42,6 +42,8 @@ class SatelliteMap {
   // map's extent).
   SatelliteTile tileAround(const Eigen::Vector2d& centre, int width, int height) const;
   bool covers(const Eigen::Vector2d& centre, int width, int height) const;
+  // The whole raster, 8-bit BGR (pixel (0, 0) at topLeft()).
+  cv::Mat image() const;
 
   double metresPerPixel() const { return metres_per_pixel_; }
   int width() const { return width_; }

@@ -206,6 +206,25 @@ TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
   }
 }
 
+TEST(CrossViewFusion, ImageryWithNoDataGivesNoFixesThere) {
+  ScratchDir dir;
+  // The drive's own map, all black: the imagery has a hole where the drive is.
+  const SatelliteMap real = SatelliteMap::open(pipelineData().map);
+  cv::Mat image = real.image();
+  image.setTo(cv::Scalar(0, 0, 0));
+  const fs::path holed = dir / "holed.tif";
+  SatelliteMap::write(holed, image, *real.origin(), real.metresPerPixel(), real.topLeft());
+  const FusionRun run = runFusion(pipelineData().drive, holed, 5.0);
+  std::size_t attempts = 0;
+  for (const FusionFrame& f : run.frames) {
+    if (!f.fix) continue;
+    ++attempts;
+    EXPECT_EQ(f.gap, GapKind::kMap);
+    EXPECT_NE(f.warning.find("has no data"), std::string::npos) << f.warning;
+  }
+  EXPECT_GE(attempts, 2u);
+}
+
 TEST(CrossViewFusion, RefusesAModelWithoutCovarianceHead) {
   ScratchDir dir;
   PidlocConfig plain = loadPidlocConfig(PIDLOC_SOURCE_DIR "/configs/pidloc_cpu.yaml");
