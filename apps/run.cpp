@@ -12,9 +12,10 @@
 //   odometry.txt / odometry.tum    LiDAR odometry alone from the same initial fix
 //   ground_truth.txt / .tum        the drive's OXTS poses, when it has them
 //   fixes.csv                      every PIDLoc fix: prediction, estimate, sigmas, decision
-//   metrics.json                   fused / odometry (traj-eval keys), fixes, gaps, timings
+//   metrics.json                   fused / odometry (traj-eval keys + ape_horizontal_m), fixes,
+//                                  gaps, timings
 //   plots/trajectory_map.png       ground truth, odometry, fused over the satellite map
-//   plots/ape_over_distance.png    position error against distance travelled
+//   plots/ape_over_distance.png    horizontal position error against distance travelled
 // The folder is written under DIR.partial<pid> and renamed when complete.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -27,6 +28,7 @@
 #include <optional>
 
 #include "apps/subcommands.h"
+#include "eval/error_statistics.h"
 #include "eval/trajectory_evaluation.h"
 #include "eval/trajectory_plots.h"
 #include "eval/trajectory_report.h"
@@ -119,7 +121,9 @@ void runRun(const RunOptions& options) {
   truth.resize(frames);
 
   const Pose3 initial = initialFixPose(truth.front(), config.initial_fix);
-  CrossViewFusion fusion(config, *sequence, map, localizer, initial);
+  std::optional<Vector6d> twist;
+  if (config.initial_fix.use_velocity) twist = twistOf(sequence->oxts()->front());
+  CrossViewFusion fusion(config, *sequence, map, localizer, initial, twist);
   std::vector<FusionFrame> results;
   std::optional<ProgressBar> bar;
   if (!options.quiet) bar.emplace("run", frames, "frames");
@@ -169,16 +173,30 @@ void runRun(const RunOptions& options) {
         eval::evaluateTrajectory(truth_t, withStamps(fused, stamps));
     const eval::TrajectoryEvaluation odometry_eval =
         eval::evaluateTrajectory(truth_t, withStamps(odometry, stamps));
-    const double fused_rmse = fused_eval.ape.translation_m.rmse;
-    const double odometry_rmse = odometry_eval.ape.translation_m.rmse;
+    // The satellite view fixes east, north and heading; height is the odometry's alone (no DEM,
+    // no GNSS), so the horizontal error is the figure of the localization and the headline.
+    auto horizontal = [&](const std::vector<Pose3>& estimate, nlohmann::json* block) {
+      std::vector<double> errors;
+      for (std::size_t i = 0; i < estimate.size(); ++i) {
+        errors.push_back((estimate[i].translation() - truth[i].translation()).head<2>().norm());
+      }
+      const eval::ErrorStatistics e = eval::summarizeErrors(errors);
+      (*block)["ape_horizontal_m"] = {
+          {"rmse", e.rmse}, {"mean", e.mean}, {"median", e.median}, {"max", e.max}};
+      return std::pair{e.rmse, errors};
+    };
+    nlohmann::json fused_json = eval::evaluationToJson(fused_eval);
+    nlohmann::json odometry_json = eval::evaluationToJson(odometry_eval);
+    const auto [fused_rmse, fused_errors] = horizontal(fused, &fused_json);
+    const auto [odometry_rmse, odometry_errors] = horizontal(odometry, &odometry_json);
     nlohmann::json metrics = {
         {"sequence", fs::absolute(options.sequence).string()},
         {"map", fs::absolute(map_path).string()},
         {"model", fs::absolute(model_path).string()},
         {"frames", frames},
-        {"fused", eval::evaluationToJson(fused_eval)},
-        {"odometry", eval::evaluationToJson(odometry_eval)},
-        {"odometry_to_fused_ape_rmse_ratio",
+        {"fused", fused_json},
+        {"odometry", odometry_json},
+        {"odometry_to_fused_horizontal_rmse_ratio",
          fused_rmse > 0 ? nlohmann::json(odometry_rmse / fused_rmse) : nlohmann::json(nullptr)},
         {"fixes", fixesToJson(results)},
         {"gaps", gapsToJson(results)},
@@ -213,7 +231,7 @@ void runRun(const RunOptions& options) {
     fs::rename(staging, out);
     std::printf(
         "run: %zu frames in %.1f s (%.1f Hz); fixes %zu accepted of %zu attempted\n"
-        "  ATE RMSE fused %.3f m, odometry only %.3f m (ratio %.1f)\n"
+        "  horizontal ATE RMSE fused %.3f m, odometry only %.3f m (ratio %.1f)\n"
         "  results in %s (metrics.json, fused.txt, plots/trajectory_map.png)\n",
         frames, wall, wall > 0 ? frames / wall : 0.0, accepted, attempted, fused_rmse,
         odometry_rmse, fused_rmse > 0 ? odometry_rmse / fused_rmse : 0.0, out.c_str());

@@ -29,10 +29,12 @@ summary() {  # metrics.json -> one line
   python3 - "$1" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
-f, o, t = m["fused"]["ape_trans_m"], m["odometry"]["ape_trans_m"], m["timings"]
+f, o, t = m["fused"]["ape_horizontal_m"], m["odometry"]["ape_horizontal_m"], m["timings"]
+f3, o3 = m["fused"]["ape_trans_m"], m["odometry"]["ape_trans_m"]
 x = m["fixes"]
-print(f"  frames {m['frames']}: fused ATE RMSE {f['rmse']:.3f} m (max {f['max']:.2f}), "
+print(f"  frames {m['frames']}: horizontal ATE RMSE fused {f['rmse']:.3f} m (max {f['max']:.2f}), "
       f"odometry only {o['rmse']:.3f} m (max {o['max']:.2f}), ratio {o['rmse'] / f['rmse']:.1f}x")
+print(f"  3-D ATE RMSE (height is odometry's alone): fused {f3['rmse']:.3f} m, odometry {o3['rmse']:.3f} m")
 print(f"  fixes: {x['accepted']} accepted, {x['rejected_by_gate']} rejected by the gate, "
       f"{x['skipped']} skipped, of {x['attempted']}; gaps: {len(m['gaps'])}")
 print(f"  per frame (median ms): odometry {t['odometry_ms']['median']:.1f}, "
@@ -67,7 +69,7 @@ truth, fused = positions(f"{run}/ground_truth.txt"), positions(f"{run}/fused.txt
 s, d = [0.0], 0.0
 for a, b in zip(truth, truth[1:]):
     d += math.dist(a, b); s.append(d)
-err = [math.dist(a, b) for a, b in zip(truth, fused)]
+err = [math.dist(a, b) for a, b in zip(truth, fused)]  # horizontal (east, north)
 def stats(lo, hi):
     e = sorted(x for x, t in zip(err, s) if lo <= t < hi)
     return (f"{e[len(e) // 2]:.2f} m median, {e[-1]:.2f} m max over {len(e)} frames") if e else "no frames"

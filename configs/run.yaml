@@ -18,6 +18,7 @@ initial_fix:                    # the one coarse fix at the start (no GNSS after
   sigma_yaw_deg: 2.0            # deg, heading
   sigma_z_m: 0.5                # m, height
   sigma_roll_pitch_deg: 0.5     # deg, tilt (from an INS or the car being level)
+  use_velocity: true            # also take the start's velocity (first OXTS packet) to seed odometry
 
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
   window_size: 20               # keyframes optimized together; older ones are marginalized

@@ -67,6 +67,12 @@ Matrix6d initialFixCovariance(const InitialFixConfig& c) {
   return sigma.cwiseAbs2().asDiagonal();
 }
 
+Vector6d twistOf(const OxtsPacket& p) {
+  Vector6d twist;
+  twist << p.vf, p.vl, p.vu, p.wf, p.wl, p.wu;
+  return twist;
+}
+
 Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
                                     const Matrix6d& covariance) {
   const Eigen::Matrix3d R_V = V.linear();
@@ -80,7 +86,8 @@ Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
 
 CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& sequence,
                                  const SatelliteMap& map, const PidlocLocalizer& localizer,
-                                 const Pose3& initial_pose)
+                                 const Pose3& initial_pose,
+                                 const std::optional<Vector6d>& initial_twist)
     : config_(config),
       sequence_(sequence),
       map_(map),
@@ -108,6 +115,17 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
                     "a model without one");
   }
   if (sequence.size() == 0) throw DataError(sequence.path().string(), "", "at least one scan");
+  if (initial_twist) {
+    // The vehicle's motion over one scan interval, carried to the LiDAR: M_l = V^-1 M_v V.
+    const double dt = sequence.size() > 1 && sequence.time(1) > sequence.time(0)
+                          ? sequence.time(1) - sequence.time(0)
+                          : config.odometry.scan_period;
+    Pose3 vehicle_motion = Pose3::Identity();
+    vehicle_motion.linear() = expSO3(initial_twist->tail<3>() * dt);
+    vehicle_motion.translation() = initial_twist->head<3>() * dt;
+    odometry_.setInitialMotion(vehicle_from_lidar_.inverse() * vehicle_motion * vehicle_from_lidar_,
+                               dt);
+  }
   prefetch_ = std::async(std::launch::async, [this] { return sequence_.scan(0); });
 }
 

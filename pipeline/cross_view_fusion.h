@@ -65,6 +65,9 @@ struct FusionFrame {
 Pose3 initialFixPose(const Pose3& true_pose, const InitialFixConfig& config);
 Matrix6d initialFixCovariance(const InitialFixConfig& config);
 
+// The twist of OXTS packet (vf, vl, vu, wf, wl, wu).
+Vector6d twistOf(const OxtsPacket& packet);
+
 // Covariance of V M V^-1 from that of M (see above).
 Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
                                     const Matrix6d& covariance);
@@ -74,8 +77,12 @@ class CrossViewFusion {
   // `sequence` must be a raw drive (it needs the IMU calibration); the map's resolution must be
   // the model's data.tile_metres_per_pixel, and the model needs a covariance head. DataError
   // otherwise. The references must outlive the fusion.
+  // `initial_twist`, when given, is the vehicle's velocity at the start in its own frame
+  // (v_forward, v_left, v_up in m/s, then the angular rates in rad/s), as the INS behind the
+  // start fix measures it; it seeds the odometry's constant-velocity model.
   CrossViewFusion(const FusionConfig& config, const Sequence& sequence, const SatelliteMap& map,
-                  const PidlocLocalizer& localizer, const Pose3& initial_pose);
+                  const PidlocLocalizer& localizer, const Pose3& initial_pose,
+                  const std::optional<Vector6d>& initial_twist = std::nullopt);
   ~CrossViewFusion();
 
   bool done() const { return next_ >= sequence_.size(); }

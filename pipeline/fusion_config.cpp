@@ -50,6 +50,7 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   i.sigma_yaw_deg = f.number("sigma_yaw_deg", i.sigma_yaw_deg, 1e-3, 180.0);
   i.sigma_z_m = f.number("sigma_z_m", i.sigma_z_m, 1e-3, 1000.0);
   i.sigma_roll_pitch_deg = f.number("sigma_roll_pitch_deg", i.sigma_roll_pitch_deg, 1e-3, 90.0);
+  i.use_velocity = f.flag("use_velocity", i.use_velocity);
   return c;
 }
 

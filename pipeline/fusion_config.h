@@ -29,6 +29,9 @@ struct InitialFixConfig {
   double error_x_m = 1.5, error_y_m = -1.0, error_yaw_deg = 1.0;  // the error actually applied
   double sigma_xy_m = 2.0, sigma_yaw_deg = 2.0;                   // 1 sigma claimed for it
   double sigma_z_m = 0.5, sigma_roll_pitch_deg = 0.5;  // height and tilt (from an INS or level)
+  // Take the start fix's velocity too (the INS's, from the first OXTS packet) to seed the
+  // odometry's constant-velocity model; both the fused and the odometry-only runs use it.
+  bool use_velocity = true;
 };
 
 struct FusionConfig {

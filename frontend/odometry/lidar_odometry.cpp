@@ -67,6 +67,17 @@ OdometryFrame LidarOdometry::registerFrame(const PointCloud& scan, std::optional
   return registerFrame(std::move(points), {}, time);
 }
 
+void LidarOdometry::setInitialMotion(const Pose3& motion, double interval) {
+  if (!(interval > 0.0) || !motion.matrix().allFinite()) {
+    throw std::invalid_argument(
+        "LidarOdometry::setInitialMotion: a finite motion over a positive "
+        "interval");
+  }
+  last_motion_ = motion;
+  last_dt_ = interval;
+  has_velocity_ = true;
+}
+
 double LidarOdometry::intervalRatio(std::optional<double> time) const {
   if (!time || !last_time_ || last_dt_ <= 0.0) return 1.0;
   const double dt = *time - *last_time_;
@@ -78,15 +89,17 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
                                            std::optional<double> time) {
   // Checked before any state changes: timestamps for some other scan are a caller's bug.
   if (!timestamps.empty() && timestamps.size() != points.size()) {
-    throw std::invalid_argument("LidarOdometry::registerFrame: " + std::to_string(timestamps.size()) +
-                                " timestamps for " + std::to_string(points.size()) +
-                                " points (give one per point, or none for azimuth times)");
+    throw std::invalid_argument(
+        "LidarOdometry::registerFrame: " + std::to_string(timestamps.size()) + " timestamps for " +
+        std::to_string(points.size()) + " points (give one per point, or none for azimuth times)");
   }
   OdometryFrame frame;
   frame.index = frames_++;
   frame.input_points = points.size();
+  // The very first scan defines the odometry frame: it is not moved by a seeded velocity.
+  const bool first_scan = !map_started_ && frames_ == 1;
   const Pose3 predicted_motion = scaleMotion(last_motion_, intervalRatio(time));
-  const Pose3 prediction = last_pose_ * predicted_motion;
+  const Pose3 prediction = first_scan ? last_pose_ : last_pose_ * predicted_motion;
 
   cropRange(&points, &timestamps, config_.min_range, config_.max_range);
   frame.cropped_points = points.size();
@@ -128,12 +141,14 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
     map_started_ = true;
     if (restarted) frame.flags |= kOdometryFailed;
     frame.covariance = restarted ? diagonalCovariance(config_.failed_sigma_translation,
-                                                        config_.failed_sigma_rotation_deg * kDegree)
-                                   : diagonalCovariance(config_.floor_sigma_translation,
-                                                        config_.floor_sigma_rotation_deg * kDegree);
+                                                      config_.failed_sigma_rotation_deg * kDegree)
+                                 : diagonalCovariance(config_.floor_sigma_translation,
+                                                      config_.floor_sigma_rotation_deg * kDegree);
     frame.sigma = config_.initial_threshold;
     consecutive_failures_ = 0;
+    const Pose3 seeded_motion = last_motion_;
     finish(prediction);
+    if (first_scan && has_velocity_) last_motion_ = seeded_motion;  // keep setInitialMotion's
     return frame;
   }
 

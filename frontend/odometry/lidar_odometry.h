@@ -103,6 +103,13 @@ class LidarOdometry {
                               std::vector<double> timestamps = {},
                               std::optional<double> time = std::nullopt);
 
+  // Seeds the constant-velocity model before the first scans: `motion` is the LiDAR's motion
+  // over `interval` seconds (e.g. from the INS that gave the start pose). Without it the first
+  // registration starts from standing still, and a car already at speed in a scene that
+  // constrains the along-track direction weakly (flat road, walls along it) is under-tracked
+  // for its first frames: 3-7 m in all on simulated KITTI 00 starts.
+  void setInitialMotion(const Pose3& motion, double interval);
+
   const Pose3& pose() const { return last_pose_; }
   const VoxelHashMap& localMap() const { return map_; }
   const LidarOdometryConfig& config() const { return config_; }

@@ -64,6 +64,9 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
     EXPECT_GE(m[run]["ape_trans_m"]["rmse"].get<double>(), 0.0);
     EXPECT_TRUE(m[run].contains("rpe_trans_m"));
     EXPECT_TRUE(m[run].contains("kitti_t_err_pct"));
+    EXPECT_GE(m[run]["ape_horizontal_m"]["rmse"].get<double>(), 0.0);
+    EXPECT_LE(m[run]["ape_horizontal_m"]["rmse"].get<double>(),
+              m[run]["ape_trans_m"]["rmse"].get<double>() + 1e-9);
   }
   EXPECT_TRUE(m["gaps"].is_array());
   EXPECT_EQ(m["gaps"].size(), 0u);
