@@ -222,10 +222,10 @@ void runRun(const RunOptions& options) {
          {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)}},
         sequence->path().filename().string());
     const std::vector<double> distance = eval::travelledDistances(truth);
-    eval::writeErrorOverDistancePlot(staging / "plots" / "ape_over_distance.png",
-                                     {{"LiDAR odometry", distance, odometry_eval.ape.errors},
-                                      {"fused", distance, fused_eval.ape.errors}},
-                                     "position error, " + sequence->path().filename().string());
+    eval::writeErrorOverDistancePlot(
+        staging / "plots" / "ape_over_distance.png",
+        {{"LiDAR odometry", distance, odometry_errors}, {"fused", distance, fused_errors}},
+        "horizontal position error, " + sequence->path().filename().string());
     std::error_code ec;
     if (fs::exists(out, ec)) fs::remove(out);  // empty, checked above
     fs::rename(staging, out);

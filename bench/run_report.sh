@@ -7,6 +7,9 @@
 # Usage: bench/run_report.sh BUILD_DIR DRIVE... (KITTI raw drives with <root>/satellite/<drive>.tif)
 #   MODEL=... (default: the shipped tracker)  CONFIG=... (default: configs/run.yaml)
 #   GAP_START=400 GAP_LENGTH=300 (metres; GAP_LENGTH=0 skips the gap run)  OUT=... (kept runs)
+#   RATE_FRAMES=500: also time the first drive's first RATE_FRAMES frames with PIDLoc at every
+#   keyframe (localization.interval_m = smoother.keyframe_distance_m = 1 m), on 1 and on 2
+#   LibTorch threads (RATE_FRAMES=0 skips it)
 # Example (the note's figures):
 #   build/bin/pidloc simulate --out /tmp/k00 --frames 2000 --seed 21 \
 #     --trajectory ../shared/data/kitti_odometry_gt/poses/00.txt
@@ -80,5 +83,17 @@ print(f"  after it ({start + length:.0f}..{start + length + 100:.0f} m): {stats(
 print(f"  then ({start + length + 100:.0f} m..end): {stats(start + length + 100, 1e12)}")
 print("  gaps reported:", json.dumps(json.load(open(f"{run}/metrics.json"))["gaps"]))
 PY
+fi
+rate_frames=${RATE_FRAMES:-500}
+if [ "$rate_frames" != 0 ]; then
+  for threads in 1 2; do
+    printf 'localization:\n  interval_m: 1.0\n  threads: %d\nsmoother:\n  keyframe_distance_m: 1.0\n' \
+      "$threads" > "$out/every_keyframe_$threads.yaml"
+    echo "== $1: first $rate_frames frames, PIDLoc at every keyframe (1 m), $threads LibTorch thread(s)"
+    "$pidloc" run --quiet --config "$out/every_keyframe_$threads.yaml" "${model_args[@]}" \
+      --sequence "$1" --max-frames "$rate_frames" --out "$out/every_keyframe_$threads" \
+      > "$out/every_keyframe_$threads.log" 2>&1 || { cat "$out/every_keyframe_$threads.log"; exit 1; }
+    summary "$out/every_keyframe_$threads/metrics.json"
+  done
 fi
 echo "runs kept in $out"

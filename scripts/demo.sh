@@ -3,12 +3,12 @@
 # a drive simulated on the spot along the first frames of the real KITTI 00 trajectory (in an
 # area style the shipped model never saw), then `pidloc run` on it: LiDAR odometry fused with
 # PIDLoc satellite fixes, evaluated against the ground truth (JSON + PNG plots).
-# Usage: scripts/demo.sh [OUT_DIR]   (FRAMES=300 by default)
+# Usage: scripts/demo.sh [OUT_DIR]   (FRAMES=500 by default)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 out=$(realpath -m "${1:-out/demo}")
-frames=${FRAMES:-300}
+frames=${FRAMES:-500}
 bash scripts/install_deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j "$(nproc)" --target pidloc
