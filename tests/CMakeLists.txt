@@ -9,6 +9,7 @@ function(pidloc_add_test name)
     PIDLOC_SHARED_DATA="${PIDLOC_SHARED_DATA}"
     PIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PIDLOC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # tests/support/*.h
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)

@@ -1,7 +1,6 @@
 // The pidloc program as a user meets it: every subcommand has --help, bad arguments give a
 // one-line reason and a non-zero exit, and no subcommand is a placeholder.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
@@ -10,25 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/run_program.h"
+
 namespace {
 
-struct Result {
-  int status = 0;
-  std::string output;  // stdout and stderr together
-};
+using Result = pidloc::testing::ProgramResult;
 
 Result run(const std::string& arguments) {
-  const std::string command = std::string(PIDLOC_BINARY_DIR) + "/bin/pidloc " + arguments + " 2>&1";
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::array<char, 4096> buffer{};
-  std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  return pidloc::testing::runPidloc(arguments);
 }
 
 // The subcommands listed by `pidloc --help`.

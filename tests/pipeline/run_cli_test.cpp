@@ -1,7 +1,6 @@
 // `pidloc run` as a user runs it: the output folder with every file the README promises, the
 // metrics.json keys of shared/DESIGN.md, and one-line errors that name the bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
@@ -11,6 +10,7 @@
 #include "frontend/io/text.h"
 #include "frontend/io/trajectory.h"
 #include "tests/pipeline/pipeline_test_support.h"
+#include "tests/support/run_program.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc {
@@ -19,24 +19,8 @@ namespace fs = std::filesystem;
 using testing::pipelineData;
 using testing::ScratchDir;
 
-struct Result {
-  int status = 0;
-  std::string output;
-};
-
-Result runPidloc(const std::string& arguments) {
-  const std::string command = std::string(PIDLOC_BINARY_DIR) + "/bin/pidloc " + arguments + " 2>&1";
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::array<char, 4096> buffer{};
-  std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using Result = testing::ProgramResult;
+using testing::runPidloc;
 
 TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   ScratchDir dir;
