@@ -21,12 +21,12 @@ initial_fix:                    # the one coarse fix at the start (no GNSS after
   use_velocity: true            # also take the start's velocity (first OXTS packet) to seed odometry
 
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
-  window_size: 20               # keyframes optimized together; older ones are marginalized
+  window_size: 40               # keyframes optimized together; older ones are marginalized
   keyframe_distance_m: 1.0      # new keyframe after this much translation ...
   keyframe_angle_deg: 10.0      # ... or this much rotation
   absolute_loss: huber          # robust loss of the fixes: none | huber | cauchy | tukey
   absolute_loss_threshold: 1.345  # its threshold in whitened units (GTSAM's defaults: 1.345 huber)
-  gate_confidence: 0.99         # chi-square(3) gate on fixes against the prediction; 0 disables it
+  gate_confidence: 0.999        # chi-square(3) gate on fixes against the prediction; 0 disables it
   max_consecutive_rejections: 5 # after this many rejected fixes in a row the next is let through
   max_iterations: 10            # Ceres iterations per window update
 
