@@ -18,7 +18,6 @@
 //   plots/ape_over_distance.png    horizontal position error against distance travelled
 // The folder is written under DIR.partial<pid> and renamed when complete.
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -60,15 +59,6 @@ fs::path defaultMap(const fs::path& drive) {
   return base.parent_path().parent_path().parent_path() / "satellite" / (name.string() + ".tif");
 }
 
-void requireEmptyOutput(const fs::path& out) {
-  std::error_code ec;
-  if (!fs::exists(out, ec)) return;
-  if (!fs::is_directory(out, ec) || !fs::is_empty(out, ec)) {
-    throw DataError(out.string(), "", "a new or empty output folder (nothing is overwritten)",
-                    "an existing file or a folder with content");
-  }
-}
-
 Trajectory withStamps(const std::vector<Pose3>& poses, const std::vector<double>& stamps) {
   Trajectory t;
   t.poses = poses;
@@ -89,7 +79,7 @@ void runRun(const RunOptions& options) {
     config = readFusionConfig(file.root());
     file.finish();
   }
-  requireEmptyOutput(options.out);
+  requireNewOrEmptyFolder(options.out);
   const std::unique_ptr<Sequence> sequence = Sequence::open(options.sequence);
   if (!sequence->oxts()) {
     throw DataError(options.sequence.string(), "",
@@ -152,11 +142,9 @@ void runRun(const RunOptions& options) {
   const std::vector<Pose3> fused = fusion.smoothedTrajectory();
 
   const fs::path out = fs::absolute(options.out).lexically_normal();
-  const fs::path staging =
-      out.parent_path() / (out.filename().string() + ".partial" + std::to_string(::getpid()));
-  fs::remove_all(staging);
-  fs::create_directories(staging / "plots");
-  try {
+  std::string summary;  // printed once the folder is in place
+  writeFolderAtomically(out, [&](const fs::path& staging) {
+    fs::create_directories(staging / "plots");
     const std::vector<double>& stamps = sequence->times();
     const std::pair<const char*, const std::vector<Pose3>*> outputs[] = {
         {"fused", &fused}, {"odometry", &odometry}, {"ground_truth", &truth}};
@@ -226,20 +214,14 @@ void runRun(const RunOptions& options) {
         staging / "plots" / "ape_over_distance.png",
         {{"LiDAR odometry", distance, odometry_errors}, {"fused", distance, fused_errors}},
         "horizontal position error, " + sequence->path().filename().string());
-    std::error_code ec;
-    if (fs::exists(out, ec)) fs::remove(out);  // empty, checked above
-    fs::rename(staging, out);
-    std::printf(
-        "run: %zu frames in %.1f s (%.1f Hz); fixes %zu accepted of %zu attempted\n"
-        "  horizontal ATE RMSE fused %.3f m, odometry only %.3f m (ratio %.1f)\n"
-        "  results in %s (metrics.json, fused.txt, plots/trajectory_map.png)\n",
+    summary = fmt::format(
+        "run: {} frames in {:.1f} s ({:.1f} Hz); fixes {} accepted of {} attempted\n"
+        "  horizontal ATE RMSE fused {:.3f} m, odometry only {:.3f} m (ratio {:.1f})\n"
+        "  results in {} (metrics.json, fused.txt, plots/trajectory_map.png)\n",
         frames, wall, wall > 0 ? frames / wall : 0.0, accepted, attempted, fused_rmse,
-        odometry_rmse, fused_rmse > 0 ? odometry_rmse / fused_rmse : 0.0, out.c_str());
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(staging, ec);
-    throw;
-  }
+        odometry_rmse, fused_rmse > 0 ? odometry_rmse / fused_rmse : 0.0, out.string());
+  });
+  std::fputs(summary.c_str(), stdout);
 }
 }  // namespace
 

@@ -17,20 +17,15 @@ double millisecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
-// Pixels that are black in every band: GDAL's usual no-data value for imagery, and what a
-// mosaic shows where it has no picture.
-double noDataFraction(const cv::Mat& image) {
-  cv::Mat grey;
-  if (image.channels() == 3) {
-    cv::Mat max_band;
-    std::vector<cv::Mat> bands;
-    cv::split(image, bands);
-    cv::max(bands[0], bands[1], max_band);
-    cv::max(max_band, bands[2], grey);
-  } else {
-    grey = image;
-  }
-  return 1.0 - double(cv::countNonZero(grey)) / double(grey.total());
+// Pixels of a BGR tile that are black in every band: GDAL's usual no-data value for imagery,
+// and what a mosaic shows where it has no picture.
+double noDataFraction(const cv::Mat& bgr) {
+  std::vector<cv::Mat> bands;
+  cv::split(bgr, bands);
+  cv::Mat brightest;
+  cv::max(bands[0], bands[1], brightest);
+  cv::max(brightest, bands[2], brightest);
+  return 1.0 - double(cv::countNonZero(brightest)) / double(brightest.total());
 }
 }  // namespace
 
@@ -188,13 +183,9 @@ FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<Po
   PidlocFrame input;
   try {
     const Pose3& velo_to_camera = sequence_.camera().velo_to_camera;
-    std::vector<Eigen::Vector3f> points;
-    points.reserve(scan->points.size());
-    for (const Eigen::Vector3f& p : scan->points) {
-      points.push_back((velo_to_camera * p.cast<double>()).cast<float>());
-    }
-    input = makeFrame(data, image, tile.image, points, sequence_.camera().K,
-                      vehicle_from_lidar_ * velo_to_camera.inverse(), tile.metres_per_pixel,
+    input = makeFrame(data, image, tile.image, transformPoints(*scan, velo_to_camera),
+                      sequence_.camera().K, vehicle_from_lidar_ * velo_to_camera.inverse(),
+                      tile.metres_per_pixel,
                       sequence_.path().string() + fmt::format(" frame {}", frame), frame);
   } catch (const DataError& e) {
     return skip(GapKind::kView, e.what());  // too few LiDAR points in the camera's view
@@ -244,8 +235,7 @@ FusionFrame CrossViewFusion::step() {
   const Pose3 predicted = next_ == 0 ? initial_pose_ : smoother_.currentPose() * motion;
   if (next_ > 0) distance_since_fix_ += motion.translation().norm();
   std::optional<AbsoluteMeasurement> absolute;
-  if (!first_fix_done_ || distance_since_fix_ >= config_.localization.interval_m) {
-    first_fix_done_ = true;
+  if (next_ == 0 || distance_since_fix_ >= config_.localization.interval_m) {
     distance_since_fix_ = 0.0;
     const auto t_pidloc = std::chrono::steady_clock::now();
     GapKind gap = GapKind::kNone;

@@ -109,7 +109,6 @@ class CrossViewFusion {
   std::size_t next_ = 0;
   std::future<PointCloud> prefetch_;
   double distance_since_fix_ = 0.0;
-  bool first_fix_done_ = false;
   // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.
   std::vector<std::pair<Key, Pose3>> anchors_;
   Pose3 since_keyframe_ = Pose3::Identity();

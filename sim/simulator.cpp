@@ -1,7 +1,6 @@
 #include "sim/simulator.h"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <nlohmann/json.hpp>
@@ -27,18 +26,6 @@ namespace fs = std::filesystem;
 namespace {
 // 2026-01-01 12:00:00 UTC: the simulated drives' clock starts here.
 constexpr std::int64_t kEpoch = 1767268800;
-
-void prepareOutput(const fs::path& out) {
-  std::error_code ec;
-  if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec))
-      throw DataError(out.string(), "", "a new or empty output folder", "a file");
-    if (!fs::is_empty(out, ec)) {
-      throw DataError(out.string(), "", "a new or empty output folder (nothing is overwritten)",
-                      "a folder with other content");
-    }
-  }
-}
 
 // OXTS packet of frame i: the pose through LocalEnuFrame, velocities and rates by differences.
 OxtsPacket oxtsPacket(const DrivePath& path, std::size_t i, const LocalEnuFrame& enu) {
@@ -123,14 +110,10 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         "simulate: {} frames from frame {} need a trajectory of at least {} poses; it has {}",
         config.frames, config.start, config.frames + config.start, camera_trajectory.size()));
   }
-  prepareOutput(out);
+  requireNewOrEmptyFolder(out);
   const auto started = std::chrono::steady_clock::now();
-  const fs::path staging =
-      out.parent_path() / (out.filename().string() + ".partial" + std::to_string(::getpid()));
-  fs::remove_all(staging);
-  fs::create_directories(staging);
   SimulationSummary summary;
-  try {
+  writeFolderAtomically(out, [&](const fs::path& staging) {
     const KittiRig rig =
         kittiRig().withImageSize(config.image_size.width, config.image_size.height);
     const fs::path raw_date = staging / "raw_data" / config.date;
@@ -225,8 +208,10 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         const double a = shift(split_rng), b = shift(split_rng), c = shift(split_rng);
         // Held-out blocks of consecutive frames (50, or a tenth of a short drive), so test1
         // frames are not the neighbours of training frames.
-        const std::size_t block = std::max<std::size_t>(1, std::min<std::size_t>(50, config.frames / 10));
-        const std::size_t period = std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction)));
+        const std::size_t block =
+            std::max<std::size_t>(1, std::min<std::size_t>(50, config.frames / 10));
+        const std::size_t period =
+            std::size_t(std::max(1.0, std::round(1.0 / config.test_fraction)));
         const bool held_out = (i / block) % period == period - 1;
         if (cross_area || held_out) {
           entry.shift_x = a;
@@ -286,15 +271,8 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
         {"split_shift_scale", {{"x_m", 20.0}, {"y_m", 20.0}, {"theta_deg", 10.0}}},
         {"drives", drive_json}};
     writeFileAtomically(staging / "simulation.json", meta.dump(2) + "\n");
-    std::error_code ec;
-    if (fs::exists(out, ec)) fs::remove(out);  // empty, checked above
-    fs::rename(staging, out);
     summary.frames = total;
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(staging, ignored);
-    throw;
-  }
+  });
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return summary;

@@ -56,4 +56,38 @@ void writeFileAtomically(const fs::path& path, std::string_view contents) {
                       [&](std::ostream& out) { out.write(contents.data(), contents.size()); });
 }
 
+void requireNewOrEmptyFolder(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  if (!fs::is_directory(path, ec))
+    throw DataError(path.string(), "", "a new or empty output folder", "a file");
+  if (!fs::is_empty(path, ec)) {
+    throw DataError(path.string(), "", "a new or empty output folder (nothing is overwritten)",
+                    "a folder with other content");
+  }
+}
+
+void writeFolderAtomically(const fs::path& path,
+                           const std::function<void(const fs::path&)>& write) {
+  requireNewOrEmptyFolder(path);
+  const fs::path target = fs::absolute(path).lexically_normal();
+  const fs::path staging =
+      target.parent_path() / (target.filename().string() + ".partial" + std::to_string(::getpid()));
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  try {
+    write(staging);
+    std::error_code ec;
+    if (fs::exists(target, ec)) fs::remove(target);  // empty, checked above
+    fs::rename(staging, target, ec);
+    if (ec) {
+      throw DataError(target.string(), "", "a folder that can be renamed into place", ec.message());
+    }
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(staging, ignored);
+    throw;
+  }
+}
+
 }  // namespace pidloc

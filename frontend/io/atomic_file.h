@@ -21,4 +21,13 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
 void writeThroughTemporary(const std::filesystem::path& path,
                            const std::function<void(const std::filesystem::path&)>& write);
 
+// Output folders (`pidloc simulate`, `pidloc run`) are never merged into or overwritten: a
+// DataError unless `path` does not exist or is an empty folder. Check early, before long work.
+void requireNewOrEmptyFolder(const std::filesystem::path& path);
+// The same for a whole folder: `write` fills a staging folder beside `path`
+// (<path>.partial<pid>), which is renamed to `path` when `write` returns and removed if it
+// throws. `path` must be new or empty (checked again here).
+void writeFolderAtomically(const std::filesystem::path& path,
+                           const std::function<void(const std::filesystem::path&)>& write);
+
 }  // namespace pidloc

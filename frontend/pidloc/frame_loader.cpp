@@ -33,6 +33,15 @@ cv::Mat normaliseImage(const cv::Mat& bgr, cv::Size size) {
   return f;
 }
 
+std::vector<Eigen::Vector3f> transformPoints(const PointCloud& scan,
+                                             const Eigen::Isometry3d& transform) {
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(scan.size());
+  for (const Eigen::Vector3f& p : scan.points)
+    points.push_back((transform * p.cast<double>()).cast<float>());
+  return points;
+}
+
 PidlocFrame makeFrame(const PidlocDataConfig& config, const cv::Mat& ground_bgr,
                       const cv::Mat& satellite_bgr,
                       const std::vector<Eigen::Vector3f>& points_camera_all,
@@ -171,11 +180,8 @@ PidlocFrame CrossViewFrames::load(std::size_t i, const Pose2& offset) const {
   const fs::path scan_path = drive / "velodyne_points" / "data" / (e.frame + ".bin");
   const PointCloud scan = readVelodyneScan(scan_path);
   const OxtsPacket oxts = readOxtsPacket(drive / "oxts" / "data" / (e.frame + ".txt"));
-  const Eigen::Isometry3d velo_to_cam = calib.camera_to_velo.inverse();
-  std::vector<Eigen::Vector3f> cam_points;
-  cam_points.reserve(scan.size());
-  for (const Eigen::Vector3f& p : scan.points)
-    cam_points.push_back((velo_to_cam * p.cast<double>()).cast<float>());
+  const std::vector<Eigen::Vector3f> cam_points =
+      transformPoints(scan, calib.camera_to_velo.inverse());
   std::uint64_t seed = 1469598103934665603ULL;
   for (unsigned char ch : e.name()) seed = (seed ^ ch) * 1099511628211ULL;
   PidlocFrame f = makeFrame(config_, ground, sat, cam_points, calib.K, calib.camera_to_imu,

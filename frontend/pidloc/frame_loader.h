@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "frontend/io/cross_view.h"
+#include "frontend/io/point_cloud.h"
 #include "frontend/pidloc/pidloc_config.h"
 #include "geometry/pose.h"
 
@@ -43,6 +44,11 @@ struct PidlocFrame {
 
 // Turns BGR 8-bit images into the network's normalised float input of the given size.
 cv::Mat normaliseImage(const cv::Mat& bgr, cv::Size size);
+
+// The scan's points moved by `transform` (e.g. LiDAR -> rectified camera 2), as makeFrame takes
+// them.
+std::vector<Eigen::Vector3f> transformPoints(const PointCloud& scan,
+                                             const Eigen::Isometry3d& transform);
 
 // Builds a frame from images and points already in memory (tests, benchmarks, run-time use).
 // `points_camera_all` are all scan points in the camera frame; `camera_to_vehicle` maps them

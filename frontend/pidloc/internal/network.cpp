@@ -476,8 +476,9 @@ PidlocOutput PidlocNetImpl::forward(const FrameBatch& batch) {
   PidlocOutput out;
   torch::Tensor pose = batch.initial;
   const torch::Tensor r = range.to(pose.options());
+  torch::Tensor fg;  // after the loop: the finest level's, which the covariance head reuses
   for (int l = 0; l < 3; ++l) {
-    const torch::Tensor fg = ground_features(fg_maps[std::size_t(l)]);
+    fg = ground_features(fg_maps[std::size_t(l)]);
     const double step = n.level_scale[std::size_t(l)];
     for (int it = 0; it < n.iterations; ++it) {
       const torch::Tensor features = pointFeatures(l, pose, fg, fs_maps[std::size_t(l)], batch);
@@ -491,22 +492,25 @@ PidlocOutput PidlocNetImpl::forward(const FrameBatch& batch) {
   if (covariance_head) {
     // Everything the head sees is detached: its NLL must not move the estimate or the features.
     const torch::Tensor features =
-        pointFeatures(2, out.levels.back().detach(), ground_features(fg_maps[2]).detach(),
-                      fs_maps[2].detach(), batch);
+        pointFeatures(2, out.levels.back().detach(), fg.detach(), fs_maps[2].detach(), batch);
     out.log_sigma = covariance_head->forward(features.detach());
   }
   return out;
 }
 
 namespace {
+// Angles wrapped to (-pi, pi], elementwise.
+torch::Tensor wrapAngles(const torch::Tensor& a) {
+  return torch::atan2(torch::sin(a), torch::cos(a));
+}
+
 // The final estimate's error in its own frame (longitudinal, lateral, wrapped yaw), [B, 3].
 torch::Tensor errorInEstimateFrame(const torch::Tensor& estimate, const torch::Tensor& gt) {
   const torch::Tensor d = estimate - gt;
   const torch::Tensor c = torch::cos(estimate.select(1, 2)), s = torch::sin(estimate.select(1, 2));
-  return torch::stack(
-      {c * d.select(1, 0) + s * d.select(1, 1), -s * d.select(1, 0) + c * d.select(1, 1),
-       torch::atan2(torch::sin(d.select(1, 2)), torch::cos(d.select(1, 2)))},
-      1);
+  return torch::stack({c * d.select(1, 0) + s * d.select(1, 1),
+                       -s * d.select(1, 0) + c * d.select(1, 1), wrapAngles(d.select(1, 2))},
+                      1);
 }
 }  // namespace
 
@@ -536,7 +540,7 @@ torch::Tensor pidlocLoss(const PidlocOutput& output, const torch::Tensor& gt, do
   torch::Tensor loss = torch::zeros({}, gt.options());
   for (const torch::Tensor& p : output.levels) {
     const torch::Tensor d = p - gt;
-    const torch::Tensor dyaw = torch::atan2(torch::sin(d.select(1, 2)), torch::cos(d.select(1, 2)));
+    const torch::Tensor dyaw = wrapAngles(d.select(1, 2));
     loss = loss +
            (d.select(1, 0).abs() + d.select(1, 1).abs() + yaw_weight * dyaw.abs() * (180.0 / M_PI))
                .mean();
