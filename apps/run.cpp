@@ -154,6 +154,7 @@ void runRun(const RunOptions& options) {
       writeTrajectory(staging / (std::string(name) + ".tum"), t, TrajectoryFormat::kTum);
     }
     writeFileAtomically(staging / "fixes.csv", fixesCsv(results, &truth));
+    writeFileAtomically(staging / "gravity.csv", gravityCsv(results, &truth));
 
     // Absolute figures in the map frame, no alignment: the point of the run is where the car is.
     const Trajectory truth_t = withStamps(truth, stamps);
@@ -161,8 +162,9 @@ void runRun(const RunOptions& options) {
         eval::evaluateTrajectory(truth_t, withStamps(fused, stamps));
     const eval::TrajectoryEvaluation odometry_eval =
         eval::evaluateTrajectory(truth_t, withStamps(odometry, stamps));
-    // The satellite view fixes east, north and heading; height is the odometry's alone (no DEM,
-    // no GNSS), so the horizontal error is the figure of the localization and the headline.
+    // The satellite view fixes east, north and heading and gravity roll and pitch; height is the
+    // odometry's alone (no DEM, no GNSS), so the horizontal error is the figure of the
+    // localization and the headline.
     auto horizontal = [&](const std::vector<Pose3>& estimate, nlohmann::json* block) {
       std::vector<double> errors;
       for (std::size_t i = 0; i < estimate.size(); ++i) {
@@ -188,6 +190,7 @@ void runRun(const RunOptions& options) {
          fused_rmse > 0 ? nlohmann::json(odometry_rmse / fused_rmse) : nlohmann::json(nullptr)},
         {"fixes", fixesToJson(results)},
         {"gaps", gapsToJson(results)},
+        {"gravity", gravityToJson(results, &truth)},
         {"timings", timingsToJson(results, wall)},
         {"initial_fix",
          {{"error_x_m", config.initial_fix.error_x_m},

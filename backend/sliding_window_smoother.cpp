@@ -48,6 +48,8 @@ SlidingWindowSmoother::SlidingWindowSmoother(const SmootherConfig& config)
   requireConfig(config.gate_confidence < 1.0, "gate_confidence must be < 1 (<= 0 disables)");
   requireConfig(config.max_iterations >= 1, "max_iterations must be >= 1");
   requireConfig(config.max_consecutive_rejections >= 0, "max_consecutive_rejections must be >= 0");
+  requireConfig(config.max_consecutive_gravity_rejections >= 0,
+                "max_consecutive_gravity_rejections must be >= 0");
 }
 
 SlidingWindowSmoother::~SlidingWindowSmoother() = default;
@@ -77,24 +79,27 @@ SlidingWindowSmoother::AbsoluteEntry SlidingWindowSmoother::makeAbsolute(
   return entry;
 }
 
-SlidingWindowSmoother::Gated SlidingWindowSmoother::gate(const AbsolutePoseFactor& factor,
+template <typename Factor>
+SlidingWindowSmoother::Gated SlidingWindowSmoother::gate(const Factor& factor,
                                                          const Pose3& predicted,
-                                                         const Matrix6d& predicted_covariance) {
-  AbsolutePoseFactor::Jacobian h;
-  const Eigen::Vector3d e = factor.error(predicted, &h);
-  const Eigen::Matrix3d s =
-      h * predicted_covariance * h.transpose() + factor.noiseModel().gaussian().covariance();
+                                                         const Matrix6d& predicted_covariance,
+                                                         int max_streak, int* consecutive) const {
+  typename Factor::Jacobian h;
+  const auto e = factor.error(predicted, &h);
+  const auto s =
+      (h * predicted_covariance * h.transpose() + factor.noiseModel().gaussian().covariance())
+          .eval();
   Gated gated;
   gated.mahalanobis_squared = e.dot(s.ldlt().solve(e));
   gated.decision = AbsoluteDecision::kAccepted;
   if (config_.gate_confidence <= 0.0) return gated;
-  const ChiSquareGate chi2(3, config_.gate_confidence);
+  const ChiSquareGate chi2(int(e.size()), config_.gate_confidence);
   if (chi2.accepts(gated.mahalanobis_squared)) {
-    consecutive_rejections_ = 0;
-  } else if (consecutive_rejections_ >= config_.max_consecutive_rejections) {
-    consecutive_rejections_ = 0;  // let one through: the streak says the estimate is off
+    *consecutive = 0;
+  } else if (*consecutive >= max_streak) {
+    *consecutive = 0;  // let one through: the streak says the estimate is off
   } else {
-    ++consecutive_rejections_;
+    ++*consecutive;
     gated.decision = AbsoluteDecision::kRejectedByGate;
   }
   return gated;
@@ -102,7 +107,8 @@ SlidingWindowSmoother::Gated SlidingWindowSmoother::gate(const AbsolutePoseFacto
 
 SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
                                                const Matrix6d& odometry_covariance,
-                                               const std::optional<AbsoluteMeasurement>& absolute) {
+                                               const std::optional<AbsoluteMeasurement>& absolute,
+                                               const std::optional<GravityMeasurement>& gravity) {
   if (!initialized()) {
     throw std::logic_error("SlidingWindowSmoother::addFrame: call initialize() first");
   }
@@ -115,6 +121,13 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
   validateCovariance(odometry_covariance, "SlidingWindowSmoother::addFrame odometry covariance");
   std::optional<AbsoluteEntry> entry;
   if (absolute) entry = makeAbsolute(*absolute);
+  std::optional<GravityEntry> gravity_entry;
+  if (gravity) {
+    gravity_entry.emplace();
+    gravity_entry->factor =
+        std::make_unique<GravityFactor>(gravity->up, gravity->sigma_rad, config_.gravity_loss);
+    gravity_entry->loss = gravity_entry->factor->noiseModel().makeCeresLoss();
+  }
 
   // Everything below only runs on valid input.
   const PoseWithCovariance chained = compose(since_keyframe_, {odometry, odometry_covariance});
@@ -123,12 +136,13 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
   const bool keyframe =
       chained.pose.translation().norm() >= config_.keyframe_distance_m ||
       logSO3(chained.pose.linear()).norm() >= config_.keyframe_angle_deg * kDegToRad ||
-      (absolute && config_.keyframe_on_absolute);
+      ((absolute || gravity) && config_.keyframe_on_absolute);
   SmootherUpdate update;
   if (!keyframe) {
     last_key_ = key;
     since_keyframe_ = chained;
     update.absolute = absolute ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
+    update.gravity = gravity ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
     update.pose = predicted.pose;
     update.covariance = predicted.covariance;
     return update;
@@ -140,10 +154,18 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
   kf.odometry = std::make_unique<RelativePoseFactor>(chained.pose, chained.covariance);
   kf.odometry_covariance = chained.covariance;
   if (entry) {
-    const Gated gated = gate(*entry->factor, predicted.pose, predicted.covariance);
+    const Gated gated = gate(*entry->factor, predicted.pose, predicted.covariance,
+                             config_.max_consecutive_rejections, &consecutive_rejections_);
     update.absolute = gated.decision;
     update.absolute_mahalanobis_squared = gated.mahalanobis_squared;
     if (gated.decision == AbsoluteDecision::kAccepted) kf.absolutes.push_back(std::move(*entry));
+  }
+  if (gravity_entry) {
+    update.gravity =
+        gate(*gravity_entry->factor, predicted.pose, predicted.covariance,
+             config_.max_consecutive_gravity_rejections, &consecutive_gravity_rejections_)
+            .decision;
+    if (update.gravity == AbsoluteDecision::kAccepted) kf.gravity = std::move(gravity_entry);
   }
   last_key_ = key;
   since_keyframe_ = PoseWithCovariance{};
@@ -159,7 +181,8 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
 SmootherUpdate SlidingWindowSmoother::addAbsolute(Key key, const AbsoluteMeasurement& absolute) {
   keyframe(key);  // throws for an unknown key
   AbsoluteEntry entry = makeAbsolute(absolute);
-  const Gated gated = gate(*entry.factor, estimate(key), windowMarginal(key));
+  const Gated gated = gate(*entry.factor, estimate(key), windowMarginal(key),
+                           config_.max_consecutive_rejections, &consecutive_rejections_);
   SmootherUpdate update;
   update.keyframe = true;
   update.absolute = gated.decision;
@@ -189,6 +212,7 @@ std::vector<double*> buildProblem(Window& window, const PoseManifold* manifold,
     if (kf.prior) problem->AddResidualBlock(kf.prior.get(), nullptr, x);
     if (kf.odometry && previous) problem->AddResidualBlock(kf.odometry.get(), nullptr, previous, x);
     for (const auto& a : kf.absolutes) problem->AddResidualBlock(a.factor.get(), a.loss.get(), x);
+    if (kf.gravity) problem->AddResidualBlock(kf.gravity->factor.get(), kf.gravity->loss.get(), x);
     previous = x;
   }
   if (marginal_prior) {
@@ -256,6 +280,10 @@ void SlidingWindowSmoother::marginalizeOldest() {
   if (oldest.prior) residuals.push_back({oldest.prior.get(), nullptr, {oldest.x.data()}});
   for (const auto& a : oldest.absolutes) {
     residuals.push_back({a.factor.get(), a.loss.get(), {oldest.x.data()}});
+  }
+  if (oldest.gravity) {
+    residuals.push_back(
+        {oldest.gravity->factor.get(), oldest.gravity->loss.get(), {oldest.x.data()}});
   }
   if (second.odometry) {
     residuals.push_back({second.odometry.get(), nullptr, {oldest.x.data(), second.x.data()}});

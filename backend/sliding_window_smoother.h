@@ -8,6 +8,11 @@
 // `window_size` keyframes; the oldest is then eliminated into a MarginalizationPrior whose
 // linearization point stays fixed (VINS, GTSAM's fixed-lag smoothers).
 //
+// Gravity measurements (GravityFactor: the up direction in the body frame, from the
+// accelerometers) hold roll and pitch, which odometry lets drift and the fixes cannot see. They
+// are robust (config.gravity_loss) and gated the same way with chi-square(2), with their own
+// count of consecutive rejections.
+//
 // Absolute fixes are robust (config.absolute_loss) and gated: with the predicted pose and its
 // covariance P, innovation e and Jacobian H of the AbsolutePoseFactor, S = H P H^T + R and the
 // fix is rejected when e^T S^-1 e exceeds the chi-square(3) quantile at gate_confidence. After
@@ -30,6 +35,7 @@
 #include "backend/pose_graph.h"
 #include "backend/pose_propagation.h"
 #include "factors/absolute_pose_factor.h"
+#include "factors/gravity_factor.h"
 #include "factors/m_estimator.h"
 #include "factors/marginalization_prior.h"
 #include "factors/prior_factor.h"
@@ -41,10 +47,16 @@ struct SmootherConfig {
   int window_size = 20;              // keyframes kept in the optimization
   double keyframe_distance_m = 1.0;  // new keyframe after this much translation ...
   double keyframe_angle_deg = 10.0;  // ... or this much rotation since the last one
-  bool keyframe_on_absolute = true;  // a frame with a fix always becomes a keyframe
+  bool keyframe_on_absolute = true;  // a frame with a fix or a gravity measurement always
+                                     // becomes a keyframe (else the measurement is dropped)
   MEstimator absolute_loss = MEstimator::huber();
   double gate_confidence = 0.99;  // chi-square(3) gate on fixes; <= 0 disables it
   int max_consecutive_rejections = 5;
+  MEstimator gravity_loss = MEstimator::huber();
+  // Gravity readings come every few seconds and are rarely wrong; a rejected one more often
+  // means the window's tilt has gone off (odometry's rotation in a slow turn), so the streak is
+  // short.
+  int max_consecutive_gravity_rejections = 1;
   int max_iterations = 10;
   // Measured with bench/smoother_benchmark (2-core machine, ms per update, dense / sparse):
   // N=10 0.26 / 0.21, N=20 0.72 / 0.37, N=40 14 / 0.72, N=80 63 / 1.4. The window is a chain,
@@ -58,10 +70,16 @@ struct AbsoluteMeasurement {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
 };
 
+struct GravityMeasurement {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the map's up axis in the body frame
+  double sigma_rad = 0.01;                        // 1-sigma tilt error
+};
+
 enum class AbsoluteDecision { kNone, kAccepted, kRejectedByGate, kNotKeyframe };
 
 struct SmootherUpdate {
   bool keyframe = false;
+  AbsoluteDecision gravity = AbsoluteDecision::kNone;  // of a gravity measurement, when one came
   AbsoluteDecision absolute = AbsoluteDecision::kNone;
   double absolute_mahalanobis_squared = 0.0;  // gate statistic, when a fix came
   Pose3 pose = Pose3::Identity();             // estimate of the frame just added
@@ -83,9 +101,11 @@ class SlidingWindowSmoother {
   void initialize(Key key, const Pose3& pose, const Matrix6d& covariance);
 
   // A new frame: `odometry` = T_previous^-1 T_key with its covariance (RelativePoseFactor's
-  // convention), and optionally a fix taken at this frame. Keys must increase.
+  // convention), and optionally a fix and a gravity measurement taken at this frame. Keys must
+  // increase.
   SmootherUpdate addFrame(Key key, const Pose3& odometry, const Matrix6d& odometry_covariance,
-                          const std::optional<AbsoluteMeasurement>& absolute = std::nullopt);
+                          const std::optional<AbsoluteMeasurement>& absolute = std::nullopt,
+                          const std::optional<GravityMeasurement>& gravity = std::nullopt);
 
   // A late fix for a keyframe still in the window (e.g. the localizer's latency). Throws
   // std::out_of_range for a key that is not a keyframe in the window.
@@ -103,7 +123,8 @@ class SlidingWindowSmoother {
   std::vector<Key> windowKeys() const;
   // Every keyframe so far: the estimate it left the window with, or its current one.
   std::map<Key, Pose3> trajectory() const;
-  // The window as a pose graph (marginalization prior as a 6-DoF prior edge).
+  // The window as a pose graph (marginalization prior as a 6-DoF prior edge). PoseGraph has no
+  // gravity edge (nor has g2o a standard one): gravity factors are left out.
   PoseGraph windowGraph() const;
 
  private:
@@ -112,6 +133,10 @@ class SlidingWindowSmoother {
     std::unique_ptr<ceres::LossFunction> loss;
     Eigen::Matrix3d covariance;
   };
+  struct GravityEntry {
+    std::unique_ptr<GravityFactor> factor;
+    std::unique_ptr<ceres::LossFunction> loss;
+  };
   struct Keyframe {
     Key key = 0;
     std::array<double, kPoseAmbientSize> x{};
@@ -119,14 +144,19 @@ class SlidingWindowSmoother {
     std::unique_ptr<RelativePoseFactor> odometry;  // from the previous keyframe
     Matrix6d odometry_covariance = Matrix6d::Identity();
     std::vector<AbsoluteEntry> absolutes;
+    std::optional<GravityEntry> gravity;
   };
   struct Gated {
     AbsoluteDecision decision = AbsoluteDecision::kNone;
     double mahalanobis_squared = 0.0;
   };
 
-  Gated gate(const AbsolutePoseFactor& factor, const Pose3& predicted,
-             const Matrix6d& predicted_covariance);
+  // The innovation test for a unary factor with error e, Jacobian H and noise covariance R at
+  // the predicted pose; `consecutive` is that kind of measurement's rejection streak, and after
+  // `max_streak` rejections the next one is let through.
+  template <typename Factor>
+  Gated gate(const Factor& factor, const Pose3& predicted, const Matrix6d& predicted_covariance,
+             int max_streak, int* consecutive) const;
   AbsoluteEntry makeAbsolute(const AbsoluteMeasurement& absolute) const;
   void optimize();
   void marginalizeOldest();
@@ -142,6 +172,7 @@ class SlidingWindowSmoother {
   PoseWithCovariance since_keyframe_;  // odometry chained since the newest keyframe
   Matrix6d newest_covariance_ = Matrix6d::Zero();
   int consecutive_rejections_ = 0;
+  int consecutive_gravity_rejections_ = 0;
 };
 
 }  // namespace pidloc

@@ -37,7 +37,14 @@ f3, o3 = m["fused"]["ape_trans_m"], m["odometry"]["ape_trans_m"]
 x = m["fixes"]
 print(f"  frames {m['frames']}: horizontal ATE RMSE fused {f['rmse']:.3f} m (max {f['max']:.2f}), "
       f"odometry only {o['rmse']:.3f} m (max {o['max']:.2f}), ratio {o['rmse'] / f['rmse']:.1f}x")
-print(f"  3-D ATE RMSE (height is odometry's alone): fused {f3['rmse']:.3f} m, odometry {o3['rmse']:.3f} m")
+print(f"  3-D ATE RMSE (tilt from gravity, height from odometry): fused {f3['rmse']:.3f} m, "
+      f"odometry {o3['rmse']:.3f} m")
+g = m.get("gravity")
+if g and g["readings"]:
+    e = g["tilt_error_deg"]
+    print(f"  gravity: {g['accepted']} of {g['readings']} readings accepted, {g['rejected_by_gate']} "
+          f"rejected by the gate, {g['discarded']} discarded; tilt error of the accepted: median "
+          f"{e['median']:.2f} deg, mean {e['mean']:.2f}, max {e['max']:.2f}")
 print(f"  fixes: {x['accepted']} accepted, {x['rejected_by_gate']} rejected by the gate, "
       f"{x['skipped']} skipped, of {x['attempted']}; gaps: {len(m['gaps'])}")
 print(f"  per frame (median ms): odometry {t['odometry_ms']['median']:.1f}, "

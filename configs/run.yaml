@@ -20,6 +20,13 @@ initial_fix:                    # the one coarse fix at the start (no GNSS after
   sigma_roll_pitch_deg: 0.5     # deg, tilt (from an INS or the car being level)
   use_velocity: true            # also take the start's velocity (first OXTS packet) to seed odometry
 
+gravity:                        # roll and pitch from the accelerometers (pipeline/gravity_estimator.h)
+  enabled: true                 # a GravityFactor every window_s; needs the drive's OXTS packets
+  window_s: 4.0                 # s of accelerometer readings per measurement; the vehicle's own
+                                # acceleration comes from a fit to the odometry's positions
+  sigma_deg: 0.5                # deg, 1 sigma claimed for each measurement's tilt
+  max_magnitude_error: 0.3      # m/s^2; a measurement whose |g| is further from 9.80665 is dropped
+
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
   window_size: 40               # keyframes optimized together; older ones are marginalized
   keyframe_distance_m: 1.0      # new keyframe after this much translation ...
@@ -28,6 +35,8 @@ smoother:                       # the sliding window (backend/sliding_window_smo
   absolute_loss_threshold: 1.345  # its threshold in whitened units (GTSAM's defaults: 1.345 huber)
   gate_confidence: 0.999        # chi-square(3) gate on fixes against the prediction; 0 disables it
   max_consecutive_rejections: 5 # after this many rejected fixes in a row the next is let through
+  max_consecutive_gravity_rejections: 1  # likewise for gravity readings (one every window_s);
+                                # gravity is the same chi-square gate, 2 degrees of freedom
   max_iterations: 10            # Ceres iterations per window update
 
 # LiDAR odometry, as configs/odometry.yaml:

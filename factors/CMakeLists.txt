@@ -7,6 +7,7 @@ pidloc_add_component(factors
     m_estimator.cpp
     chi_square.cpp
     absolute_pose_factor.cpp
+    gravity_factor.cpp
     relative_pose_factor.cpp
     prior_factor.cpp
     marginalization_prior.cpp

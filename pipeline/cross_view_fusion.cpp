@@ -89,7 +89,8 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
       localizer_(localizer),
       initial_pose_(initial_pose),
       odometry_(config.odometry),
-      smoother_(config.smoother) {
+      smoother_(config.smoother),
+      gravity_(config.gravity) {
   if (!sequence.vehicleFromLidar()) {
     throw DataError(sequence.path().string(), "",
                     "a KITTI raw drive (calib_imu_to_velo.txt gives the vehicle frame PIDLoc "
@@ -110,6 +111,12 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
                     "a model without one");
   }
   if (sequence.size() == 0) throw DataError(sequence.path().string(), "", "at least one scan");
+  if (config.gravity.enabled && (!sequence.oxts() || sequence.oxts()->size() < sequence.size())) {
+    throw DataError(sequence.path().string() + "/oxts", "",
+                    "one OXTS packet per scan for the accelerometers (or gravity.enabled: false)",
+                    fmt::format("{} packets for {} scans",
+                                sequence.oxts() ? sequence.oxts()->size() : 0, sequence.size()));
+  }
   if (initial_twist) {
     // The vehicle's motion over one scan interval, carried to the LiDAR: M_l = V^-1 M_v V.
     const double dt = sequence.size() > 1 && sequence.time(1) > sequence.time(0)
@@ -249,6 +256,17 @@ FusionFrame CrossViewFusion::step() {
     out.pidloc_ms = millisecondsSince(t_pidloc);
   }
 
+  std::optional<GravityMeasurement> gravity;
+  if (config_.gravity.enabled) {
+    const OxtsPacket& imu = (*sequence_.oxts())[next_];
+    out.gravity =
+        gravity_.addFrame(out.time, Eigen::Vector3d(imu.ax, imu.ay, imu.az), motion,
+                          !(odo.flags & (odometry::kOdometryFailed | odometry::kOdometryInitial)));
+    if (out.gravity && out.gravity->accepted && next_ > 0) {
+      gravity = GravityMeasurement{out.gravity->up, config_.gravity.sigma_deg * kDegree};
+    }
+  }
+
   const auto t_backend = std::chrono::steady_clock::now();
   SmootherUpdate update;
   if (next_ == 0) {
@@ -256,13 +274,14 @@ FusionFrame CrossViewFusion::step() {
     if (absolute) update = smoother_.addAbsolute(key, *absolute);
     update.keyframe = true;
   } else {
-    update = smoother_.addFrame(key, motion, motion_covariance, absolute);
+    update = smoother_.addFrame(key, motion, motion_covariance, absolute, gravity);
   }
   out.backend_ms = millisecondsSince(t_backend);
   if (out.fix) {
     out.fix->decision = update.absolute;
     out.fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
   }
+  out.gravity_decision = update.gravity;
   out.keyframe = update.keyframe;
   out.online_pose = smoother_.currentPose();
 

@@ -15,6 +15,10 @@
 // t_v = R_V t_l + t_V - R_V R_l a), so Sigma_v = J Sigma_l J^T with
 //   J = [ R_V  R_V R_l [a]x ; 0  R_V ].
 //
+// Roll and pitch come from the accelerometers: every gravity.window_s a GravityEstimator
+// reading (the OXTS packets' specific force, the vehicle's acceleration removed through the
+// odometry's velocities) enters the window as a GravityFactor.
+//
 // Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
 // constant-velocity prediction with failed_sigma_*), a missing image, a tile outside the map or
 // over no-data pixels, or a frame with no LiDAR point in view skips that fix. Each is reported
@@ -32,6 +36,7 @@
 #include "frontend/odometry/lidar_odometry.h"
 #include "frontend/pidloc/localizer.h"
 #include "pipeline/fusion_config.h"
+#include "pipeline/gravity_estimator.h"
 
 namespace pidloc {
 
@@ -55,6 +60,8 @@ struct FusionFrame {
   bool keyframe = false;
   unsigned odometry_flags = 0;
   std::optional<FixAttempt> fix;
+  std::optional<GravityReading> gravity;  // when this frame closed an accelerometer window
+  AbsoluteDecision gravity_decision = AbsoluteDecision::kNone;  // the smoother's, if it got one
   GapKind gap = GapKind::kNone;
   std::string warning;  // names the frame and what was wrong; empty when nothing was
   double odometry_ms = 0.0, pidloc_ms = 0.0, backend_ms = 0.0;  // scan reading in odometry_ms
@@ -109,6 +116,7 @@ class CrossViewFusion {
   std::size_t next_ = 0;
   std::future<PointCloud> prefetch_;
   double distance_since_fix_ = 0.0;
+  GravityEstimator gravity_;
   // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.
   std::vector<std::pair<Key, Pose3>> anchors_;
   Pose3 since_keyframe_ = Pose3::Identity();

@@ -30,6 +30,8 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   w.gate_confidence = s.number("gate_confidence", w.gate_confidence, 0.0, 0.999999);
   w.max_consecutive_rejections =
       int(s.integer("max_consecutive_rejections", w.max_consecutive_rejections, 1, 1000000));
+  w.max_consecutive_gravity_rejections = int(s.integer(
+      "max_consecutive_gravity_rejections", w.max_consecutive_gravity_rejections, 0, 1000000));
   w.max_iterations = int(s.integer("max_iterations", w.max_iterations, 1, 1000));
 
   ConfigSection l = root.section("localization");
@@ -51,6 +53,13 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   i.sigma_z_m = f.number("sigma_z_m", i.sigma_z_m, 1e-3, 1000.0);
   i.sigma_roll_pitch_deg = f.number("sigma_roll_pitch_deg", i.sigma_roll_pitch_deg, 1e-3, 90.0);
   i.use_velocity = f.flag("use_velocity", i.use_velocity);
+
+  ConfigSection g = root.section("gravity");
+  GravityConfig& a = c.gravity;
+  a.enabled = g.flag("enabled", a.enabled);
+  a.window_s = g.number("window_s", a.window_s, 0.05, 60.0);
+  a.sigma_deg = g.number("sigma_deg", a.sigma_deg, 1e-3, 90.0);
+  a.max_magnitude_error = g.number("max_magnitude_error", a.max_magnitude_error, 1e-3, 9.0);
   return c;
 }
 

@@ -8,6 +8,7 @@
 #include "backend/sliding_window_smoother.h"
 #include "frontend/io/config_reader.h"
 #include "frontend/odometry/lidar_odometry.h"
+#include "pipeline/gravity_estimator.h"
 
 namespace pidloc {
 
@@ -49,9 +50,10 @@ struct FusionConfig {
   }();
   LocalizationConfig localization;
   InitialFixConfig initial_fix;
+  GravityConfig gravity;  // roll and pitch from the accelerometers (OXTS ax, ay, az)
 };
 
-// Reads sections odometry, smoother, localization and initial_fix; the caller calls
+// Reads sections odometry, smoother, localization, initial_fix and gravity; the caller calls
 // ConfigFile::finish() so that unknown keys are errors.
 FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults = {});
 

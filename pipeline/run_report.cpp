@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace pidloc {
@@ -36,6 +37,36 @@ bool isFixGap(GapKind k) {
   return k == GapKind::kImage || k == GapKind::kMap || k == GapKind::kView;
 }
 }  // namespace
+
+nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
+                             const std::vector<Pose3>* truth) {
+  std::size_t readings = 0, accepted = 0, rejected = 0;
+  std::vector<double> magnitudes, accepted_errors, rejected_errors;
+  for (const FusionFrame& f : frames) {
+    if (!f.gravity) continue;
+    ++readings;
+    magnitudes.push_back(f.gravity->magnitude);
+    const bool in = f.gravity_decision == AbsoluteDecision::kAccepted;
+    const bool gated = f.gravity_decision == AbsoluteDecision::kRejectedByGate;
+    accepted += in;
+    rejected += gated;
+    if (truth && f.index < truth->size() && (in || gated)) {
+      const Eigen::Vector3d up = (*truth)[f.index].linear().transpose() * Eigen::Vector3d::UnitZ();
+      (in ? accepted_errors : rejected_errors)
+          .push_back(std::acos(std::clamp(up.dot(f.gravity->up), -1.0, 1.0)) * 180.0 / M_PI);
+    }
+  }
+  nlohmann::json out = {{"readings", readings},
+                        {"accepted", accepted},
+                        {"rejected_by_gate", rejected},
+                        {"discarded", readings - accepted - rejected},
+                        {"magnitude_m_s2", statistics(magnitudes)}};
+  if (truth) {
+    out["tilt_error_deg"] = statistics(accepted_errors);
+    out["rejected_tilt_error_deg"] = statistics(rejected_errors);
+  }
+  return out;
+}
 
 nlohmann::json gapsToJson(const std::vector<FusionFrame>& frames) {
   nlohmann::json gaps = nlohmann::json::array();
@@ -127,6 +158,29 @@ std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<P
       } else {
         csv += ",,";
       }
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
+std::string gravityCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth) {
+  std::string csv = "frame,time,up_x,up_y,up_z,magnitude,decision";
+  if (truth) csv += ",tilt_error_deg,online_tilt_error_deg";
+  csv += "\n";
+  const auto degreesBetween = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
+  };
+  for (const FusionFrame& f : frames) {
+    if (!f.gravity) continue;
+    const GravityReading& g = *f.gravity;
+    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{}", f.index, f.time, g.up.x(),
+                       g.up.y(), g.up.z(), g.magnitude,
+                       g.accepted ? decisionName(f.gravity_decision) : "discarded");
+    if (truth && f.index < truth->size()) {
+      const Eigen::Vector3d up = (*truth)[f.index].linear().transpose() * Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d online = f.online_pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+      csv += fmt::format(",{:.3f},{:.3f}", degreesBetween(g.up, up), degreesBetween(online, up));
     }
     csv += "\n";
   }

@@ -19,8 +19,18 @@ nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames);
 // {odometry, pidloc, backend: {median, mean, max} in ms over the frames that ran the stage},
 // frames_per_second = frames / wall_seconds.
 nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall_seconds);
+// {readings, accepted, rejected_by_gate, discarded (|g| off), magnitude_m_s2 statistics}; with
+// `truth` also the angle to the true up direction (median, mean, max, count), in degrees, of the
+// accepted readings (tilt_error_deg) and of those the gate rejected (rejected_tilt_error_deg).
+nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
+                             const std::vector<Pose3>* truth);
 // One line per fix attempt: frame, time, predicted, measured and its sigmas, decision, gate
 // statistic, gap; with `truth` (vehicle poses in the map frame) also the errors of both.
 std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth);
+
+// One line per gravity reading: frame, time, the measured up direction, its magnitude and what
+// became of it (accepted, rejected_by_gate, discarded for its magnitude, not_keyframe); with
+// `truth` also its angle to the true up direction and that of the smoother's estimate after it.
+std::string gravityCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth);
 
 }  // namespace pidloc

@@ -66,6 +66,57 @@ TEST(SlidingWindowSmoother, AFixPullsTheEstimateAndTheGateRejectsAGrossOne) {
   EXPECT_EQ(late.absolute, AbsoluteDecision::kAccepted);
 }
 
+TEST(SlidingWindowSmoother, GravityHoldsTheTiltThatOdometryLetsDrift) {
+  // Level ground, but every odometry step pitches the vehicle by 0.2 degrees too much (and
+  // claims a tilt sigma of 0.2 degrees per step). Alone, the pitch error grows to 40 degrees
+  // over 200 steps and the height with it; gravity measurements every fifth step (level, 0.5
+  // degree sigma) keep both bounded, long after their keyframes left the 8-keyframe window.
+  const double bias = 0.2 * M_PI / 180.0;
+  Pose3 biased = step(0.6, 0.0);
+  biased.linear() = Eigen::AngleAxisd(-bias, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Matrix6d covariance =
+      (Vector6d() << 1e-4, 1e-4, 1e-4, 1.22e-5, 1.22e-5, 1.22e-5).finished().asDiagonal();
+  SmootherConfig config;
+  config.window_size = 8;
+  SlidingWindowSmoother alone = started(config), levelled = started(config);
+  int gravity_keyframes = 0;
+  for (Key k = 1; k <= 200; ++k) {
+    alone.addFrame(k, biased, covariance);
+    std::optional<GravityMeasurement> gravity;
+    if (k % 5 == 0) gravity = GravityMeasurement{Eigen::Vector3d::UnitZ(), 0.5 * M_PI / 180.0};
+    const SmootherUpdate u = levelled.addFrame(k, biased, covariance, std::nullopt, gravity);
+    if (gravity) {
+      EXPECT_TRUE(u.keyframe) << "a gravity measurement makes a keyframe, frame " << k;
+      EXPECT_EQ(u.gravity, AbsoluteDecision::kAccepted);
+      ++gravity_keyframes;
+    } else {
+      EXPECT_EQ(u.gravity, AbsoluteDecision::kNone);
+    }
+  }
+  const auto pitch = [](const Pose3& pose) { return rollPitchYawOf(pose.linear()).y(); };
+  EXPECT_GT(std::abs(pitch(alone.currentPose())), 30.0 * M_PI / 180.0);
+  EXPECT_GT(std::abs(alone.currentPose().translation().z()), 20.0);
+  EXPECT_LT(std::abs(pitch(levelled.currentPose())), 1.0 * M_PI / 180.0);
+  EXPECT_LT(std::abs(levelled.currentPose().translation().z()), 3.0);
+  EXPECT_EQ(gravity_keyframes, 40);
+  EXPECT_THROW(levelled.addFrame(201, biased, covariance, std::nullopt,
+                                 GravityMeasurement{Eigen::Vector3d::UnitZ(), 0.0}),
+               std::invalid_argument);
+  EXPECT_EQ(levelled.lastKey(), Key{200});  // the bad call changed nothing
+  // A reading 20 degrees off the well-held tilt fails the chi-square(2) gate.
+  const SmootherUpdate tilted = levelled.addFrame(
+      201, biased, covariance, std::nullopt,
+      GravityMeasurement{Eigen::Vector3d(std::sin(0.35), 0.0, std::cos(0.35)), 0.5 * M_PI / 180});
+  EXPECT_EQ(tilted.gravity, AbsoluteDecision::kRejectedByGate);
+  EXPECT_LT(std::abs(pitch(tilted.pose)), 1.0 * M_PI / 180.0);
+  // After max_consecutive_gravity_rejections (1) the next one is let through: a streak says the
+  // window's tilt, not the accelerometer, has gone wrong.
+  const SmootherUpdate again = levelled.addFrame(
+      202, biased, covariance, std::nullopt,
+      GravityMeasurement{Eigen::Vector3d(std::sin(0.35), 0.0, std::cos(0.35)), 0.5 * M_PI / 180});
+  EXPECT_EQ(again.gravity, AbsoluteDecision::kAccepted);
+}
+
 TEST(SlidingWindowSmoother, ReportsSensibleMarginalCovariance) {
   SlidingWindowSmoother s = started();
   for (Key k = 1; k <= 30; ++k) {

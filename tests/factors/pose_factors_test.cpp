@@ -1,12 +1,16 @@
-// Numeric-vs-analytic Jacobians and bad input for AbsolutePoseFactor, RelativePoseFactor and
-// PriorFactor, through both interfaces (GTSAM-style evaluateError and ceres::CostFunction).
+// Numeric-vs-analytic Jacobians and bad input for AbsolutePoseFactor, GravityFactor,
+// RelativePoseFactor and PriorFactor, through both interfaces (GTSAM-style evaluateError and
+// ceres::CostFunction).
 
+#include <ceres/problem.h>
+#include <ceres/solver.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
 #include "factors/absolute_pose_factor.h"
+#include "factors/gravity_factor.h"
 #include "factors/prior_factor.h"
 #include "factors/relative_pose_factor.h"
 #include "test_helpers.h"
@@ -103,6 +107,85 @@ TEST(AbsolutePoseFactor, RejectsBadInput) {
   Eigen::Matrix3d not_pd = Eigen::Matrix3d::Identity();
   not_pd(2, 2) = -1.0;
   EXPECT_THROW(AbsolutePoseFactor({0, 0, 0}, not_pd), std::invalid_argument);
+}
+
+TEST(GravityFactor, ErrorIsTheSineOfTheTiltAndIgnoresYawAndPosition) {
+  const Eigen::Matrix3d truth = rotationFromRollPitchYaw(0.05, -0.08, 1.2);
+  const GravityFactor factor(3.7 * truth.transpose() * Eigen::Vector3d::UnitZ(), 0.01);
+  EXPECT_NEAR(factor.measuredUp().norm(), 1.0, 1e-15);
+  Pose3 x = Pose3::Identity();
+  x.linear() = truth;
+  EXPECT_LT(factor.error(x).norm(), 1e-12);
+  // Yaw about the map's vertical and any translation leave the gravity direction alone.
+  Pose3 turned = x;
+  turned.linear() = Eigen::AngleAxisd(2.0, Eigen::Vector3d::UnitZ()) * truth;
+  turned.translation() = Eigen::Vector3d(10.0, -4.0, 3.0);
+  EXPECT_LT(factor.error(turned).norm(), 1e-12);
+  // A further tilt of 0.1 rad about a body axis orthogonal to the up direction: |e| = sin(0.1).
+  const Eigen::Vector3d axis = factor.measuredUp().cross(Eigen::Vector3d::UnitX()).normalized();
+  Pose3 tilted = x;
+  tilted.linear() = truth * Eigen::AngleAxisd(0.1, axis).toRotationMatrix();
+  EXPECT_NEAR(factor.error(tilted).norm(), std::sin(0.1), 1e-12);
+}
+
+TEST(GravityFactor, JacobiansMatchNumericDerivatives) {
+  std::mt19937 rng(12);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Pose3 x = randomPose(rng);
+    const Pose3 measured = randomPose(rng);
+    const GravityFactor factor(measured.linear().transpose() * Eigen::Vector3d::UnitZ(), 0.02);
+    Eigen::MatrixXd h;
+    factor.evaluateError(x, &h);
+    const Eigen::MatrixXd numeric =
+        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
+    EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
+    EXPECT_EQ(h.leftCols<3>().norm(), 0.0);
+    double values[7];
+    poseToParameters(x, values);
+    const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
+    const Eigen::MatrixXd ceres_numeric =
+        numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
+    EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(), 1e-3) << "trial " << trial;
+  }
+}
+
+TEST(GravityFactor, CeresRecoversRollAndPitchAndKeepsYaw) {
+  // A pose 6 degrees off in roll and pitch, held loosely by a prior at that wrong pose:
+  // a tight gravity factor levels it and leaves its yaw and position where the prior has them.
+  const Eigen::Matrix3d truth = rotationFromRollPitchYaw(0.03, 0.02, -0.7);
+  Pose3 start = Pose3::Identity();
+  start.linear() = rotationFromRollPitchYaw(0.03 + 0.1, 0.02 - 0.1, -0.7);
+  start.translation() = Eigen::Vector3d(5.0, 6.0, 7.0);
+  const PriorFactor prior(start, Matrix6d::Identity());
+  const GravityFactor gravity(truth.transpose() * Eigen::Vector3d::UnitZ(), 1e-4);
+  std::array<double, 7> x{};
+  poseToParameters(start, x.data());
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  PoseManifold manifold;
+  problem.AddParameterBlock(x.data(), 7, &manifold);
+  problem.AddResidualBlock(const_cast<PriorFactor*>(&prior), nullptr, x.data());
+  problem.AddResidualBlock(const_cast<GravityFactor*>(&gravity), nullptr, x.data());
+  ceres::Solver::Options options;
+  options.max_num_iterations = 50;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+  const Pose3 solved = poseFromParameters(x.data());
+  const Eigen::Vector3d rpy = rollPitchYawOf(solved.linear());
+  EXPECT_NEAR(rpy.x(), 0.03, 1e-4);
+  EXPECT_NEAR(rpy.y(), 0.02, 1e-4);
+  EXPECT_NEAR(rpy.z(), -0.7, 0.02);  // yaw moves only through the roll/pitch coupling
+  EXPECT_LT((solved.translation() - start.translation()).norm(), 1e-6);
+}
+
+TEST(GravityFactor, RejectsBadInput) {
+  EXPECT_THROW(GravityFactor(Eigen::Vector3d::Zero(), 0.01), std::invalid_argument);
+  EXPECT_THROW(GravityFactor(Eigen::Vector3d(0.0, std::nan(""), 1.0), 0.01), std::invalid_argument);
+  EXPECT_THROW(GravityFactor(Eigen::Vector3d::UnitZ(), 0.0), std::invalid_argument);
+  EXPECT_THROW(GravityFactor(Eigen::Vector3d::UnitZ(), std::nan("")), std::invalid_argument);
 }
 
 TEST(RelativePoseFactor, ZeroErrorAtTheMeasurement) {

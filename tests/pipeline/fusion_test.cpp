@@ -3,6 +3,7 @@
 // the initial fix, the configuration, the gap report, the map picture) do what they say.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -77,6 +78,10 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(read.smoother.absolute_loss.threshold(), defaults.smoother.absolute_loss.threshold());
   EXPECT_EQ(read.smoother.gate_confidence, defaults.smoother.gate_confidence);
   EXPECT_EQ(read.odometry.initial_threshold, defaults.odometry.initial_threshold);
+  EXPECT_EQ(read.gravity.enabled, defaults.gravity.enabled);
+  EXPECT_EQ(read.gravity.window_s, defaults.gravity.window_s);
+  EXPECT_EQ(read.gravity.sigma_deg, defaults.gravity.sigma_deg);
+  EXPECT_EQ(read.gravity.max_magnitude_error, defaults.gravity.max_magnitude_error);
 }
 
 TEST(FusionConfig, UnknownKeysAndBadValuesAreErrors) {
@@ -131,15 +136,21 @@ struct FusionRun {
   std::vector<Pose3> smoothed;
 };
 
-FusionRun runFusion(const fs::path& drive, const fs::path& map_path, double interval_m) {
+FusionConfig fixesEvery(double interval_m) {
+  FusionConfig config;
+  config.localization.interval_m = interval_m;
+  return config;
+}
+
+// As `pidloc run` does it: the start fix's velocity seeds the odometry.
+FusionRun runFusion(const fs::path& drive, const fs::path& map_path, const FusionConfig& config) {
   const auto sequence = Sequence::open(drive);
   const SatelliteMap map = SatelliteMap::open(map_path);
   const PidlocLocalizer localizer = PidlocLocalizer::load(pipelineData().model);
-  FusionConfig config;
-  config.localization.interval_m = interval_m;
   const LocalEnuFrame enu(*SatelliteMap::open(pipelineData().map).origin());
   const Pose3 start = initialFixPose(enu.poseOf(sequence->oxts()->front()), config.initial_fix);
-  CrossViewFusion fusion(config, *sequence, map, localizer, start);
+  CrossViewFusion fusion(config, *sequence, map, localizer, start,
+                         twistOf(sequence->oxts()->front()));
   FusionRun run;
   while (!fusion.done()) run.frames.push_back(fusion.step());
   run.smoothed = fusion.smoothedTrajectory();
@@ -153,7 +164,9 @@ TEST(CrossViewFusion, GoesOnThroughACorruptScanAndAMissingImageAndNamesThem) {
   fs::resize_file(scan, 10);  // not a whole number of points
   fs::remove(drive / "image_02" / "data" / "0000000020.png");
 
-  const FusionRun run = runFusion(drive, pipelineData().map, 0.0);  // a fix at every frame
+  FusionConfig config = fixesEvery(0.0);  // a fix at every frame
+  config.gravity.window_s = 1.0;          // and an accelerometer window every 10 frames
+  const FusionRun run = runFusion(drive, pipelineData().map, config);
   ASSERT_EQ(run.frames.size(), 40u);
   ASSERT_EQ(run.smoothed.size(), 40u);
   for (const Pose3& p : run.smoothed) EXPECT_TRUE(p.matrix().allFinite());
@@ -175,6 +188,15 @@ TEST(CrossViewFusion, GoesOnThroughACorruptScanAndAMissingImageAndNamesThem) {
     }
   }
   EXPECT_EQ(measured, 38u);
+  // The failed frame 12 restarted the accelerometer window: the next reading comes window_s
+  // (1 s, 10 frames) later.
+  std::vector<std::size_t> readings;
+  for (const FusionFrame& f : run.frames) {
+    if (f.gravity) readings.push_back(f.index);
+  }
+  ASSERT_FALSE(readings.empty());
+  for (std::size_t r : readings) EXPECT_TRUE(r < 12 || r >= 22) << "reading at frame " << r;
+  EXPECT_NE(std::find(readings.begin(), readings.end(), 22u), readings.end());
   const nlohmann::json gaps = gapsToJson(run.frames);
   ASSERT_EQ(gaps.size(), 2u) << gaps.dump();
   EXPECT_EQ(gaps[0]["kind"], "scan");
@@ -188,7 +210,9 @@ TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
   const fs::path far = dir / "far.tif";
   SatelliteMap::write(far, cv::Mat(600, 600, CV_8UC3, cv::Scalar(90, 120, 100)), *real.origin(),
                       real.metresPerPixel(), Eigen::Vector2d(2000.0, 2000.0));
-  const FusionRun run = runFusion(pipelineData().drive, far, 5.0);
+  FusionConfig config = fixesEvery(5.0);
+  config.gravity.enabled = false;
+  const FusionRun run = runFusion(pipelineData().drive, far, config);
   std::size_t attempts = 0;
   for (const FusionFrame& f : run.frames) {
     if (!f.fix) continue;
@@ -198,11 +222,46 @@ TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
     EXPECT_NE(f.warning.find("does not cover"), std::string::npos) << f.warning;
   }
   EXPECT_GE(attempts, 2u);
-  // Nothing but the initial prior and odometry: the smoothed trajectory is the odometry chain.
+  // Nothing but the initial prior and odometry (gravity is off here): the smoothed trajectory is
+  // the odometry chain.
   for (std::size_t i = 0; i < run.frames.size(); ++i) {
     EXPECT_LT((run.smoothed[i].translation() - run.frames[i].odometry_pose.translation()).norm(),
               1e-3)
         << "frame " << i;
+  }
+}
+
+TEST(CrossViewFusion, GravityReadingsTheOdometrySpoilsAreGatedOut) {
+  // The fixture is the start of KITTI 00, where the sparse test LiDAR under-tracks for the first
+  // second and a half: the odometry's positions then show an acceleration the car does not
+  // have, and the readings are 5-20 degrees off. The magnitude test misses some; the gate, with
+  // the start fix's 0.5 degree tilt, must stop them all (the streak rule that lets one through
+  // after a rejection is switched off here).
+  FusionConfig config = fixesEvery(5.0);
+  config.gravity.window_s = 1.0;
+  config.smoother.max_consecutive_gravity_rejections = 1000;
+  const FusionRun run = runFusion(pipelineData().drive, pipelineData().map, config);
+  const auto sequence = Sequence::open(pipelineData().drive);
+  const LocalEnuFrame enu(*SatelliteMap::open(pipelineData().map).origin());
+  std::vector<Pose3> truth;
+  for (const OxtsPacket& p : *sequence->oxts()) truth.push_back(enu.poseOf(p));
+  const nlohmann::json gravity = gravityToJson(run.frames, &truth);
+  EXPECT_EQ(gravity["readings"], 4) << gravity.dump();  // frames 10, 19, 28, 37
+  ASSERT_GE(gravity["rejected_by_gate"].get<int>(), 1) << gravity.dump();
+  EXPECT_GT(gravity["rejected_tilt_error_deg"]["median"].get<double>(), 5.0) << gravity.dump();
+  if (gravity["accepted"].get<int>() > 0) {
+    EXPECT_LT(gravity["tilt_error_deg"]["max"].get<double>(), 3.0) << gravity.dump();
+  }
+  for (const FusionFrame& f : run.frames) {
+    if (f.gravity && f.gravity->accepted) {  // a measurement makes a keyframe, gated or not
+      EXPECT_TRUE(f.keyframe) << "frame " << f.index;
+    }
+  }
+  // The fused tilt stays within the start fix's few tenths of a degree of the truth.
+  for (std::size_t i = 0; i < run.smoothed.size(); ++i) {
+    const Eigen::Vector3d up = run.smoothed[i].linear().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d true_up = truth[i].linear().transpose() * Eigen::Vector3d::UnitZ();
+    EXPECT_LT(std::acos(std::min(1.0, up.dot(true_up))) * 180.0 / M_PI, 2.0) << "frame " << i;
   }
 }
 
@@ -214,7 +273,7 @@ TEST(CrossViewFusion, ImageryWithNoDataGivesNoFixesThere) {
   image.setTo(cv::Scalar(0, 0, 0));
   const fs::path holed = dir / "holed.tif";
   SatelliteMap::write(holed, image, *real.origin(), real.metresPerPixel(), real.topLeft());
-  const FusionRun run = runFusion(pipelineData().drive, holed, 5.0);
+  const FusionRun run = runFusion(pipelineData().drive, holed, fixesEvery(5.0));
   std::size_t attempts = 0;
   for (const FusionFrame& f : run.frames) {
     if (!f.fix) continue;

@@ -2,6 +2,7 @@
 // metrics.json keys of shared/DESIGN.md, and one-line errors that name the bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -29,9 +30,10 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
       runPidloc("run --quiet --sequence " + pipelineData().drive.string() + " --model " +
                 pipelineData().model.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* name : {"fused.txt", "fused.tum", "odometry.txt", "odometry.tum",
-                           "ground_truth.txt", "ground_truth.tum", "fixes.csv", "metrics.json",
-                           "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
+  for (const char* name :
+       {"fused.txt", "fused.tum", "odometry.txt", "odometry.tum", "ground_truth.txt",
+        "ground_truth.tum", "fixes.csv", "gravity.csv", "metrics.json", "plots/trajectory_map.png",
+        "plots/ape_over_distance.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
   }
   for (const auto& e : fs::directory_iterator(dir.path())) {
@@ -56,6 +58,13 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   EXPECT_EQ(m["gaps"].size(), 0u);
   EXPECT_GE(m["fixes"]["attempted"].get<int>(), 1);
   EXPECT_GT(m["timings"]["frames_per_second"].get<double>(), 0.0);
+  // The 40 frames hold one 4 s accelerometer window: one line in gravity.csv.
+  const std::string gravity_csv = readTextFile(out / "gravity.csv");
+  EXPECT_EQ(gravity_csv.substr(0, 6), "frame,");
+  EXPECT_EQ(m["gravity"]["readings"].get<long>(),
+            std::count(gravity_csv.begin(), gravity_csv.end(), '\n') - 1)
+      << m["gravity"].dump();
+  EXPECT_TRUE(m["gravity"].contains("tilt_error_deg"));
   EXPECT_GT(m["timings"]["odometry_ms"]["median"].get<double>(), 0.0);
   // The odometry starts from the configured initial fix error (configs/run.yaml defaults).
   const Trajectory odometry = readTrajectory(out / "odometry.txt");

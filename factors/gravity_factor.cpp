@@ -1,0 +1,73 @@
+#include "factors/gravity_factor.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "geometry/lie.h"
+
+namespace pidloc {
+namespace {
+Eigen::Vector3d unitUp(const Eigen::Vector3d& up) {
+  validateFinite(up, "GravityFactor measured up direction");
+  const double norm = up.norm();
+  if (!(norm > 1e-9)) {
+    throw std::invalid_argument("GravityFactor: the measured up direction is the zero vector");
+  }
+  return up / norm;
+}
+
+GaussianNoise<2> isotropic(double sigma_rad) {
+  if (!(sigma_rad > 0.0) || !std::isfinite(sigma_rad)) {
+    throw std::invalid_argument("GravityFactor: sigma must be finite and > 0 radians, got " +
+                                std::to_string(sigma_rad));
+  }
+  return GaussianNoise<2>::fromSigmas(Eigen::Vector2d::Constant(sigma_rad));
+}
+}  // namespace
+
+GravityFactor::GravityFactor(const Eigen::Vector3d& measured_up, const RobustNoise<2>& noise)
+    : measured_up_(unitUp(measured_up)), noise_(noise) {
+  // Any unit vector not parallel to u_m starts the basis; the least aligned axis is safest.
+  Eigen::Index axis = 0;
+  measured_up_.cwiseAbs().minCoeff(&axis);
+  const Eigen::Vector3d b1 =
+      measured_up_.cross(Eigen::Vector3d::Unit(axis)).normalized();  // orthogonal to u_m
+  basis_.col(0) = b1;
+  basis_.col(1) = measured_up_.cross(b1);
+}
+
+GravityFactor::GravityFactor(const Eigen::Vector3d& measured_up, double sigma_rad,
+                             const MEstimator& estimator)
+    : GravityFactor(measured_up, RobustNoise<2>(isotropic(sigma_rad), estimator)) {}
+
+Eigen::Vector2d GravityFactor::error(const Pose3& x, Jacobian* H) const {
+  const Eigen::Vector3d u = x.linear().transpose() * Eigen::Vector3d::UnitZ();
+  if (H) {
+    H->setZero();
+    H->rightCols<3>() = basis_.transpose() * skew(u);
+  }
+  return basis_.transpose() * u;
+}
+
+Eigen::VectorXd GravityFactor::evaluateError(const Pose3& x, Eigen::MatrixXd* H) const {
+  Jacobian j;
+  const Eigen::Vector2d e = error(x, H ? &j : nullptr);
+  if (H) *H = j;
+  return e;
+}
+
+bool GravityFactor::Evaluate(double const* const* parameters, double* residuals,
+                             double** jacobians) const {
+  const Pose3 x = poseFromParameters(parameters[0]);
+  const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+  Jacobian h;
+  const Eigen::Vector2d e = error(x, want_jacobian ? &h : nullptr);
+  Eigen::Map<Eigen::Vector2d>{residuals} = noise_.whiten(e);
+  if (want_jacobian) {
+    const Jacobian whitened = noise_.gaussian().sqrtInformation() * h;
+    ambientJacobian<2>(parameters[0], whitened, jacobians[0]);
+  }
+  return true;
+}
+
+}  // namespace pidloc
