@@ -216,7 +216,23 @@ void runRun(const RunOptions& options) {
     eval::writeErrorOverDistancePlot(
         staging / "plots" / "ape_over_distance.png",
         {{"LiDAR odometry", distance, odometry_errors}, {"fused", distance, fused_errors}},
-        "horizontal position error, " + sequence->path().filename().string());
+        "horizontal position error, " + sequence->path().filename().string(), "horizontal APE (m)");
+    // Roll and pitch together: the angle between the estimated and the true up direction.
+    auto tiltErrors = [&](const std::vector<Pose3>& estimate) {
+      std::vector<double> degrees;
+      for (std::size_t i = 0; i < estimate.size(); ++i) {
+        const Eigen::Vector3d up = estimate[i].linear().transpose() * Eigen::Vector3d::UnitZ();
+        const Eigen::Vector3d true_up = truth[i].linear().transpose() * Eigen::Vector3d::UnitZ();
+        degrees.push_back(std::acos(std::clamp(up.dot(true_up), -1.0, 1.0)) * 180.0 / M_PI);
+      }
+      return degrees;
+    };
+    eval::writeErrorOverDistancePlot(
+        staging / "plots" / "tilt_over_distance.png",
+        {{"LiDAR odometry", distance, tiltErrors(odometry)},
+         {"fused (with gravity)", distance, tiltErrors(fused)}},
+        "roll and pitch: angle to the true up direction, " + sequence->path().filename().string(),
+        "tilt error (deg)");
     summary = fmt::format(
         "run: {} frames in {:.1f} s ({:.1f} Hz); fixes {} accepted of {} attempted\n"
         "  horizontal ATE RMSE fused {:.3f} m, odometry only {:.3f} m (ratio {:.1f})\n"

@@ -75,11 +75,12 @@ void writeBirdsEyePlot(const std::filesystem::path& path,
 }
 
 void writeErrorOverDistancePlot(const std::filesystem::path& path,
-                                const std::vector<ErrorCurve>& curves, const std::string& title) {
+                                const std::vector<ErrorCurve>& curves, const std::string& title,
+                                const std::string& y_label) {
   PlotSpec spec;
   spec.title = title;
   spec.x_label = "distance travelled (m)";
-  spec.y_label = "APE translation (m)";
+  spec.y_label = y_label;
   spec.height = 600;
   spec.y_from_zero = true;  // errors are magnitudes: curves compare by height above zero
   for (std::size_t i = 0; i < curves.size(); ++i) {

@@ -35,11 +35,12 @@ void writeBirdsEyePlot(const std::filesystem::path& path,
 struct ErrorCurve {
   std::string label;
   std::vector<double> distances_m;  // along the ground truth, one per pose
-  std::vector<double> errors_m;     // same length
+  std::vector<double> errors_m;     // same length (in the plot's y unit)
 };
 
 // Throws std::invalid_argument when a curve's two lists differ in length.
 void writeErrorOverDistancePlot(const std::filesystem::path& path,
-                                const std::vector<ErrorCurve>& curves, const std::string& title);
+                                const std::vector<ErrorCurve>& curves, const std::string& title,
+                                const std::string& y_label = "APE translation (m)");
 
 }  // namespace pidloc::eval
