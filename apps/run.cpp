@@ -2,20 +2,23 @@
 // every few metres, fused in the sliding-window smoother; no GNSS after one coarse fix at the
 // start (pipeline/cross_view_fusion.h).
 //
-//   pidloc run --sequence DRIVE --out DIR [--config FILE] [--map GEOTIFF] [--model M]
-//              [--max-frames N] [--quiet]
+//   pidloc run --sequence DRIVE --out DIR [--config FILE] [--map GEOTIFF] [--dem GEOTIFF]
+//              [--model M] [--max-frames N] [--quiet]
 //
 // The satellite map defaults to the simulator's place for it (<root>/satellite/<drive>.tif for
-// <root>/raw_data/<date>/<drive>); the model to the shipped tracker. DIR (new or empty) gets,
-// all poses being the vehicle (IMU) in the map frame:
+// <root>/raw_data/<date>/<drive>), the terrain model to <root>/satellite/<drive>_dem.tif when
+// that exists (without one, height is the odometry's); the model to the shipped tracker. DIR (new
+// or empty) gets, all poses being the vehicle (IMU) in the map frame:
 //   fused.txt / fused.tum          the fused trajectory (fixed-lag smoothed), KITTI and TUM
 //   odometry.txt / odometry.tum    LiDAR odometry alone from the same initial fix
 //   ground_truth.txt / .tum        the drive's OXTS poses, when it has them
 //   fixes.csv                      every PIDLoc fix: prediction, estimate, sigmas, decision
+//   gravity.csv                    every accelerometer reading: up direction, decision, error
 //   metrics.json                   fused / odometry (traj-eval keys + ape_horizontal_m), fixes,
-//                                  gaps, timings
+//                                  gravity, height, gaps, timings
 //   plots/trajectory_map.png       ground truth, odometry, fused over the satellite map
 //   plots/ape_over_distance.png    horizontal position error against distance travelled
+//   plots/tilt_over_distance.png   roll and pitch error against distance travelled
 // The folder is written under DIR.partial<pid> and renamed when complete.
 #include <spdlog/spdlog.h>
 
@@ -46,7 +49,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunOptions {
-  fs::path sequence, out, config, map, model;
+  fs::path sequence, out, config, map, dem, model;
   std::size_t max_frames = 0;
   bool quiet = false;
 };
@@ -57,6 +60,11 @@ fs::path defaultMap(const fs::path& drive) {
   const fs::path name = d.filename().empty() ? d.parent_path().filename() : d.filename();
   const fs::path base = d.filename().empty() ? d.parent_path() : d;
   return base.parent_path().parent_path().parent_path() / "satellite" / (name.string() + ".tif");
+}
+
+fs::path defaultDem(const fs::path& drive) {  // <root>/satellite/<drive>_dem.tif
+  const fs::path map = defaultMap(drive);
+  return map.parent_path() / (map.stem().string() + "_dem.tif");
 }
 
 Trajectory withStamps(const std::vector<Pose3>& poses, const std::vector<double>& stamps) {
@@ -95,6 +103,11 @@ void runRun(const RunOptions& options) {
     throw DataError(map_path.string(), "metadata PIDLOC_ORIGIN_LAT/LON/ALT",
                     "the map frame's geodetic origin (as `pidloc simulate` writes it)");
   }
+  std::optional<ElevationMap> dem;
+  fs::path dem_path = options.dem;
+  if (dem_path.empty() && fs::exists(defaultDem(options.sequence)))
+    dem_path = defaultDem(options.sequence);
+  if (!dem_path.empty() && config.elevation.enabled) dem = ElevationMap::open(dem_path);
   fs::path model_path = options.model;
   if (model_path.empty()) model_path = config.localization.model;
   if (model_path.empty()) model_path = PIDLOC_DEFAULT_MODEL;
@@ -113,7 +126,7 @@ void runRun(const RunOptions& options) {
   const Pose3 initial = initialFixPose(truth.front(), config.initial_fix);
   std::optional<Vector6d> twist;
   if (config.initial_fix.use_velocity) twist = twistOf(sequence->oxts()->front());
-  CrossViewFusion fusion(config, *sequence, map, localizer, initial, twist);
+  CrossViewFusion fusion(config, *sequence, map, localizer, initial, twist, dem ? &*dem : nullptr);
   std::vector<FusionFrame> results;
   std::optional<ProgressBar> bar;
   if (!options.quiet) bar.emplace("run", frames, "frames");
@@ -162,9 +175,9 @@ void runRun(const RunOptions& options) {
         eval::evaluateTrajectory(truth_t, withStamps(fused, stamps));
     const eval::TrajectoryEvaluation odometry_eval =
         eval::evaluateTrajectory(truth_t, withStamps(odometry, stamps));
-    // The satellite view fixes east, north and heading and gravity roll and pitch; height is the
-    // odometry's alone (no DEM, no GNSS), so the horizontal error is the figure of the
-    // localization and the headline.
+    // The satellite view fixes east, north and heading, gravity roll and pitch, and a DEM (when
+    // the run has one) height: the horizontal error is the figure of the cross-view
+    // localization and the headline; the 3-D one is in the traj-eval keys.
     auto horizontal = [&](const std::vector<Pose3>& estimate, nlohmann::json* block) {
       std::vector<double> errors;
       for (std::size_t i = 0; i < estimate.size(); ++i) {
@@ -182,6 +195,7 @@ void runRun(const RunOptions& options) {
     nlohmann::json metrics = {
         {"sequence", fs::absolute(options.sequence).string()},
         {"map", fs::absolute(map_path).string()},
+        {"dem", dem ? nlohmann::json(fs::absolute(dem_path).string()) : nlohmann::json(nullptr)},
         {"model", fs::absolute(model_path).string()},
         {"frames", frames},
         {"fused", fused_json},
@@ -191,6 +205,7 @@ void runRun(const RunOptions& options) {
         {"fixes", fixesToJson(results)},
         {"gaps", gapsToJson(results)},
         {"gravity", gravityToJson(results, &truth)},
+        {"height", heightToJson(results, &truth, config.elevation.body_height_m)},
         {"timings", timingsToJson(results, wall)},
         {"initial_fix",
          {{"error_x_m", config.initial_fix.error_x_m},
@@ -256,6 +271,11 @@ CLI::App* registerRun(CLI::App& program) {
       ->check(CLI::ExistingFile);
   command->add_option("--map", options->map,
                       "satellite GeoTIFF (default: <root>/satellite/<drive>.tif)");
+  command
+      ->add_option("--dem", options->dem,
+                   "terrain model GeoTIFF for the height factor (default: "
+                   "<root>/satellite/<drive>_dem.tif when it exists)")
+      ->check(CLI::ExistingFile);
   command->add_option("--model", options->model,
                       "PIDLoc checkpoint with a covariance head (default: the shipped tracker)");
   command->add_option("--max-frames", options->max_frames, "process only the first N frames");

@@ -58,6 +58,9 @@ sim::SimulationConfig readConfig(const fs::path& path) {
   c.satellite_metres_per_pixel =
       satellite.number("metres_per_pixel", c.satellite_metres_per_pixel, 0.02, 5.0);
   c.tile_size = int(satellite.integer("tile_size", c.tile_size, 32, 4096));
+  c.dem_metres_per_pixel =
+      satellite.number("dem_metres_per_pixel", c.dem_metres_per_pixel, 0.1, 100.0);
+  c.dem_error_m = satellite.number("dem_error_m", c.dem_error_m, 0.0, 100.0);
   ConfigSection ground = root.section("ground");
   c.ground.resolution = ground.number("resolution", c.ground.resolution, 0.02, 1.0);
   c.ground.margin = ground.number("margin", c.ground.margin, 10.0, 500.0);

@@ -50,6 +50,8 @@ SlidingWindowSmoother::SlidingWindowSmoother(const SmootherConfig& config)
   requireConfig(config.max_consecutive_rejections >= 0, "max_consecutive_rejections must be >= 0");
   requireConfig(config.max_consecutive_gravity_rejections >= 0,
                 "max_consecutive_gravity_rejections must be >= 0");
+  requireConfig(config.max_consecutive_height_rejections >= 0,
+                "max_consecutive_height_rejections must be >= 0");
 }
 
 SlidingWindowSmoother::~SlidingWindowSmoother() = default;
@@ -108,7 +110,8 @@ SlidingWindowSmoother::Gated SlidingWindowSmoother::gate(const Factor& factor,
 SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
                                                const Matrix6d& odometry_covariance,
                                                const std::optional<AbsoluteMeasurement>& absolute,
-                                               const std::optional<GravityMeasurement>& gravity) {
+                                               const std::optional<GravityMeasurement>& gravity,
+                                               const std::optional<HeightMeasurement>& height) {
   if (!initialized()) {
     throw std::logic_error("SlidingWindowSmoother::addFrame: call initialize() first");
   }
@@ -128,6 +131,13 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
         std::make_unique<GravityFactor>(gravity->up, gravity->sigma_rad, config_.gravity_loss);
     gravity_entry->loss = gravity_entry->factor->noiseModel().makeCeresLoss();
   }
+  std::optional<HeightEntry> height_entry;
+  if (height) {
+    height_entry.emplace();
+    height_entry->factor = std::make_unique<HeightFactor>(height->terrain, height->body_height,
+                                                          height->sigma_m, config_.height_loss);
+    height_entry->loss = height_entry->factor->noiseModel().makeCeresLoss();
+  }
 
   // Everything below only runs on valid input.
   const PoseWithCovariance chained = compose(since_keyframe_, {odometry, odometry_covariance});
@@ -136,13 +146,14 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
   const bool keyframe =
       chained.pose.translation().norm() >= config_.keyframe_distance_m ||
       logSO3(chained.pose.linear()).norm() >= config_.keyframe_angle_deg * kDegToRad ||
-      ((absolute || gravity) && config_.keyframe_on_absolute);
+      ((absolute || gravity || height) && config_.keyframe_on_absolute);
   SmootherUpdate update;
   if (!keyframe) {
     last_key_ = key;
     since_keyframe_ = chained;
     update.absolute = absolute ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
     update.gravity = gravity ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
+    update.height = height ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
     update.pose = predicted.pose;
     update.covariance = predicted.covariance;
     return update;
@@ -166,6 +177,12 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
              config_.max_consecutive_gravity_rejections, &consecutive_gravity_rejections_)
             .decision;
     if (update.gravity == AbsoluteDecision::kAccepted) kf.gravity = std::move(gravity_entry);
+  }
+  if (height_entry) {
+    update.height = gate(*height_entry->factor, predicted.pose, predicted.covariance,
+                         config_.max_consecutive_height_rejections, &consecutive_height_rejections_)
+                        .decision;
+    if (update.height == AbsoluteDecision::kAccepted) kf.height = std::move(height_entry);
   }
   last_key_ = key;
   since_keyframe_ = PoseWithCovariance{};
@@ -213,6 +230,7 @@ std::vector<double*> buildProblem(Window& window, const PoseManifold* manifold,
     if (kf.odometry && previous) problem->AddResidualBlock(kf.odometry.get(), nullptr, previous, x);
     for (const auto& a : kf.absolutes) problem->AddResidualBlock(a.factor.get(), a.loss.get(), x);
     if (kf.gravity) problem->AddResidualBlock(kf.gravity->factor.get(), kf.gravity->loss.get(), x);
+    if (kf.height) problem->AddResidualBlock(kf.height->factor.get(), kf.height->loss.get(), x);
     previous = x;
   }
   if (marginal_prior) {
@@ -284,6 +302,10 @@ void SlidingWindowSmoother::marginalizeOldest() {
   if (oldest.gravity) {
     residuals.push_back(
         {oldest.gravity->factor.get(), oldest.gravity->loss.get(), {oldest.x.data()}});
+  }
+  if (oldest.height) {
+    residuals.push_back(
+        {oldest.height->factor.get(), oldest.height->loss.get(), {oldest.x.data()}});
   }
   if (second.odometry) {
     residuals.push_back({second.odometry.get(), nullptr, {oldest.x.data(), second.x.data()}});

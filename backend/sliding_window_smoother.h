@@ -13,6 +13,9 @@
 // are robust (config.gravity_loss) and gated the same way with chi-square(2), with their own
 // count of consecutive rejections.
 //
+// Height measurements (HeightFactor: the body a known height above a DEM's terrain plane) hold z
+// the same way, with chi-square(1).
+//
 // Absolute fixes are robust (config.absolute_loss) and gated: with the predicted pose and its
 // covariance P, innovation e and Jacobian H of the AbsolutePoseFactor, S = H P H^T + R and the
 // fix is rejected when e^T S^-1 e exceeds the chi-square(3) quantile at gate_confidence. After
@@ -36,6 +39,7 @@
 #include "backend/pose_propagation.h"
 #include "factors/absolute_pose_factor.h"
 #include "factors/gravity_factor.h"
+#include "factors/height_factor.h"
 #include "factors/m_estimator.h"
 #include "factors/marginalization_prior.h"
 #include "factors/prior_factor.h"
@@ -47,8 +51,8 @@ struct SmootherConfig {
   int window_size = 20;              // keyframes kept in the optimization
   double keyframe_distance_m = 1.0;  // new keyframe after this much translation ...
   double keyframe_angle_deg = 10.0;  // ... or this much rotation since the last one
-  bool keyframe_on_absolute = true;  // a frame with a fix or a gravity measurement always
-                                     // becomes a keyframe (else the measurement is dropped)
+  bool keyframe_on_absolute = true;  // a frame with a fix, a gravity or a height measurement
+                                     // always becomes a keyframe (else it is dropped)
   MEstimator absolute_loss = MEstimator::huber();
   double gate_confidence = 0.99;  // chi-square(3) gate on fixes; <= 0 disables it
   int max_consecutive_rejections = 5;
@@ -57,6 +61,8 @@ struct SmootherConfig {
   // means the window's tilt has gone off (odometry's rotation in a slow turn), so the streak is
   // short.
   int max_consecutive_gravity_rejections = 1;
+  MEstimator height_loss = MEstimator::huber();
+  int max_consecutive_height_rejections = 1;  // as for gravity
   int max_iterations = 10;
   // Measured with bench/smoother_benchmark (2-core machine, ms per update, dense / sparse):
   // N=10 0.26 / 0.21, N=20 0.72 / 0.37, N=40 14 / 0.72, N=80 63 / 1.4. The window is a chain,
@@ -75,11 +81,18 @@ struct GravityMeasurement {
   double sigma_rad = 0.01;                        // 1-sigma tilt error
 };
 
+struct HeightMeasurement {
+  TerrainPlane terrain;      // the DEM's plane near the frame (map frame)
+  double body_height = 0.0;  // the body above the ground under it, metres
+  double sigma_m = 0.3;      // 1 sigma of the whole (DEM error, ride height)
+};
+
 enum class AbsoluteDecision { kNone, kAccepted, kRejectedByGate, kNotKeyframe };
 
 struct SmootherUpdate {
   bool keyframe = false;
   AbsoluteDecision gravity = AbsoluteDecision::kNone;  // of a gravity measurement, when one came
+  AbsoluteDecision height = AbsoluteDecision::kNone;   // of a height measurement, likewise
   AbsoluteDecision absolute = AbsoluteDecision::kNone;
   double absolute_mahalanobis_squared = 0.0;  // gate statistic, when a fix came
   Pose3 pose = Pose3::Identity();             // estimate of the frame just added
@@ -101,11 +114,12 @@ class SlidingWindowSmoother {
   void initialize(Key key, const Pose3& pose, const Matrix6d& covariance);
 
   // A new frame: `odometry` = T_previous^-1 T_key with its covariance (RelativePoseFactor's
-  // convention), and optionally a fix and a gravity measurement taken at this frame. Keys must
-  // increase.
+  // convention), and optionally a fix, a gravity and a height measurement taken at this frame.
+  // Keys must increase.
   SmootherUpdate addFrame(Key key, const Pose3& odometry, const Matrix6d& odometry_covariance,
                           const std::optional<AbsoluteMeasurement>& absolute = std::nullopt,
-                          const std::optional<GravityMeasurement>& gravity = std::nullopt);
+                          const std::optional<GravityMeasurement>& gravity = std::nullopt,
+                          const std::optional<HeightMeasurement>& height = std::nullopt);
 
   // A late fix for a keyframe still in the window (e.g. the localizer's latency). Throws
   // std::out_of_range for a key that is not a keyframe in the window.
@@ -124,7 +138,7 @@ class SlidingWindowSmoother {
   // Every keyframe so far: the estimate it left the window with, or its current one.
   std::map<Key, Pose3> trajectory() const;
   // The window as a pose graph (marginalization prior as a 6-DoF prior edge). PoseGraph has no
-  // gravity edge (nor has g2o a standard one): gravity factors are left out.
+  // gravity or height edge (nor has g2o a standard one): those factors are left out.
   PoseGraph windowGraph() const;
 
  private:
@@ -133,10 +147,13 @@ class SlidingWindowSmoother {
     std::unique_ptr<ceres::LossFunction> loss;
     Eigen::Matrix3d covariance;
   };
-  struct GravityEntry {
-    std::unique_ptr<GravityFactor> factor;
+  template <typename Factor>
+  struct UnaryEntry {
+    std::unique_ptr<Factor> factor;
     std::unique_ptr<ceres::LossFunction> loss;
   };
+  using GravityEntry = UnaryEntry<GravityFactor>;
+  using HeightEntry = UnaryEntry<HeightFactor>;
   struct Keyframe {
     Key key = 0;
     std::array<double, kPoseAmbientSize> x{};
@@ -145,6 +162,7 @@ class SlidingWindowSmoother {
     Matrix6d odometry_covariance = Matrix6d::Identity();
     std::vector<AbsoluteEntry> absolutes;
     std::optional<GravityEntry> gravity;
+    std::optional<HeightEntry> height;
   };
   struct Gated {
     AbsoluteDecision decision = AbsoluteDecision::kNone;
@@ -173,6 +191,7 @@ class SlidingWindowSmoother {
   Matrix6d newest_covariance_ = Matrix6d::Zero();
   int consecutive_rejections_ = 0;
   int consecutive_gravity_rejections_ = 0;
+  int consecutive_height_rejections_ = 0;
 };
 
 }  // namespace pidloc

@@ -27,6 +27,12 @@ gravity:                        # roll and pitch from the accelerometers (pipeli
   sigma_deg: 0.5                # deg, 1 sigma claimed for each measurement's tilt
   max_magnitude_error: 0.3      # m/s^2; a measurement whose |g| is further from 9.80665 is dropped
 
+elevation:                      # z from a terrain model: run --dem, or <root>/satellite/<drive>_dem.tif
+  enabled: true                 # used when the run has a DEM; without one, height is odometry's
+  interval_m: 10.0              # metres travelled between height measurements
+  body_height_m: 0.92           # m, the vehicle (IMU) above the road: KITTI's OXTS unit
+  sigma_m: 0.3                  # m, 1 sigma: the DEM's error, road camber, the car's lean
+
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
   window_size: 40               # keyframes optimized together; older ones are marginalized
   keyframe_distance_m: 1.0      # new keyframe after this much translation ...
@@ -37,6 +43,7 @@ smoother:                       # the sliding window (backend/sliding_window_smo
   max_consecutive_rejections: 5 # after this many rejected fixes in a row the next is let through
   max_consecutive_gravity_rejections: 1  # likewise for gravity readings (one every window_s);
                                 # gravity is the same chi-square gate, 2 degrees of freedom
+  max_consecutive_height_rejections: 1   # likewise for DEM heights (1 degree of freedom)
   max_iterations: 10            # Ceres iterations per window update
 
 # LiDAR odometry, as configs/odometry.yaml:

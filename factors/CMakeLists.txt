@@ -8,6 +8,7 @@ pidloc_add_component(factors
     chi_square.cpp
     absolute_pose_factor.cpp
     gravity_factor.cpp
+    height_factor.cpp
     relative_pose_factor.cpp
     prior_factor.cpp
     marginalization_prior.cpp

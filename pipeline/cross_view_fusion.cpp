@@ -82,7 +82,8 @@ Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
 CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& sequence,
                                  const SatelliteMap& map, const PidlocLocalizer& localizer,
                                  const Pose3& initial_pose,
-                                 const std::optional<Vector6d>& initial_twist)
+                                 const std::optional<Vector6d>& initial_twist,
+                                 const ElevationMap* elevation)
     : config_(config),
       sequence_(sequence),
       map_(map),
@@ -111,6 +112,18 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
                     "a model without one");
   }
   if (sequence.size() == 0) throw DataError(sequence.path().string(), "", "at least one scan");
+  elevation_ = config.elevation.enabled ? elevation : nullptr;
+  if (elevation_ && map.origin()) {
+    const GeodeticPoint a = elevation_->origin();
+    const GeodeticPoint b = *map.origin();
+    if (std::abs(a.lat - b.lat) > 1e-9 || std::abs(a.lon - b.lon) > 1e-9 ||
+        std::abs(a.alt - b.alt) > 1e-3) {
+      throw DataError(
+          elevation_->path().string(), "metadata PIDLOC_ORIGIN_LAT/LON/ALT",
+          fmt::format("the satellite map's origin ({:.9f}, {:.9f}, {:.3f})", b.lat, b.lon, b.alt),
+          fmt::format("({:.9f}, {:.9f}, {:.3f})", a.lat, a.lon, a.alt));
+    }
+  }
   if (config.gravity.enabled && (!sequence.oxts() || sequence.oxts()->size() < sequence.size())) {
     throw DataError(sequence.path().string() + "/oxts", "",
                     "one OXTS packet per scan for the accelerometers (or gravity.enabled: false)",
@@ -267,6 +280,23 @@ FusionFrame CrossViewFusion::step() {
     }
   }
 
+  std::optional<HeightMeasurement> height;
+  if (elevation_ && next_ > 0) {
+    distance_since_height_ += motion.translation().norm();
+    if (distance_since_height_ >= config_.elevation.interval_m) {
+      distance_since_height_ = 0.0;
+      out.height_attempted = true;
+      TerrainPlane plane;
+      plane.centre = predicted.translation().head<2>();
+      if (const auto z = elevation_->heightAt(plane.centre, &plane.gradient)) {
+        plane.height = *z;
+        out.terrain = plane;
+        height =
+            HeightMeasurement{plane, config_.elevation.body_height_m, config_.elevation.sigma_m};
+      }
+    }
+  }
+
   const auto t_backend = std::chrono::steady_clock::now();
   SmootherUpdate update;
   if (next_ == 0) {
@@ -274,7 +304,7 @@ FusionFrame CrossViewFusion::step() {
     if (absolute) update = smoother_.addAbsolute(key, *absolute);
     update.keyframe = true;
   } else {
-    update = smoother_.addFrame(key, motion, motion_covariance, absolute, gravity);
+    update = smoother_.addFrame(key, motion, motion_covariance, absolute, gravity, height);
   }
   out.backend_ms = millisecondsSince(t_backend);
   if (out.fix) {
@@ -282,6 +312,7 @@ FusionFrame CrossViewFusion::step() {
     out.fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
   }
   out.gravity_decision = update.gravity;
+  out.height_decision = update.height;
   out.keyframe = update.keyframe;
   out.online_pose = smoother_.currentPose();
 

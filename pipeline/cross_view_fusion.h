@@ -19,6 +19,10 @@
 // reading (the OXTS packets' specific force, the vehicle's acceleration removed through the
 // odometry's velocities) enters the window as a GravityFactor.
 //
+// Height comes from a terrain model when the run has one: every elevation.interval_m the DEM's
+// plane at the predicted position enters the window as a HeightFactor (the vehicle
+// body_height_m above it).
+//
 // Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
 // constant-velocity prediction with failed_sigma_*), a missing image, a tile outside the map or
 // over no-data pixels, or a frame with no LiDAR point in view skips that fix. Each is reported
@@ -31,6 +35,7 @@
 #include <vector>
 
 #include "backend/sliding_window_smoother.h"
+#include "frontend/io/elevation_map.h"
 #include "frontend/io/satellite_map.h"
 #include "frontend/io/sequence.h"
 #include "frontend/odometry/lidar_odometry.h"
@@ -62,6 +67,9 @@ struct FusionFrame {
   std::optional<FixAttempt> fix;
   std::optional<GravityReading> gravity;  // when this frame closed an accelerometer window
   AbsoluteDecision gravity_decision = AbsoluteDecision::kNone;  // the smoother's, if it got one
+  bool height_attempted = false;        // a DEM height was due at this frame
+  std::optional<TerrainPlane> terrain;  // the DEM's plane, when it had data there
+  AbsoluteDecision height_decision = AbsoluteDecision::kNone;
   GapKind gap = GapKind::kNone;
   std::string warning;  // names the frame and what was wrong; empty when nothing was
   double odometry_ms = 0.0, pidloc_ms = 0.0, backend_ms = 0.0;  // scan reading in odometry_ms
@@ -84,12 +92,15 @@ class CrossViewFusion {
   // `sequence` must be a raw drive (it needs the IMU calibration); the map's resolution must be
   // the model's data.tile_metres_per_pixel, and the model needs a covariance head. DataError
   // otherwise. The references must outlive the fusion.
+  // `elevation`, when given, is the terrain model for the height factor (same origin as the
+  // map, else DataError); it must outlive the fusion too.
   // `initial_twist`, when given, is the vehicle's velocity at the start in its own frame
   // (v_forward, v_left, v_up in m/s, then the angular rates in rad/s), as the INS behind the
   // start fix measures it; it seeds the odometry's constant-velocity model.
   CrossViewFusion(const FusionConfig& config, const Sequence& sequence, const SatelliteMap& map,
                   const PidlocLocalizer& localizer, const Pose3& initial_pose,
-                  const std::optional<Vector6d>& initial_twist = std::nullopt);
+                  const std::optional<Vector6d>& initial_twist = std::nullopt,
+                  const ElevationMap* elevation = nullptr);
   ~CrossViewFusion();
 
   bool done() const { return next_ >= sequence_.size(); }
@@ -115,7 +126,9 @@ class CrossViewFusion {
   SlidingWindowSmoother smoother_;
   std::size_t next_ = 0;
   std::future<PointCloud> prefetch_;
+  const ElevationMap* elevation_ = nullptr;
   double distance_since_fix_ = 0.0;
+  double distance_since_height_ = 0.0;
   GravityEstimator gravity_;
   // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.
   std::vector<std::pair<Key, Pose3>> anchors_;

@@ -32,6 +32,8 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
       int(s.integer("max_consecutive_rejections", w.max_consecutive_rejections, 1, 1000000));
   w.max_consecutive_gravity_rejections = int(s.integer(
       "max_consecutive_gravity_rejections", w.max_consecutive_gravity_rejections, 0, 1000000));
+  w.max_consecutive_height_rejections = int(s.integer(
+      "max_consecutive_height_rejections", w.max_consecutive_height_rejections, 0, 1000000));
   w.max_iterations = int(s.integer("max_iterations", w.max_iterations, 1, 1000));
 
   ConfigSection l = root.section("localization");
@@ -60,6 +62,13 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   a.window_s = g.number("window_s", a.window_s, 0.05, 60.0);
   a.sigma_deg = g.number("sigma_deg", a.sigma_deg, 1e-3, 90.0);
   a.max_magnitude_error = g.number("max_magnitude_error", a.max_magnitude_error, 1e-3, 9.0);
+
+  ConfigSection h = root.section("elevation");
+  ElevationConfig& e = c.elevation;
+  e.enabled = h.flag("enabled", e.enabled);
+  e.interval_m = h.number("interval_m", e.interval_m, 0.0, 1e6);
+  e.body_height_m = h.number("body_height_m", e.body_height_m, -10.0, 10.0);
+  e.sigma_m = h.number("sigma_m", e.sigma_m, 1e-3, 100.0);
   return c;
 }
 

@@ -35,6 +35,17 @@ struct InitialFixConfig {
   bool use_velocity = true;
 };
 
+// The height factor: the vehicle a known height above a terrain model (a DEM/DTM GeoTIFF,
+// frontend/io/elevation_map.h), every interval_m metres, at the smoother's predicted position.
+struct ElevationConfig {
+  bool enabled = true;  // when the run has a DEM (run --dem, or <root>/satellite/<drive>_dem.tif)
+  double interval_m = 10.0;
+  // KITTI's OXTS unit above the road: camera 0 is 1.65 m up and 0.73 m above the IMU
+  // (calib_imu_to_velo.txt, calib_velo_to_cam.txt); the simulator builds its rig the same way.
+  double body_height_m = 0.92;
+  double sigma_m = 0.3;  // 1 sigma: the DEM's error, the road's camber, the car's lean
+};
+
 struct FusionConfig {
   odometry::LidarOdometryConfig odometry;
   // A longer window and a looser gate than SmootherConfig's defaults: with fixes 10 m apart
@@ -51,10 +62,11 @@ struct FusionConfig {
   LocalizationConfig localization;
   InitialFixConfig initial_fix;
   GravityConfig gravity;  // roll and pitch from the accelerometers (OXTS ax, ay, az)
+  ElevationConfig elevation;
 };
 
-// Reads sections odometry, smoother, localization, initial_fix and gravity; the caller calls
-// ConfigFile::finish() so that unknown keys are errors.
+// Reads sections odometry, smoother, localization, initial_fix, gravity and elevation; the caller
+// calls ConfigFile::finish() so that unknown keys are errors.
 FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults = {});
 
 }  // namespace pidloc

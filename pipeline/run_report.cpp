@@ -68,6 +68,41 @@ nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
   return out;
 }
 
+nlohmann::json heightToJson(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,
+                            double body_height) {
+  std::size_t attempted = 0, no_data = 0, accepted = 0, rejected = 0;
+  std::vector<double> residuals;
+  double squares = 0.0;
+  for (const FusionFrame& f : frames) {
+    if (!f.height_attempted) continue;
+    ++attempted;
+    if (!f.terrain) {
+      ++no_data;
+      continue;
+    }
+    rejected += f.height_decision == AbsoluteDecision::kRejectedByGate;
+    if (f.height_decision != AbsoluteDecision::kAccepted) continue;
+    ++accepted;
+    if (truth && f.index < truth->size()) {
+      const Eigen::Vector3d p = (*truth)[f.index].translation();
+      const double r = p.z() - f.terrain->heightAt(p.head<2>()) - body_height;
+      residuals.push_back(std::abs(r));
+      squares += r * r;
+    }
+  }
+  nlohmann::json out = {{"attempted", attempted},
+                        {"no_data", no_data},
+                        {"accepted", accepted},
+                        {"rejected_by_gate", rejected}};
+  if (truth) {
+    out["residual_m"] = statistics(residuals);
+    out["residual_m"]["rmse"] = residuals.empty()
+                                    ? nlohmann::json(nullptr)
+                                    : nlohmann::json(std::sqrt(squares / double(residuals.size())));
+  }
+  return out;
+}
+
 nlohmann::json gapsToJson(const std::vector<FusionFrame>& frames) {
   nlohmann::json gaps = nlohmann::json::array();
   GapKind open = GapKind::kNone;

@@ -28,6 +28,11 @@ nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
 // statistic, gap; with `truth` (vehicle poses in the map frame) also the errors of both.
 std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth);
 
+// {attempted, no_data (outside the DEM or over a hole), accepted, rejected_by_gate}; with
+// `truth` also residual_m: the true pose's height above the DEM plane less body_height, over
+// the accepted ones (median, mean, max of |r|, and rmse) -- the factor's real error.
+nlohmann::json heightToJson(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,
+                            double body_height);
 // One line per gravity reading: frame, time, the measured up direction, its magnitude and what
 // became of it (accepted, rejected_by_gate, discarded for its magnitude, not_keyframe); with
 // `truth` also its angle to the true up direction and that of the smoother's estimate after it.

@@ -9,6 +9,7 @@
 
 #include "frontend/io/atomic_file.h"
 #include "frontend/io/data_error.h"
+#include "frontend/io/elevation_map.h"
 #include "frontend/io/image.h"
 #include "frontend/io/kitti_calibration.h"
 #include "frontend/io/oxts.h"
@@ -70,6 +71,31 @@ OxtsPacket oxtsPacket(const DrivePath& path, std::size_t i, const LocalEnuFrame&
   p.numsats = 11;
   p.posmode = p.velmode = p.orimode = 6;
   return p;
+}
+
+// The terrain's altitudes on the DEM grid from `top_left` down to `bottom_left`'s northing, with
+// the configured smooth error.
+cv::Mat terrainAltitudes(const GroundMap& ground, const Eigen::Vector2d& top_left,
+                         const Eigen::Vector2d& bottom_left, const SimulationConfig& config,
+                         std::uint64_t error_seed) {
+  const double mpp = config.dem_metres_per_pixel;
+  const int cols = int(std::ceil((ground.maxCorner().x() - top_left.x()) / mpp)),
+            rows = int(std::ceil((top_left.y() - bottom_left.y()) / mpp));
+  constexpr double kErrorCell = 25.0;  // m
+  // Value noise is uniform on [0, 1] at the lattice points: sd 1/sqrt(12), mean 1/2.
+  const double scale = config.dem_error_m * std::sqrt(12.0);
+  cv::Mat altitudes(rows, cols, CV_32F);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const Eigen::Vector2d p = top_left + mpp * Eigen::Vector2d(c + 0.5, -(r + 0.5));
+      const double error =
+          scale *
+          (valueNoise(float(p.x() / kErrorCell), float(p.y() / kErrorCell), error_seed) - 0.5);
+      altitudes.at<float>(r, c) =
+          float(ElevationMap::altitude(ground.heightAt(p.cast<float>()) + error, p, config.origin));
+    }
+  }
+  return altitudes;
 }
 
 std::size_t driveStart(const SimulationConfig& config, int drive, std::size_t trajectory_size) {
@@ -164,6 +190,11 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
       fs::create_directories(tif.parent_path());
       SatelliteMap::write(tif, ortho, config.origin, mpp, top_left);
       const SatelliteMap map = SatelliteMap::open(tif);
+      const fs::path dem = staging / "satellite" / (drive + "_dem.tif");
+      ElevationMap::write(
+          dem,
+          terrainAltitudes(world.ground(), top_left, lo, config, hashKey(layout_seed, 0xde3ULL)),
+          config.origin, config.dem_metres_per_pixel, top_left);
 
       const fs::path root = raw_date / drive;
       writeOxtsDataFormat(root / "oxts" / "dataformat.txt");
@@ -246,6 +277,10 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
                               {"width", cols},
                               {"height", rows},
                               {"metres_per_pixel", mpp}}},
+                            {"dem",
+                             {{"file", "satellite/" + drive + "_dem.tif"},
+                              {"metres_per_pixel", config.dem_metres_per_pixel},
+                              {"error_m", config.dem_error_m}}},
                             {"world",
                              {{"buildings", stats.buildings},
                               {"identical_house_rows", stats.identical_rows},

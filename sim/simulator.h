@@ -43,6 +43,10 @@ struct SimulationConfig {
   GroundMapConfig ground;
   double satellite_metres_per_pixel = cross_view::metresPerPixel();
   int tile_size = cross_view::kTileSize;
+  // The terrain model written beside the orthophoto (satellite/<drive>_dem.tif): what a user's
+  // DEM/DTM is, with a smooth error of its own (value noise on a 25 m lattice, 1 sigma).
+  double dem_metres_per_pixel = 1.0;
+  double dem_error_m = 0.1;
   double test_fraction = 0.2;  // same-area frames held out for test1 (blocks of min(50, frames/10))
 };
 

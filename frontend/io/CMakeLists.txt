@@ -15,6 +15,8 @@ pidloc_add_component(io
     point_cloud.cpp
     progress_bar.cpp
     satellite_map.cpp
+    elevation_map.cpp
+    geotiff.cpp
     sequence.cpp
     text.cpp
     timestamps.cpp

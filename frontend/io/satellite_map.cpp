@@ -2,87 +2,28 @@
 
 #include <fmt/format.h>
 #include <gdal_priv.h>
-#include <ogr_spatialref.h>
 
 #include <cmath>
-#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "frontend/io/atomic_file.h"
 #include "frontend/io/data_error.h"
+#include "frontend/io/geotiff.h"
 
 namespace pidloc {
-namespace {
-void registerGdal() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    GDALAllRegister();
-    CPLSetErrorHandler(CPLQuietErrorHandler);  // errors reach the user as DataError instead
-  });
-}
-
-void closeDataset(GDALDataset* dataset) {
-  GDALClose(dataset);
-}
-
-std::string lastGdalError() {
-  const char* message = CPLGetLastErrorMsg();
-  return message && *message ? message : "no further detail from GDAL";
-}
-
-std::string localOrthographicWkt(const GeodeticPoint& origin) {
-  OGRSpatialReference srs;
-  const std::string proj = fmt::format(
-      "+proj=ortho +lat_0={:.12f} +lon_0={:.12f} +x_0=0 +y_0=0 +ellps=WGS84 +units=m +no_defs",
-      origin.lat, origin.lon);
-  if (srs.importFromProj4(proj.c_str()) != OGRERR_NONE) {
-    throw std::runtime_error("cannot build the local orthographic projection " + proj);
-  }
-  char* wkt = nullptr;
-  srs.exportToWkt(&wkt);
-  std::string out = wkt ? wkt : "";
-  CPLFree(wkt);
-  return out;
-}
-
-std::optional<double> metadataNumber(GDALDataset* dataset, const char* key) {
-  const char* value = dataset->GetMetadataItem(key);
-  if (!value) return std::nullopt;
-  char* end = nullptr;
-  const double v = std::strtod(value, &end);
-  if (end == value || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-}  // namespace
+using geotiff::lastGdalError;
 
 SatelliteMap::SatelliteMap(SatelliteMap&&) noexcept = default;
 SatelliteMap& SatelliteMap::operator=(SatelliteMap&&) noexcept = default;
 SatelliteMap::~SatelliteMap() = default;
 
 SatelliteMap SatelliteMap::open(const std::filesystem::path& path) {
-  registerGdal();
   const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw DataError(name, "", "a GeoTIFF file", "no such file");
-  GDALDataset* raw = static_cast<GDALDataset*>(GDALOpen(name.c_str(), GA_ReadOnly));
-  if (!raw) throw DataError(name, "", "a raster GDAL can open (GeoTIFF)", lastGdalError());
   SatelliteMap map;
   map.path_ = path;
-  map.dataset_ = {raw, closeDataset};
-
-  double gt[6];
-  if (raw->GetGeoTransform(gt) != CE_None) {
-    throw DataError(name, "geotransform", "a georeferenced raster", "no geotransform");
-  }
-  if (gt[2] != 0.0 || gt[4] != 0.0 || gt[1] <= 0.0 || gt[5] >= 0.0) {
-    throw DataError(
-        name, "geotransform", "a north-up raster (no rotation, x east, y south)",
-        fmt::format("[{}, {}, {}, {}, {}, {}]", gt[0], gt[1], gt[2], gt[3], gt[4], gt[5]));
-  }
-  if (std::abs(gt[1] + gt[5]) > 1e-9 * gt[1]) {
-    throw DataError(name, "geotransform", "square pixels", fmt::format("{} x {} m", gt[1], -gt[5]));
-  }
+  map.dataset_ = geotiff::openReadOnly(path);
+  GDALDataset* raw = map.dataset_.get();
+  const geotiff::NorthUp georeference = geotiff::northUpGeoreference(raw, name);
   map.width_ = raw->GetRasterXSize();
   map.height_ = raw->GetRasterYSize();
   map.bands_ = raw->GetRasterCount();
@@ -95,19 +36,15 @@ SatelliteMap SatelliteMap::open(const std::filesystem::path& path) {
                       GDALGetDataTypeName(raw->GetRasterBand(b)->GetRasterDataType()));
     }
   }
-  map.metres_per_pixel_ = gt[1];
-  map.top_left_ = {gt[0], gt[3]};
-  const auto lat = metadataNumber(raw, "PIDLOC_ORIGIN_LAT");
-  const auto lon = metadataNumber(raw, "PIDLOC_ORIGIN_LON");
-  const auto alt = metadataNumber(raw, "PIDLOC_ORIGIN_ALT");
-  if (lat && lon) map.origin_ = GeodeticPoint{*lat, *lon, alt.value_or(0.0)};
+  map.metres_per_pixel_ = georeference.metres_per_pixel;
+  map.top_left_ = georeference.top_left;
+  map.origin_ = geotiff::originOf(raw);
   return map;
 }
 
 void SatelliteMap::write(const std::filesystem::path& path, const cv::Mat& image,
                          const GeodeticPoint& origin, double metres_per_pixel,
                          const Eigen::Vector2d& top_left) {
-  registerGdal();
   if (image.empty() || image.type() != CV_8UC3) {
     throw DataError(path.string(), "", "an 8-bit BGR image to write",
                     "another type or an empty image");
@@ -117,23 +54,10 @@ void SatelliteMap::write(const std::filesystem::path& path, const cv::Mat& image
                     fmt::format("{}", metres_per_pixel));
   }
   writeThroughTemporary(path, [&](const std::filesystem::path& temporary) {
-    GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
-    if (!driver) throw std::runtime_error("GDAL has no GTiff driver");
-    char** options = nullptr;
-    options = CSLSetNameValue(options, "COMPRESS", "DEFLATE");
-    options = CSLSetNameValue(options, "TILED", "YES");
-    options = CSLSetNameValue(options, "PHOTOMETRIC", "RGB");
-    GDALDataset* raw =
-        driver->Create(temporary.string().c_str(), image.cols, image.rows, 3, GDT_Byte, options);
-    CSLDestroy(options);
-    if (!raw) throw DataError(path.string(), "", "a GeoTIFF GDAL can create", lastGdalError());
-    std::unique_ptr<GDALDataset, void (*)(GDALDataset*)> dataset(raw, closeDataset);
-    double gt[6] = {top_left.x(), metres_per_pixel, 0.0, top_left.y(), 0.0, -metres_per_pixel};
-    raw->SetGeoTransform(gt);
-    raw->SetProjection(localOrthographicWkt(origin).c_str());
-    raw->SetMetadataItem("PIDLOC_ORIGIN_LAT", fmt::format("{:.12f}", origin.lat).c_str());
-    raw->SetMetadataItem("PIDLOC_ORIGIN_LON", fmt::format("{:.12f}", origin.lon).c_str());
-    raw->SetMetadataItem("PIDLOC_ORIGIN_ALT", fmt::format("{:.6f}", origin.alt).c_str());
+    geotiff::Dataset dataset =
+        geotiff::create(path, temporary, image.cols, image.rows, 3, GDT_Byte, "RGB");
+    GDALDataset* raw = dataset.get();
+    geotiff::georeference(raw, origin, metres_per_pixel, top_left);
     cv::Mat continuous = image.isContinuous() ? image : image.clone();
     int band_map[3] = {3, 2, 1};  // OpenCV's BGR into GeoTIFF's RGB
     if (raw->RasterIO(GF_Write, 0, 0, image.cols, image.rows, continuous.data, image.cols,

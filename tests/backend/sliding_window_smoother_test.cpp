@@ -117,6 +117,43 @@ TEST(SlidingWindowSmoother, GravityHoldsTheTiltThatOdometryLetsDrift) {
   EXPECT_EQ(again.gravity, AbsoluteDecision::kAccepted);
 }
 
+TEST(SlidingWindowSmoother, HeightMeasurementsHoldZOnASlope) {
+  // Up a 3 % slope to the east; odometry climbs 1 cm too much per 0.6 m step (claiming 1 cm).
+  // Alone, z is 2 m off after 200 steps; a DEM plane every tenth step (0.3 m sigma) holds it.
+  constexpr double kSlope = 0.03, kBody = 0.92;
+  Pose3 step_up = step(0.6, 0.0);
+  step_up.translation().z() = 0.6 * kSlope + 0.01;
+  const Matrix6d covariance =
+      (Vector6d() << 1e-4, 1e-4, 1e-4, 1e-8, 1e-8, 1e-8).finished().asDiagonal();
+  SmootherConfig config;
+  config.window_size = 8;
+  const auto start = [&] {
+    SlidingWindowSmoother s(config);
+    Pose3 first = Pose3::Identity();
+    first.translation().z() = kBody;
+    s.initialize(0, first, Matrix6d::Identity() * 1e-4);
+    return s;
+  };
+  SlidingWindowSmoother alone = start(), held = start();
+  for (Key k = 1; k <= 200; ++k) {
+    alone.addFrame(k, step_up, covariance);
+    std::optional<HeightMeasurement> height;
+    if (k % 10 == 0) {
+      TerrainPlane plane;
+      plane.centre = Eigen::Vector2d(0.6 * k, 0.0);
+      plane.height = kSlope * 0.6 * k;
+      plane.gradient = Eigen::Vector2d(kSlope, 0.0);
+      height = HeightMeasurement{plane, kBody, 0.3};
+    }
+    const SmootherUpdate u =
+        held.addFrame(k, step_up, covariance, std::nullopt, std::nullopt, height);
+    EXPECT_EQ(u.height, height ? AbsoluteDecision::kAccepted : AbsoluteDecision::kNone);
+  }
+  const double truth = kSlope * 0.6 * 200 + kBody;
+  EXPECT_GT(alone.currentPose().translation().z() - truth, 1.5);
+  EXPECT_LT(std::abs(held.currentPose().translation().z() - truth), 0.3);
+}
+
 TEST(SlidingWindowSmoother, ReportsSensibleMarginalCovariance) {
   SlidingWindowSmoother s = started();
   for (Key k = 1; k <= 30; ++k) {

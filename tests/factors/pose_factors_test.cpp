@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "factors/absolute_pose_factor.h"
 #include "factors/gravity_factor.h"
+#include "factors/height_factor.h"
 #include "factors/prior_factor.h"
 #include "factors/relative_pose_factor.h"
 #include "test_helpers.h"
@@ -186,6 +188,50 @@ TEST(GravityFactor, RejectsBadInput) {
   EXPECT_THROW(GravityFactor(Eigen::Vector3d(0.0, std::nan(""), 1.0), 0.01), std::invalid_argument);
   EXPECT_THROW(GravityFactor(Eigen::Vector3d::UnitZ(), 0.0), std::invalid_argument);
   EXPECT_THROW(GravityFactor(Eigen::Vector3d::UnitZ(), std::nan("")), std::invalid_argument);
+}
+
+TEST(HeightFactor, ErrorIsTheHeightAboveTheTerrainPlaneLessTheBodyHeight) {
+  TerrainPlane plane;
+  plane.centre = Eigen::Vector2d(10.0, 20.0);
+  plane.height = 5.0;
+  plane.gradient = Eigen::Vector2d(0.05, -0.02);  // 5 % up to the east, 2 % down to the north
+  const HeightFactor factor(plane, 0.92, 0.3);
+  Pose3 x = Pose3::Identity();
+  x.linear() = rotationFromRollPitchYaw(0.1, -0.05, 2.0);  // attitude does not enter
+  x.translation() = Eigen::Vector3d(14.0, 19.0, 5.0 + 0.2 + 0.02 + 0.92 + 0.4);
+  EXPECT_NEAR(factor.error(x)(0), 0.4, 1e-12);
+}
+
+TEST(HeightFactor, JacobiansMatchNumericDerivatives) {
+  std::mt19937 rng(13);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    TerrainPlane plane;
+    plane.centre = Eigen::Vector2d(n(rng), n(rng)) * 10.0;
+    plane.height = n(rng);
+    plane.gradient = Eigen::Vector2d(n(rng), n(rng)) * 0.1;
+    const HeightFactor factor(plane, 0.9, 0.2);
+    const Pose3 x = randomPose(rng);
+    Eigen::MatrixXd h;
+    factor.evaluateError(x, &h);
+    const Eigen::MatrixXd numeric =
+        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
+    EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
+    double values[7];
+    poseToParameters(x, values);
+    const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
+    const Eigen::MatrixXd ceres_numeric =
+        numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
+    EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(), 1e-4) << "trial " << trial;
+  }
+}
+
+TEST(HeightFactor, RejectsBadInput) {
+  TerrainPlane plane;
+  EXPECT_THROW(HeightFactor(plane, 0.9, 0.0), std::invalid_argument);
+  EXPECT_THROW(HeightFactor(plane, std::nan(""), 0.3), std::invalid_argument);
+  plane.gradient.x() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(HeightFactor(plane, 0.9, 0.3), std::invalid_argument);
 }
 
 TEST(RelativePoseFactor, ZeroErrorAtTheMeasurement) {

@@ -8,6 +8,7 @@ pidloc_add_test(test_io
     oxts_test.cpp
     point_cloud_test.cpp
     satellite_map_test.cpp
+    elevation_map_test.cpp
     sequence_test.cpp
     trajectory_test.cpp
   LIBS pidloc::io opencv_imgcodecs GDAL::GDAL)

@@ -143,14 +143,15 @@ FusionConfig fixesEvery(double interval_m) {
 }
 
 // As `pidloc run` does it: the start fix's velocity seeds the odometry.
-FusionRun runFusion(const fs::path& drive, const fs::path& map_path, const FusionConfig& config) {
+FusionRun runFusion(const fs::path& drive, const fs::path& map_path, const FusionConfig& config,
+                    const ElevationMap* dem = nullptr) {
   const auto sequence = Sequence::open(drive);
   const SatelliteMap map = SatelliteMap::open(map_path);
   const PidlocLocalizer localizer = PidlocLocalizer::load(pipelineData().model);
   const LocalEnuFrame enu(*SatelliteMap::open(pipelineData().map).origin());
   const Pose3 start = initialFixPose(enu.poseOf(sequence->oxts()->front()), config.initial_fix);
   CrossViewFusion fusion(config, *sequence, map, localizer, start,
-                         twistOf(sequence->oxts()->front()));
+                         twistOf(sequence->oxts()->front()), dem);
   FusionRun run;
   while (!fusion.done()) run.frames.push_back(fusion.step());
   run.smoothed = fusion.smoothedTrajectory();
@@ -262,6 +263,45 @@ TEST(CrossViewFusion, GravityReadingsTheOdometrySpoilsAreGatedOut) {
     const Eigen::Vector3d up = run.smoothed[i].linear().transpose() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d true_up = truth[i].linear().transpose() * Eigen::Vector3d::UnitZ();
     EXPECT_LT(std::acos(std::min(1.0, up.dot(true_up))) * 180.0 / M_PI, 2.0) << "frame " << i;
+  }
+}
+
+TEST(CrossViewFusion, TheTerrainModelHoldsTheHeight) {
+  const ElevationMap dem = ElevationMap::open(pipelineData().dem);
+  const auto sequence = Sequence::open(pipelineData().drive);
+  const LocalEnuFrame enu(*SatelliteMap::open(pipelineData().map).origin());
+  std::vector<Pose3> truth;
+  for (const OxtsPacket& p : *sequence->oxts()) truth.push_back(enu.poseOf(p));
+  // The simulator's DEM is its terrain (plus a 0.1 m error) and its rig is KITTI's: the true
+  // vehicle sits body_height_m above it.
+  FusionConfig config = fixesEvery(5.0);
+  config.elevation.interval_m = 5.0;
+  std::vector<double> above;
+  for (const Pose3& t : truth)
+    above.push_back(t.translation().z() - *dem.heightAt(t.translation().head<2>()));
+  std::nth_element(above.begin(), above.begin() + long(above.size() / 2), above.end());
+  EXPECT_NEAR(above[above.size() / 2], config.elevation.body_height_m, 0.2);
+
+  const FusionRun run = runFusion(pipelineData().drive, pipelineData().map, config, &dem);
+  const nlohmann::json height = heightToJson(run.frames, &truth, config.elevation.body_height_m);
+  EXPECT_GE(height["accepted"].get<int>(), 4) << height.dump();
+  EXPECT_EQ(height["no_data"], 0);
+  EXPECT_LT(height["residual_m"]["rmse"].get<double>(), 0.3) << height.dump();
+  for (std::size_t i = 0; i < run.smoothed.size(); ++i) {
+    EXPECT_LT(std::abs(run.smoothed[i].translation().z() - truth[i].translation().z()), 0.6)
+        << "frame " << i;
+  }
+  // A DEM of another origin is refused.
+  ScratchDir dir;
+  const GeodeticPoint elsewhere{dem.origin().lat + 0.01, dem.origin().lon, dem.origin().alt};
+  ElevationMap::write(dir / "dem.tif", cv::Mat(10, 10, CV_32F, cv::Scalar(100.0)), elsewhere, 1.0,
+                      Eigen::Vector2d::Zero());
+  const ElevationMap other = ElevationMap::open(dir / "dem.tif");
+  try {
+    runFusion(pipelineData().drive, pipelineData().map, config, &other);
+    ADD_FAILURE() << "expected a DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("origin"), std::string::npos) << e.what();
   }
 }
 

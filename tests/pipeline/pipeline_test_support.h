@@ -20,6 +20,7 @@ struct PipelineFixtureData {
   std::filesystem::path root;   // simulate's output folder
   std::filesystem::path drive;  // root/raw_data/<date>/<drive>
   std::filesystem::path map;    // root/satellite/<drive>.tif
+  std::filesystem::path dem;    // root/satellite/<drive>_dem.tif
   std::filesystem::path model;  // untrained, tiny, with a covariance head
 };
 
@@ -29,12 +30,13 @@ struct PipelineFixtureData {
 inline const PipelineFixtureData& pipelineData() {
   static const PipelineFixtureData data = [] {
     namespace fs = std::filesystem;
-    const fs::path root = fs::path(PIDLOC_BINARY_DIR) / "test_data" / "pipeline_fixture_v1";
+    const fs::path root = fs::path(PIDLOC_BINARY_DIR) / "test_data" / "pipeline_fixture_v2";
     const std::string date = "2026_01_01", drive = "2026_01_01_drive_0001_sync";
     PipelineFixtureData d;
     d.root = root;
     d.drive = root / "data" / "raw_data" / date / drive;
     d.map = root / "data" / "satellite" / (drive + ".tif");
+    d.dem = root / "data" / "satellite" / (drive + "_dem.tif");
     d.model = root / "model.pt";
     if (fs::exists(root / "complete")) return d;
 
