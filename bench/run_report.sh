@@ -37,8 +37,15 @@ f3, o3 = m["fused"]["ape_trans_m"], m["odometry"]["ape_trans_m"]
 x = m["fixes"]
 print(f"  frames {m['frames']}: horizontal ATE RMSE fused {f['rmse']:.3f} m (max {f['max']:.2f}), "
       f"odometry only {o['rmse']:.3f} m (max {o['max']:.2f}), ratio {o['rmse'] / f['rmse']:.1f}x")
-print(f"  3-D ATE RMSE (tilt from gravity, height from odometry): fused {f3['rmse']:.3f} m, "
+height_from = "the DEM" if m.get("dem") else "odometry"
+print(f"  3-D ATE RMSE (tilt from gravity, height from {height_from}): fused {f3['rmse']:.3f} m, "
       f"odometry {o3['rmse']:.3f} m")
+h = m.get("height")
+if h and h["attempted"]:
+    r = h["residual_m"]
+    print(f"  height: {h['accepted']} of {h['attempted']} DEM measurements accepted, "
+          f"{h['rejected_by_gate']} rejected by the gate, {h['no_data']} without data; true "
+          f"residual rmse {r['rmse']:.3f} m, max {r['max']:.2f}")
 g = m.get("gravity")
 if g and g["readings"]:
     e = g["tilt_error_deg"]

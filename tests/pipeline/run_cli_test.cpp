@@ -65,6 +65,9 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
             std::count(gravity_csv.begin(), gravity_csv.end(), '\n') - 1)
       << m["gravity"].dump();
   EXPECT_TRUE(m["gravity"].contains("tilt_error_deg"));
+  // The fixture has a DEM beside its map: the run found it and used it every 10 m.
+  EXPECT_EQ(m["dem"], fs::absolute(pipelineData().dem).lexically_normal().string());
+  EXPECT_GE(m["height"]["accepted"].get<int>(), 2) << m["height"].dump();
   EXPECT_GT(m["timings"]["odometry_ms"]["median"].get<double>(), 0.0);
   // The odometry starts from the configured initial fix error (configs/run.yaml defaults).
   const Trajectory odometry = readTrajectory(out / "odometry.txt");
@@ -99,6 +102,14 @@ TEST(RunCommand, BadInputGivesOneLineNamingIt) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("covariance head"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "b"));
+  // An orthophoto given as the terrain model.
+  r = runPidloc("run --quiet" + drive + model + " --dem " + pipelineData().map.string() +
+                " --out " + (dir / "c").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("1 band"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(pipelineData().map.filename().string()), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "c"));
 }
 
 }  // namespace
