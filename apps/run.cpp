@@ -18,6 +18,7 @@
 //                                  gravity, height, gaps, timings
 //   plots/trajectory_map.png       ground truth, odometry, fused over the satellite map
 //   plots/ape_over_distance.png    horizontal position error against distance travelled
+//   plots/height_over_distance.png height error against distance travelled
 //   plots/tilt_over_distance.png   roll and pitch error against distance travelled
 // The folder is written under DIR.partial<pid> and renamed when complete.
 #include <spdlog/spdlog.h>
@@ -232,6 +233,18 @@ void runRun(const RunOptions& options) {
         staging / "plots" / "ape_over_distance.png",
         {{"LiDAR odometry", distance, odometry_errors}, {"fused", distance, fused_errors}},
         "horizontal position error, " + sequence->path().filename().string(), "horizontal APE (m)");
+    auto heightErrors = [&](const std::vector<Pose3>& estimate) {
+      std::vector<double> metres;
+      for (std::size_t i = 0; i < estimate.size(); ++i)
+        metres.push_back(std::abs(estimate[i].translation().z() - truth[i].translation().z()));
+      return metres;
+    };
+    eval::writeErrorOverDistancePlot(
+        staging / "plots" / "height_over_distance.png",
+        {{"LiDAR odometry", distance, heightErrors(odometry)},
+         {dem ? "fused (with the DEM)" : "fused (no DEM: odometry's height)", distance,
+          heightErrors(fused)}},
+        "height error, " + sequence->path().filename().string(), "|z error| (m)");
     // Roll and pitch together: the angle between the estimated and the true up direction.
     auto tiltErrors = [&](const std::vector<Pose3>& estimate) {
       std::vector<double> degrees;

@@ -126,17 +126,12 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
   if (absolute) entry = makeAbsolute(*absolute);
   std::optional<GravityEntry> gravity_entry;
   if (gravity) {
-    gravity_entry.emplace();
-    gravity_entry->factor =
-        std::make_unique<GravityFactor>(gravity->up, gravity->sigma_rad, config_.gravity_loss);
-    gravity_entry->loss = gravity_entry->factor->noiseModel().makeCeresLoss();
+    gravity_entry = makeUnary<GravityFactor>(gravity->up, gravity->sigma_rad, config_.gravity_loss);
   }
   std::optional<HeightEntry> height_entry;
   if (height) {
-    height_entry.emplace();
-    height_entry->factor = std::make_unique<HeightFactor>(height->terrain, height->body_height,
-                                                          height->sigma_m, config_.height_loss);
-    height_entry->loss = height_entry->factor->noiseModel().makeCeresLoss();
+    height_entry = makeUnary<HeightFactor>(height->terrain, height->body_height, height->sigma_m,
+                                           config_.height_loss);
   }
 
   // Everything below only runs on valid input.

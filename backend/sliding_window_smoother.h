@@ -33,6 +33,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "backend/pose_graph.h"
@@ -154,6 +155,13 @@ class SlidingWindowSmoother {
   };
   using GravityEntry = UnaryEntry<GravityFactor>;
   using HeightEntry = UnaryEntry<HeightFactor>;
+  template <typename Factor, typename... Args>
+  static UnaryEntry<Factor> makeUnary(Args&&... args) {
+    UnaryEntry<Factor> entry;
+    entry.factor = std::make_unique<Factor>(std::forward<Args>(args)...);  // validates
+    entry.loss = entry.factor->noiseModel().makeCeresLoss();
+    return entry;
+  }
   struct Keyframe {
     Key key = 0;
     std::array<double, kPoseAmbientSize> x{};

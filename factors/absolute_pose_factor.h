@@ -17,37 +17,24 @@
 // Two interfaces: ceres::CostFunction (whitened residual, ambient Jacobian via pose_manifold.h)
 // and GTSAM's evaluateError (unwhitened error, H = de/dd in the tangent above).
 
-#include <ceres/sized_cost_function.h>
-
-#include "factors/pose_manifold.h"
-#include "factors/robust_noise.h"
-#include "geometry/pose.h"
+#include "factors/unary_pose_factor.h"
 
 namespace pidloc {
 
-class AbsolutePoseFactor final : public ceres::SizedCostFunction<3, kPoseAmbientSize> {
+class AbsolutePoseFactor final : public UnaryPoseFactor<AbsolutePoseFactor, 3> {
  public:
-  using Jacobian = Eigen::Matrix<double, 3, kPoseTangentSize>;
-
   // Throws std::invalid_argument for a non-finite measurement.
   AbsolutePoseFactor(const Pose2& measured, const RobustNoise<3>& noise);
   // Gaussian noise from a 3x3 covariance (validated: finite, symmetric positive definite).
   AbsolutePoseFactor(const Pose2& measured, const Eigen::Matrix3d& covariance);
 
   const Pose2& measured() const { return measured_; }
-  const RobustNoise<3>& noiseModel() const { return noise_; }
 
   // Unwhitened error e(x); H (3x6) = de/dd in pidloc's tangent.
   Eigen::Vector3d error(const Pose3& x, Jacobian* H = nullptr) const;
-  // GTSAM-style spelling of error().
-  Eigen::VectorXd evaluateError(const Pose3& x, Eigen::MatrixXd* H = nullptr) const;
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
 
  private:
   Pose2 measured_;
-  RobustNoise<3> noise_;
 };
 
 }  // namespace pidloc

@@ -26,7 +26,7 @@ GaussianNoise<2> isotropic(double sigma_rad) {
 }  // namespace
 
 GravityFactor::GravityFactor(const Eigen::Vector3d& measured_up, const RobustNoise<2>& noise)
-    : measured_up_(unitUp(measured_up)), noise_(noise) {
+    : UnaryPoseFactor(noise), measured_up_(unitUp(measured_up)) {
   // Any unit vector not parallel to u_m starts the basis; the least aligned axis is safest.
   Eigen::Index axis = 0;
   measured_up_.cwiseAbs().minCoeff(&axis);
@@ -47,27 +47,6 @@ Eigen::Vector2d GravityFactor::error(const Pose3& x, Jacobian* H) const {
     H->rightCols<3>() = basis_.transpose() * skew(u);
   }
   return basis_.transpose() * u;
-}
-
-Eigen::VectorXd GravityFactor::evaluateError(const Pose3& x, Eigen::MatrixXd* H) const {
-  Jacobian j;
-  const Eigen::Vector2d e = error(x, H ? &j : nullptr);
-  if (H) *H = j;
-  return e;
-}
-
-bool GravityFactor::Evaluate(double const* const* parameters, double* residuals,
-                             double** jacobians) const {
-  const Pose3 x = poseFromParameters(parameters[0]);
-  const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
-  Jacobian h;
-  const Eigen::Vector2d e = error(x, want_jacobian ? &h : nullptr);
-  Eigen::Map<Eigen::Vector2d>{residuals} = noise_.whiten(e);
-  if (want_jacobian) {
-    const Jacobian whitened = noise_.gaussian().sqrtInformation() * h;
-    ambientJacobian<2>(parameters[0], whitened, jacobians[0]);
-  }
-  return true;
 }
 
 }  // namespace pidloc

@@ -21,18 +21,12 @@
 // Two interfaces, as AbsolutePoseFactor: ceres::CostFunction (whitened residual, ambient
 // Jacobian) and GTSAM's evaluateError (unwhitened error, H = de/dd).
 
-#include <ceres/sized_cost_function.h>
-
-#include "factors/pose_manifold.h"
-#include "factors/robust_noise.h"
-#include "geometry/pose.h"
+#include "factors/unary_pose_factor.h"
 
 namespace pidloc {
 
-class GravityFactor final : public ceres::SizedCostFunction<2, kPoseAmbientSize> {
+class GravityFactor final : public UnaryPoseFactor<GravityFactor, 2> {
  public:
-  using Jacobian = Eigen::Matrix<double, 2, kPoseTangentSize>;
-
   // `measured_up` need not be unit length; it is normalized. Throws std::invalid_argument for
   // a non-finite or zero vector.
   GravityFactor(const Eigen::Vector3d& measured_up, const RobustNoise<2>& noise);
@@ -41,19 +35,13 @@ class GravityFactor final : public ceres::SizedCostFunction<2, kPoseAmbientSize>
                 const MEstimator& estimator = MEstimator::none());
 
   const Eigen::Vector3d& measuredUp() const { return measured_up_; }
-  const RobustNoise<2>& noiseModel() const { return noise_; }
 
   // Unwhitened error e(x); H (2x6) = de/dd in pidloc's tangent.
   Eigen::Vector2d error(const Pose3& x, Jacobian* H = nullptr) const;
-  Eigen::VectorXd evaluateError(const Pose3& x, Eigen::MatrixXd* H = nullptr) const;
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
 
  private:
   Eigen::Vector3d measured_up_;
   Eigen::Matrix<double, 3, 2> basis_;  // B: orthonormal, orthogonal to measured_up_
-  RobustNoise<2> noise_;
 };
 
 }  // namespace pidloc

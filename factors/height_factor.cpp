@@ -17,7 +17,9 @@ GaussianNoise<1> sigmaNoise(double sigma_m) {
 
 HeightFactor::HeightFactor(const TerrainPlane& terrain, double body_height, double sigma_m,
                            const MEstimator& estimator)
-    : terrain_(terrain), body_height_(body_height), noise_(sigmaNoise(sigma_m), estimator) {
+    : UnaryPoseFactor(RobustNoise<1>(sigmaNoise(sigma_m), estimator)),
+      terrain_(terrain),
+      body_height_(body_height) {
   validateFinite(
       Eigen::Matrix<double, 6, 1>(terrain.centre.x(), terrain.centre.y(), terrain.height,
                                   terrain.gradient.x(), terrain.gradient.y(), body_height),
@@ -33,27 +35,6 @@ HeightFactor::Error HeightFactor::error(const Pose3& x, Jacobian* H) const {
     (*H)(0, 2) = 1.0;
   }
   return Error(p.z() - terrain_.heightAt(p.head<2>()) - body_height_);
-}
-
-Eigen::VectorXd HeightFactor::evaluateError(const Pose3& x, Eigen::MatrixXd* H) const {
-  Jacobian j;
-  const Error e = error(x, H ? &j : nullptr);
-  if (H) *H = j;
-  return e;
-}
-
-bool HeightFactor::Evaluate(double const* const* parameters, double* residuals,
-                            double** jacobians) const {
-  const Pose3 x = poseFromParameters(parameters[0]);
-  const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
-  Jacobian h;
-  const Error e = error(x, want_jacobian ? &h : nullptr);
-  residuals[0] = noise_.whiten(e)(0);
-  if (want_jacobian) {
-    const Jacobian whitened = noise_.gaussian().sqrtInformation() * h;
-    ambientJacobian<1>(parameters[0], whitened, jacobians[0]);
-  }
-  return true;
 }
 
 }  // namespace pidloc

@@ -18,11 +18,7 @@
 // Two interfaces, as AbsolutePoseFactor: ceres::CostFunction (whitened residual, ambient
 // Jacobian) and GTSAM's evaluateError (unwhitened error, H = de/dd).
 
-#include <ceres/sized_cost_function.h>
-
-#include "factors/pose_manifold.h"
-#include "factors/robust_noise.h"
-#include "geometry/pose.h"
+#include "factors/unary_pose_factor.h"
 
 namespace pidloc {
 
@@ -33,29 +29,21 @@ struct TerrainPlane {
   double heightAt(const Eigen::Vector2d& p) const { return height + gradient.dot(p - centre); }
 };
 
-class HeightFactor final : public ceres::SizedCostFunction<1, kPoseAmbientSize> {
+class HeightFactor final : public UnaryPoseFactor<HeightFactor, 1> {
  public:
-  using Error = Eigen::Matrix<double, 1, 1>;
-  using Jacobian = Eigen::Matrix<double, 1, kPoseTangentSize>;
-
   // Throws std::invalid_argument for a non-finite plane or height, or sigma not finite and > 0.
   HeightFactor(const TerrainPlane& terrain, double body_height, double sigma_m,
                const MEstimator& estimator = MEstimator::none());
 
   const TerrainPlane& terrain() const { return terrain_; }
   double bodyHeight() const { return body_height_; }
-  const RobustNoise<1>& noiseModel() const { return noise_; }
 
+  // Unwhitened error e(x); H (1x6) = de/dd in pidloc's tangent.
   Error error(const Pose3& x, Jacobian* H = nullptr) const;
-  Eigen::VectorXd evaluateError(const Pose3& x, Eigen::MatrixXd* H = nullptr) const;
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
 
  private:
   TerrainPlane terrain_;
   double body_height_;
-  RobustNoise<1> noise_;
 };
 
 }  // namespace pidloc

@@ -9,32 +9,22 @@
 // Residual: r = S e, S^T S = Sigma^-1.
 // Jacobian: de/dd_p = [I; 0],  de/dd_theta = [0; Jr^-1(e_theta)].
 
-#include <ceres/sized_cost_function.h>
-
-#include "factors/pose_manifold.h"
-#include "factors/robust_noise.h"
+#include "factors/unary_pose_factor.h"
 
 namespace pidloc {
 
-class PriorFactor final : public ceres::SizedCostFunction<6, kPoseAmbientSize> {
+class PriorFactor final : public UnaryPoseFactor<PriorFactor, 6> {
  public:
-  using Jacobian = Eigen::Matrix<double, 6, kPoseTangentSize>;
-
   PriorFactor(const Pose3& measured, const RobustNoise<6>& noise);
   PriorFactor(const Pose3& measured, const Matrix6d& covariance);
 
   const Pose3& measured() const { return measured_; }
-  const RobustNoise<6>& noiseModel() const { return noise_; }
 
+  // Unwhitened error e(x); H (6x6) = de/dd in pidloc's tangent.
   Vector6d error(const Pose3& x, Jacobian* H = nullptr) const;
-  Eigen::VectorXd evaluateError(const Pose3& x, Eigen::MatrixXd* H = nullptr) const;
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
 
  private:
   Pose3 measured_;
-  RobustNoise<6> noise_;
 };
 
 }  // namespace pidloc

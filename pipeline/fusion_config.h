@@ -51,8 +51,8 @@ struct FusionConfig {
   // A longer window and a looser gate than SmootherConfig's defaults: with fixes 10 m apart
   // and keyframes every metre, 20 keyframes hold only two fixes, and at 0.99 the gate rejected
   // good fixes after stretches where odometry had drifted along the track. Chosen on the
-  // simulated KITTI 00 / 05 / 08 runs (horizontal ATE 1.36 / 1.00 / 1.91 m with 20 and 0.99,
-  // 1.14 / 0.91 / 1.53 m with 40 and 0.999).
+  // simulated KITTI 00 / 05 / 08 runs, before gravity and height (horizontal ATE 1.36 / 1.00 /
+  // 1.91 m with 20 and 0.99, 1.14 / 0.91 / 1.53 m with 40 and 0.999); not tuned again since.
   SmootherConfig smoother = [] {
     SmootherConfig c;
     c.window_size = 40;

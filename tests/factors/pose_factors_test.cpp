@@ -56,6 +56,26 @@ Eigen::VectorXd ceresResidual(const ceres::CostFunction& cost, std::vector<Pose3
   return r;
 }
 
+// A unary factor's Jacobians against central differences, through both interfaces: GTSAM's
+// evaluateError (tolerance 1e-6) and Ceres' whitened ambient Jacobian mapped back through
+// PlusJacobian (`ceres_tolerance`, whitening scales the differences).
+template <typename Factor>
+void expectUnaryJacobiansMatch(const Factor& factor, const Pose3& x, double ceres_tolerance,
+                               int trial) {
+  Eigen::MatrixXd h;
+  factor.evaluateError(x, &h);
+  const Eigen::MatrixXd numeric =
+      numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
+  EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
+  double values[7];
+  poseToParameters(x, values);
+  const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
+  const Eigen::MatrixXd ceres_numeric =
+      numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
+  EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(), ceres_tolerance) << "trial " << trial;
+  EXPECT_TRUE(ceresResidual(factor, {x}).isApprox(factor.noiseModel().whiten(factor.error(x))));
+}
+
 TEST(AbsolutePoseFactor, ErrorIsPlanarDifferenceWithWrappedYaw) {
   const AbsolutePoseFactor factor({10.0, -5.0, M_PI - 0.01}, Eigen::Matrix3d::Identity());
   const Pose3 x = toPose3({11.0, -3.0, -M_PI + 0.02}, 7.0);
@@ -71,19 +91,7 @@ TEST(AbsolutePoseFactor, JacobiansMatchNumericDerivatives) {
     const Pose3 x = randomPose(rng);
     Eigen::Matrix3d covariance = randomCovariance(rng).topLeftCorner<3, 3>();
     const AbsolutePoseFactor factor(toPose2(randomPose(rng)), covariance);
-    Eigen::MatrixXd h;
-    factor.evaluateError(x, &h);
-    const Eigen::MatrixXd numeric =
-        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
-    EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
-    // Ceres path: whitened residual, ambient Jacobian mapped back through PlusJacobian.
-    double values[7];
-    poseToParameters(x, values);
-    const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
-    const Eigen::MatrixXd ceres_numeric =
-        numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
-    EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(), 1e-5) << "trial " << trial;
-    EXPECT_TRUE(ceresResidual(factor, {x}).isApprox(factor.noiseModel().whiten(factor.error(x))));
+    expectUnaryJacobiansMatch(factor, x, 1e-5, trial);
   }
 }
 
@@ -136,18 +144,10 @@ TEST(GravityFactor, JacobiansMatchNumericDerivatives) {
     const Pose3 x = randomPose(rng);
     const Pose3 measured = randomPose(rng);
     const GravityFactor factor(measured.linear().transpose() * Eigen::Vector3d::UnitZ(), 0.02);
-    Eigen::MatrixXd h;
-    factor.evaluateError(x, &h);
-    const Eigen::MatrixXd numeric =
-        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
-    EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
-    EXPECT_EQ(h.leftCols<3>().norm(), 0.0);
-    double values[7];
-    poseToParameters(x, values);
-    const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
-    const Eigen::MatrixXd ceres_numeric =
-        numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
-    EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(), 1e-3) << "trial " << trial;
+    expectUnaryJacobiansMatch(factor, x, 1e-3, trial);
+    GravityFactor::Jacobian h;
+    factor.error(x, &h);
+    EXPECT_EQ(h.leftCols<3>().norm(), 0.0);  // position does not enter
   }
 }
 
@@ -211,18 +211,7 @@ TEST(HeightFactor, JacobiansMatchNumericDerivatives) {
     plane.height = n(rng);
     plane.gradient = Eigen::Vector2d(n(rng), n(rng)) * 0.1;
     const HeightFactor factor(plane, 0.9, 0.2);
-    const Pose3 x = randomPose(rng);
-    Eigen::MatrixXd h;
-    factor.evaluateError(x, &h);
-    const Eigen::MatrixXd numeric =
-        numericJacobian([&](const Pose3& p) { return factor.evaluateError(p); }, x);
-    EXPECT_LT((h - numeric).cwiseAbs().maxCoeff(), 1e-6) << "trial " << trial;
-    double values[7];
-    poseToParameters(x, values);
-    const Eigen::MatrixXd tangent = ceresTangentJacobian(factor, {values}, 0);
-    const Eigen::MatrixXd ceres_numeric =
-        numericJacobian([&](const Pose3& p) { return ceresResidual(factor, {p}); }, x);
-    EXPECT_LT((tangent - ceres_numeric).cwiseAbs().maxCoeff(), 1e-4) << "trial " << trial;
+    expectUnaryJacobiansMatch(factor, randomPose(rng), 1e-4, trial);
   }
 }
 
