@@ -24,9 +24,10 @@ name=$(basename "$drive")
 "$pidloc" run --sequence "$drive" --out "$out/run" --config configs/run.yaml
 echo
 echo "pidloc demo: results in $out"
-echo "  dataset (KITTI raw layout, satellite GeoTIFF and tiles): $out/dataset"
+echo "  dataset (KITTI raw layout, satellite GeoTIFF, terrain model, tiles): $out/dataset"
 echo "  pictures of the drive:               $out/dataset/previews/$name/"
 echo "  fused / odometry-only trajectories:  $out/run/fused.txt, $out/run/odometry.txt (+ .tum)"
-echo "  metrics (ATE fused vs odometry, fixes, gaps, timings): $out/run/metrics.json"
+echo "  metrics (ATE fused vs odometry, fixes, gravity, height, gaps, timings): $out/run/metrics.json"
 echo "  over the satellite map:              $out/run/plots/trajectory_map.png"
-echo "  error over distance:                 $out/run/plots/ape_over_distance.png"
+echo "  errors over distance:                $out/run/plots/ape_over_distance.png (horizontal),"
+echo "                                       height_over_distance.png, tilt_over_distance.png"
