@@ -2,7 +2,6 @@
 // perturbed in known ways.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -12,10 +11,12 @@
 #include <string>
 
 #include "frontend/io/trajectory.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc {
 namespace {
 namespace fs = std::filesystem;
+using testing::ScratchDir;
 
 const fs::path kProgram = fs::path(PIDLOC_BINARY_DIR) / "bin" / "pidloc";
 const fs::path kSequence04 =
@@ -31,14 +32,7 @@ std::string readAll(const fs::path& path) {
 
 class TrajEvalCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    folder_ = fs::temp_directory_path() /
-              ("pidloc_traj_eval_" + std::to_string(::getpid()) + "_" +
-               ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
-  }
-  void TearDown() override { fs::remove_all(folder_); }
+  void SetUp() override { folder_ = scratch_.path(); }
 
   // Exit status of `pidloc traj-eval ARGS`; stdout and stderr kept for the checks.
   int run(const std::string& args) {
@@ -70,6 +64,7 @@ class TrajEvalCli : public ::testing::Test {
   // main.cpp reports failures through spdlog, whose default logger writes to stdout.
   std::string messages() const { return stdout_ + stderr_; }
 
+  ScratchDir scratch_;
   fs::path folder_;
   std::string stdout_, stderr_;
 };

@@ -11,10 +11,12 @@
 #include "eval/trajectory_report.h"
 #include "frontend/io/data_error.h"
 #include "synthetic_trajectories.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc::eval {
 namespace {
 namespace fs = std::filesystem;
+using pidloc::testing::ScratchDir;
 using testing::helix;
 using testing::straightLine;
 
@@ -129,19 +131,12 @@ TEST(BatchList, BadLinesNameTheFileAndLine) {
 // repaired trajectory.
 class TrajectoryFiles : public ::testing::Test {
  protected:
-  void SetUp() override {
-    folder_ = fs::temp_directory_path() /
-              ("pidloc_eval_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-               "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(folder_);
-  }
-  void TearDown() override { fs::remove_all(folder_); }
   fs::path write(const std::string& name, const std::string& text) {
     const fs::path path = folder_ / name;
     std::ofstream(path) << text;
     return path;
   }
-  fs::path folder_;
+  ScratchDir folder_;
 };
 
 TEST_F(TrajectoryFiles, NonOrthonormalRotationIsADataError) {

@@ -1,7 +1,6 @@
 #include "eval/trajectory_plots.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -9,10 +8,12 @@
 
 #include "eval/plot_canvas.h"
 #include "synthetic_trajectories.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc::eval {
 namespace {
 namespace fs = std::filesystem;
+using pidloc::testing::ScratchDir;
 
 TEST(PlotCanvas, NiceTicksUseOneTwoFiveSteps) {
   const std::vector<double> ticks = niceTicks(-3.0, 47.0, 6);
@@ -52,9 +53,8 @@ TEST(TrajectoryPlots, WidestPlaneIsXzForKittiCameraFramesAndXyForMaps) {
 }
 
 TEST(TrajectoryPlots, WritesReadablePngs) {
-  const fs::path folder =
-      fs::temp_directory_path() / ("pidloc_eval_plots_test_" + std::to_string(::getpid()));
-  fs::remove_all(folder);
+  const ScratchDir dir;
+  const fs::path folder = dir / "plots";  // not there yet: the writers make it
   std::vector<Eigen::Vector3d> gt, est;
   std::vector<double> distances, errors;
   for (const Pose3& p : testing::helix(100)) {
@@ -73,7 +73,6 @@ TEST(TrajectoryPlots, WritesReadablePngs) {
   EXPECT_EQ(std::distance(fs::directory_iterator(folder), fs::directory_iterator{}), 2);
   EXPECT_THROW(writeErrorOverDistancePlot(folder / "bad.png", {{"est", {1.0}, {}}}, ""),
                std::invalid_argument);
-  fs::remove_all(folder);
 }
 
 }  // namespace

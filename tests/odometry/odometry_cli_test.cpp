@@ -1,7 +1,6 @@
 // Runs the real `pidloc odometry` on a tiny KITTI odometry sequence made of the six real scans.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -13,10 +12,12 @@
 #include "frontend/io/trajectory.h"
 #include "frontend/odometry/odometry_output.h"
 #include "tests/odometry/test_support.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc {
 namespace {
 namespace fs = std::filesystem;
+using testing::ScratchDir;
 
 const fs::path kProgram = fs::path(PIDLOC_BINARY_DIR) / "bin" / "pidloc";
 const fs::path kCalibration = fs::path(PIDLOC_SHARED_DATA) / "kitti_raw_sample" / "2011_09_26";
@@ -31,10 +32,7 @@ std::string readAll(const fs::path& path) {
 class OdometryCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    folder_ = fs::temp_directory_path() /
-              ("pidloc_odometry_" + std::to_string(::getpid()) + "_" +
-               ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(folder_);
+    folder_ = scratch_.path();
     sequence_ = folder_ / "sequences" / "00";
     fs::create_directories(sequence_ / "velodyne");
     std::ofstream times(sequence_ / "times.txt");
@@ -54,7 +52,6 @@ class OdometryCli : public ::testing::Test {
     calibration.velo_to_cam = rectify * velo.transform();
     writeOdometryCalibration(sequence_ / "calib.txt", calibration);
   }
-  void TearDown() override { fs::remove_all(folder_); }
 
   int run(const std::string& args) {
     const std::string command = kProgram.string() + " odometry " + args + " >" +
@@ -65,6 +62,7 @@ class OdometryCli : public ::testing::Test {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
 
+  ScratchDir scratch_;
   fs::path folder_, sequence_;
   std::string output_;
 };

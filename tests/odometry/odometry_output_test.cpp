@@ -1,12 +1,13 @@
 #include "frontend/odometry/odometry_output.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "frontend/io/data_error.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc::odometry {
 namespace {
+using pidloc::testing::ScratchDir;
 
 TEST(Covariances, RoundTripThroughTheFile) {
   OdometryFrame a, b;
@@ -14,11 +15,10 @@ TEST(Covariances, RoundTripThroughTheFile) {
   a.covariance = m * m.transpose() * 1e-4 + Matrix6d::Identity() * 1e-6;
   a.flags = kOdometryInitial;
   b.flags = kOdometryFailed | kOdometryDegenerate;
-  const std::filesystem::path path = std::filesystem::temp_directory_path() /
-                                     ("pidloc_cov_" + std::to_string(::getpid()) + ".txt");
+  const ScratchDir dir;
+  const std::filesystem::path path = dir / "covariances.txt";
   writeCovariances(path, {a, b});
   const std::vector<FrameCovariance> read = readCovariances(path);
-  std::filesystem::remove(path);
   ASSERT_EQ(read.size(), 2u);
   EXPECT_EQ(read[0].flags, 4u);
   EXPECT_EQ(read[1].flags, 3u);

@@ -8,6 +8,7 @@
 #include "frontend/io/oxts.h"
 #include "frontend/io/point_cloud.h"
 #include "tests/pidloc/tiny.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc::testing {
 namespace fs = std::filesystem;
@@ -15,13 +16,13 @@ namespace fs = std::filesystem;
 // A two-frame cross-view layout: 64x32 camera, 64x64 tile, velodyne = IMU frame; both frames in
 // train_files.txt, the first in test2_files.txt with a perturbation.
 struct MiniLayout {
+  ScratchDir scratch;
   fs::path root;
   SplitEntry entry{"2026_01_01", "2026_01_01_drive_0001_sync", "0000000000", 0.5, -0.25, 0.1};
 
   explicit MiniLayout(const std::string& name, cv::Size image_size = {64, 32},
                       std::vector<Eigen::Vector3f> velo_points = {}) {
-    root = fs::temp_directory_path() / ("pidloc_frames_" + name);
-    fs::remove_all(root);
+    root = scratch / ("frames_" + name);  // not there yet: the writers make it
     const fs::path date = root / "raw_data" / entry.date, drive = date / entry.drive;
     CamToCamCalibration cam;
     for (CameraCalibration& c : cam.cameras) {
@@ -60,7 +61,6 @@ struct MiniLayout {
     writeSplitFile(root / "train_files.txt", train);
     writeSplitFile(root / "test2_files.txt", {entry});
   }
-  ~MiniLayout() { fs::remove_all(root); }
 };
 
 }  // namespace pidloc::testing

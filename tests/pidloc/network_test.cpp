@@ -3,7 +3,6 @@
 #include "frontend/pidloc/internal/network.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,10 +12,12 @@
 #include "frontend/pidloc/internal/checkpoint.h"
 #include "frontend/pidloc/localizer.h"
 #include "tests/pidloc/tiny.h"
+#include "tests/support/scratch_dir.h"
 
 namespace pidloc {
 namespace {
 namespace F = torch::nn::functional;
+using testing::ScratchDir;
 using testing::tinyConfig;
 using testing::tinyFrame;
 
@@ -241,19 +242,18 @@ TEST(PidlocCovarianceHead, LocalizerReportsTheScaledCovarianceAndKeepsTheScale) 
   a.setCovarianceScale(3.0);
   const Eigen::Matrix3d c3 = *a.localize(f).covariance;
   EXPECT_LT((c3 - 3.0 * c1).norm(), 1e-5 * c3.norm());
-  const std::filesystem::path path = std::filesystem::temp_directory_path() /
-                                     ("pidloc_test_cov_" + std::to_string(::getpid()) + ".pt");
+  const ScratchDir dir;
+  const std::filesystem::path path = dir / "cov.pt";
   a.save(path);
   const PidlocLocalizer b = PidlocLocalizer::load(path);
   EXPECT_DOUBLE_EQ(b.covarianceScale(), 3.0);
-  std::filesystem::remove(path);
   EXPECT_FALSE(PidlocLocalizer(tinyConfig()).localize(f).covariance.has_value());
 }
 
 TEST(PidlocCheckpoint, RoundTripGivesTheSameOutput) {
   const PidlocConfig c = tinyConfig();
-  const std::filesystem::path path =
-      std::filesystem::temp_directory_path() / "pidloc_test_roundtrip.pt";
+  const ScratchDir dir;
+  const std::filesystem::path path = dir / "roundtrip.pt";
   const PidlocLocalizer a(c);
   a.save(path);
   const PidlocLocalizer b = PidlocLocalizer::load(path);
@@ -262,12 +262,11 @@ TEST(PidlocCheckpoint, RoundTripGivesTheSameOutput) {
   EXPECT_DOUBLE_EQ(ra.pose.x, rb.pose.x);
   EXPECT_DOUBLE_EQ(ra.pose.yaw, rb.pose.yaw);
   EXPECT_EQ(readCheckpointInfo(path).fingerprint, c.fingerprint());
-  std::filesystem::remove(path);
 }
 
 TEST(PidlocCheckpoint, CheckpointFromAnotherConfigurationIsAClearError) {
-  const std::filesystem::path path =
-      std::filesystem::temp_directory_path() / "pidloc_test_other.pt";
+  const ScratchDir dir;
+  const std::filesystem::path path = dir / "other.pt";
   PidlocLocalizer(tinyConfig("PID")).save(path);
   try {
     PidlocLocalizer::load(path, tinyConfig("P"));
@@ -280,12 +279,10 @@ TEST(PidlocCheckpoint, CheckpointFromAnotherConfigurationIsAClearError) {
   EXPECT_EQ(tinyConfig("PID", "spe", true, "  epochs: 99\n").fingerprint(),
             tinyConfig("PID").fingerprint());
   // Not a checkpoint at all.
-  std::filesystem::path junk = std::filesystem::temp_directory_path() / "pidloc_test_junk.pt";
+  std::filesystem::path junk = dir / "junk.pt";
   { std::ofstream(junk) << "not a checkpoint"; }
   EXPECT_THROW(PidlocLocalizer::load(junk), DataError);
   EXPECT_THROW(PidlocLocalizer::load(path.string() + ".missing"), DataError);
-  std::filesystem::remove(path);
-  std::filesystem::remove(junk);
 }
 
 TEST(PidlocNetwork, Vgg16WeightsLoadFromAnArchive) {
@@ -302,7 +299,8 @@ TEST(PidlocNetwork, Vgg16WeightsLoadFromAnArchive) {
     archive.write("features_" + std::to_string(index[k]) + "_bias",
                   torch::full_like(unet->encoder_convs[k]->bias, -1.0));
   }
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / "pidloc_test_vgg.pt";
+  const ScratchDir dir;
+  const std::filesystem::path path = dir / "vgg.pt";
   archive.save_to(path.string());
   unet->loadVgg16(path.string());
   EXPECT_DOUBLE_EQ(unet->encoder_convs[12]->weight.mean().item<double>(), 0.25);
@@ -311,7 +309,6 @@ TEST(PidlocNetwork, Vgg16WeightsLoadFromAnArchive) {
   partial.write("features_0_weight", torch::zeros({64, 3, 3, 3}));
   partial.save_to(path.string());
   EXPECT_THROW(unet->loadVgg16(path.string()), DataError);
-  std::filesystem::remove(path);
 }
 
 }  // namespace
