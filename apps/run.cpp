@@ -106,8 +106,8 @@ void runRun(const RunOptions& options) {
   }
   std::optional<ElevationMap> dem;
   fs::path dem_path = options.dem;
-  if (dem_path.empty() && fs::exists(defaultDem(options.sequence)))
-    dem_path = defaultDem(options.sequence);
+  if (const fs::path beside = defaultDem(options.sequence); dem_path.empty() && fs::exists(beside))
+    dem_path = beside;
   if (!dem_path.empty() && config.elevation.enabled) dem = ElevationMap::open(dem_path);
   fs::path model_path = options.model;
   if (model_path.empty()) model_path = config.localization.model;
@@ -249,9 +249,9 @@ void runRun(const RunOptions& options) {
     auto tiltErrors = [&](const std::vector<Pose3>& estimate) {
       std::vector<double> degrees;
       for (std::size_t i = 0; i < estimate.size(); ++i) {
-        const Eigen::Vector3d up = estimate[i].linear().transpose() * Eigen::Vector3d::UnitZ();
-        const Eigen::Vector3d true_up = truth[i].linear().transpose() * Eigen::Vector3d::UnitZ();
-        degrees.push_back(std::acos(std::clamp(up.dot(true_up), -1.0, 1.0)) * 180.0 / M_PI);
+        degrees.push_back(
+            angleBetween(upInBody(estimate[i].linear()), upInBody(truth[i].linear())) * 180.0 /
+            M_PI);
       }
       return degrees;
     };

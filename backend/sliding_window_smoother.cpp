@@ -107,6 +107,19 @@ SlidingWindowSmoother::Gated SlidingWindowSmoother::gate(const Factor& factor,
   return gated;
 }
 
+template <typename Factor>
+AbsoluteDecision SlidingWindowSmoother::admit(std::optional<UnaryEntry<Factor>>* entry,
+                                              const PoseWithCovariance& predicted, int max_streak,
+                                              int* consecutive,
+                                              std::optional<UnaryEntry<Factor>>* slot) const {
+  if (!*entry) return AbsoluteDecision::kNone;
+  const AbsoluteDecision decision =
+      gate(*(*entry)->factor, predicted.pose, predicted.covariance, max_streak, consecutive)
+          .decision;
+  if (decision == AbsoluteDecision::kAccepted) *slot = std::move(*entry);
+  return decision;
+}
+
 SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
                                                const Matrix6d& odometry_covariance,
                                                const std::optional<AbsoluteMeasurement>& absolute,
@@ -166,19 +179,10 @@ SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
     update.absolute_mahalanobis_squared = gated.mahalanobis_squared;
     if (gated.decision == AbsoluteDecision::kAccepted) kf.absolutes.push_back(std::move(*entry));
   }
-  if (gravity_entry) {
-    update.gravity =
-        gate(*gravity_entry->factor, predicted.pose, predicted.covariance,
-             config_.max_consecutive_gravity_rejections, &consecutive_gravity_rejections_)
-            .decision;
-    if (update.gravity == AbsoluteDecision::kAccepted) kf.gravity = std::move(gravity_entry);
-  }
-  if (height_entry) {
-    update.height = gate(*height_entry->factor, predicted.pose, predicted.covariance,
-                         config_.max_consecutive_height_rejections, &consecutive_height_rejections_)
-                        .decision;
-    if (update.height == AbsoluteDecision::kAccepted) kf.height = std::move(height_entry);
-  }
+  update.gravity = admit(&gravity_entry, predicted, config_.max_consecutive_gravity_rejections,
+                         &consecutive_gravity_rejections_, &kf.gravity);
+  update.height = admit(&height_entry, predicted, config_.max_consecutive_height_rejections,
+                        &consecutive_height_rejections_, &kf.height);
   last_key_ = key;
   since_keyframe_ = PoseWithCovariance{};
   window_.emplace(key, std::move(kf));

@@ -183,6 +183,12 @@ class SlidingWindowSmoother {
   template <typename Factor>
   Gated gate(const Factor& factor, const Pose3& predicted, const Matrix6d& predicted_covariance,
              int max_streak, int* consecutive) const;
+  // Gates a gravity or height entry against the prediction and, when accepted, moves it into
+  // the keyframe's `slot`; returns the decision.
+  template <typename Factor>
+  AbsoluteDecision admit(std::optional<UnaryEntry<Factor>>* entry,
+                         const PoseWithCovariance& predicted, int max_streak, int* consecutive,
+                         std::optional<UnaryEntry<Factor>>* slot) const;
   AbsoluteEntry makeAbsolute(const AbsoluteMeasurement& absolute) const;
   void optimize();
   void marginalizeOldest();

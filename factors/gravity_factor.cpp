@@ -41,7 +41,7 @@ GravityFactor::GravityFactor(const Eigen::Vector3d& measured_up, double sigma_ra
     : GravityFactor(measured_up, RobustNoise<2>(isotropic(sigma_rad), estimator)) {}
 
 Eigen::Vector2d GravityFactor::error(const Pose3& x, Jacobian* H) const {
-  const Eigen::Vector3d u = x.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d u = upInBody(x.linear());
   if (H) {
     H->setZero();
     H->rightCols<3>() = basis_.transpose() * skew(u);

@@ -29,6 +29,14 @@ Eigen::Vector3d rollPitchYawOf(const Eigen::Matrix3d& r) {
   return {roll, pitch, yaw};
 }
 
+Eigen::Vector3d upInBody(const Eigen::Matrix3d& rotation) {
+  return rotation.transpose() * Eigen::Vector3d::UnitZ();
+}
+
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
 Pose2 toPose2(const Pose3& pose) {
   return {pose.translation().x(), pose.translation().y(), yawOf(pose.linear())};
 }

@@ -32,6 +32,14 @@ Eigen::Matrix3d rotationFromRollPitchYaw(double roll, double pitch, double yaw);
 // Inverse of rotationFromRollPitchYaw: (roll, pitch, yaw), pitch in [-pi/2, pi/2].
 Eigen::Vector3d rollPitchYawOf(const Eigen::Matrix3d& rotation);
 
+// The map's up axis e_z in the body frame of a body-to-map rotation: R^T e_z, what an
+// accelerometer at rest reads (normalized). Its angle to another such vector is the tilt
+// (roll and pitch together) between the two attitudes.
+Eigen::Vector3d upInBody(const Eigen::Matrix3d& rotation);
+// The angle between two directions (any length, not zero), in [0, pi]: atan2(|a x b|, a . b),
+// which keeps its digits near 0 where acos of the dot product loses half of them.
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
 // SE(3) -> SE(2): keeps x, y and yawOf(R); drops z, roll and pitch.
 Pose2 toPose2(const Pose3& pose);
 // SE(2) -> SE(3) with zero roll and pitch at height z.

@@ -275,7 +275,7 @@ FusionFrame CrossViewFusion::step() {
     out.gravity =
         gravity_.addFrame(out.time, Eigen::Vector3d(imu.ax, imu.ay, imu.az), motion,
                           !(odo.flags & (odometry::kOdometryFailed | odometry::kOdometryInitial)));
-    if (out.gravity && out.gravity->accepted && next_ > 0) {
+    if (out.gravity && out.gravity->accepted) {
       gravity = GravityMeasurement{out.gravity->up, config_.gravity.sigma_deg * kDegree};
     }
   }

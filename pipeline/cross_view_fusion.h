@@ -16,8 +16,8 @@
 //   J = [ R_V  R_V R_l [a]x ; 0  R_V ].
 //
 // Roll and pitch come from the accelerometers: every gravity.window_s a GravityEstimator
-// reading (the OXTS packets' specific force, the vehicle's acceleration removed through the
-// odometry's velocities) enters the window as a GravityFactor.
+// reading (the OXTS packets' specific force fitted to the odometry's positions, which takes the
+// vehicle's own acceleration out) enters the window as a GravityFactor.
 //
 // Height comes from a terrain model when the run has one: every elevation.interval_m the DEM's
 // plane at the predicted position enters the window as a HeightFactor (the vehicle

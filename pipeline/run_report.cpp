@@ -33,6 +33,10 @@ nlohmann::json statistics(std::vector<double> v) {
           {"count", n}};
 }
 
+double degreesBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return angleBetween(a, b) * 180.0 / M_PI;
+}
+
 bool isFixGap(GapKind k) {
   return k == GapKind::kImage || k == GapKind::kMap || k == GapKind::kView;
 }
@@ -51,9 +55,8 @@ nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
     accepted += in;
     rejected += gated;
     if (truth && f.index < truth->size() && (in || gated)) {
-      const Eigen::Vector3d up = (*truth)[f.index].linear().transpose() * Eigen::Vector3d::UnitZ();
       (in ? accepted_errors : rejected_errors)
-          .push_back(std::acos(std::clamp(up.dot(f.gravity->up), -1.0, 1.0)) * 180.0 / M_PI);
+          .push_back(degreesBetween(upInBody((*truth)[f.index].linear()), f.gravity->up));
     }
   }
   nlohmann::json out = {{"readings", readings},
@@ -203,9 +206,6 @@ std::string gravityCsv(const std::vector<FusionFrame>& frames, const std::vector
   std::string csv = "frame,time,up_x,up_y,up_z,magnitude,decision";
   if (truth) csv += ",tilt_error_deg,online_tilt_error_deg";
   csv += "\n";
-  const auto degreesBetween = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
-  };
   for (const FusionFrame& f : frames) {
     if (!f.gravity) continue;
     const GravityReading& g = *f.gravity;
@@ -213,9 +213,9 @@ std::string gravityCsv(const std::vector<FusionFrame>& frames, const std::vector
                        g.up.y(), g.up.z(), g.magnitude,
                        g.accepted ? decisionName(f.gravity_decision) : "discarded");
     if (truth && f.index < truth->size()) {
-      const Eigen::Vector3d up = (*truth)[f.index].linear().transpose() * Eigen::Vector3d::UnitZ();
-      const Eigen::Vector3d online = f.online_pose.linear().transpose() * Eigen::Vector3d::UnitZ();
-      csv += fmt::format(",{:.3f},{:.3f}", degreesBetween(g.up, up), degreesBetween(online, up));
+      const Eigen::Vector3d up = upInBody((*truth)[f.index].linear());
+      csv += fmt::format(",{:.3f},{:.3f}", degreesBetween(g.up, up),
+                         degreesBetween(upInBody(f.online_pose.linear()), up));
     }
     csv += "\n";
   }

@@ -73,14 +73,13 @@ OxtsPacket oxtsPacket(const DrivePath& path, std::size_t i, const LocalEnuFrame&
   return p;
 }
 
-// The terrain's altitudes on the DEM grid from `top_left` down to `bottom_left`'s northing, with
-// the configured smooth error.
+// The terrain's altitudes on the DEM grid from `top_left` to the ground's far corner, with the
+// configured smooth error.
 cv::Mat terrainAltitudes(const GroundMap& ground, const Eigen::Vector2d& top_left,
-                         const Eigen::Vector2d& bottom_left, const SimulationConfig& config,
-                         std::uint64_t error_seed) {
+                         const SimulationConfig& config, std::uint64_t error_seed) {
   const double mpp = config.dem_metres_per_pixel;
   const int cols = int(std::ceil((ground.maxCorner().x() - top_left.x()) / mpp)),
-            rows = int(std::ceil((top_left.y() - bottom_left.y()) / mpp));
+            rows = int(std::ceil((top_left.y() - ground.minCorner().y()) / mpp));
   constexpr double kErrorCell = 25.0;  // m
   // Value noise is uniform on [0, 1] at the lattice points: sd 1/sqrt(12), mean 1/2.
   const double scale = config.dem_error_m * std::sqrt(12.0);
@@ -192,8 +191,7 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
       const SatelliteMap map = SatelliteMap::open(tif);
       const fs::path dem = staging / "satellite" / (drive + "_dem.tif");
       ElevationMap::write(
-          dem,
-          terrainAltitudes(world.ground(), top_left, lo, config, hashKey(layout_seed, 0xde3ULL)),
+          dem, terrainAltitudes(world.ground(), top_left, config, hashKey(layout_seed, 0xde3ULL)),
           config.origin, config.dem_metres_per_pixel, top_left);
 
       const fs::path root = raw_date / drive;

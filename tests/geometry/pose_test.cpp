@@ -35,6 +35,19 @@ TEST(Yaw, ExtractedFromAnyRollAndPitch) {
   }
 }
 
+TEST(UpInBody, IsTheMapVerticalSeenFromTheBodyAndItsAngleTheTilt) {
+  EXPECT_TRUE(upInBody(Eigen::Matrix3d::Identity()).isApprox(Eigen::Vector3d::UnitZ()));
+  // A pitch of +0.3 rad (about y: the nose goes down) tips the map's up axis towards the body's
+  // -x, and yaw does not move it.
+  const Eigen::Matrix3d pitched = rotationFromRollPitchYaw(0.0, 0.3, 1.1);
+  EXPECT_TRUE(upInBody(pitched).isApprox(Eigen::Vector3d(-std::sin(0.3), 0.0, std::cos(0.3))));
+  EXPECT_NEAR(angleBetween(upInBody(pitched), Eigen::Vector3d::UnitZ()), 0.3, 1e-12);
+  // Exact for tiny angles (acos of the dot product would give 0 or 1.5e-8 here), any lengths.
+  EXPECT_NEAR(angleBetween(Eigen::Vector3d(2.0, 0.0, 0.0), Eigen::Vector3d(1.0, 1e-10, 0.0)), 1e-10,
+              1e-20);
+  EXPECT_NEAR(angleBetween(Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX()), M_PI, 1e-15);
+}
+
 TEST(Pose2, ComposeInverseBetweenAgreeWithSe3) {
   const Pose2 a{1.0, -2.0, 0.7}, b{-0.5, 3.0, -2.5};
   const Pose2 c = compose(a, b);

@@ -260,9 +260,9 @@ TEST(CrossViewFusion, GravityReadingsTheOdometrySpoilsAreGatedOut) {
   }
   // The fused tilt stays within the start fix's few tenths of a degree of the truth.
   for (std::size_t i = 0; i < run.smoothed.size(); ++i) {
-    const Eigen::Vector3d up = run.smoothed[i].linear().transpose() * Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d true_up = truth[i].linear().transpose() * Eigen::Vector3d::UnitZ();
-    EXPECT_LT(std::acos(std::min(1.0, up.dot(true_up))) * 180.0 / M_PI, 2.0) << "frame " << i;
+    const double tilt =
+        angleBetween(upInBody(run.smoothed[i].linear()), upInBody(truth[i].linear()));
+    EXPECT_LT(tilt * 180.0 / M_PI, 2.0) << "frame " << i;
   }
 }
 

@@ -48,11 +48,7 @@ Drive hillyDrive(int frames) {
 }
 
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-}
-
-Eigen::Vector3d trueUp(const Pose3& pose) {
-  return pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+  return angleBetween(a, b) * 180.0 / M_PI;
 }
 
 TEST(GravityEstimator, RemovesTheVehiclesAccelerationExactly) {
@@ -63,12 +59,13 @@ TEST(GravityEstimator, RemovesTheVehiclesAccelerationExactly) {
   for (std::size_t k = 0; k < d.poses.size(); ++k) {
     const Pose3 motion = k == 0 ? Pose3::Identity() : Pose3(d.poses[k - 1].inverse() * d.poses[k]);
     const auto reading = estimator.addFrame(d.times[k], d.specific_force[k], motion, true);
-    worst_naive = std::max(worst_naive, angleDeg(d.specific_force[k], trueUp(d.poses[k])));
+    worst_naive =
+        std::max(worst_naive, angleDeg(d.specific_force[k], upInBody(d.poses[k].linear())));
     if (!reading) continue;
     ++readings;
     EXPECT_TRUE(reading->accepted);
     EXPECT_NEAR(reading->magnitude, GravityEstimator::kStandardGravity, 1e-7);
-    EXPECT_LT(angleDeg(reading->up, trueUp(d.poses[k])), 1e-6) << "frame " << k;
+    EXPECT_LT(angleDeg(reading->up, upInBody(d.poses[k].linear())), 1e-6) << "frame " << k;
     EXPECT_NEAR(reading->up.norm(), 1.0, 1e-12);
   }
   EXPECT_EQ(readings, 5);       // 19.9 s of drive: windows close at frames 40, 79, 118, 157, 196
