@@ -27,7 +27,7 @@ endif()
 # PIDLoc network (issue 6): one frame's inference, all levels and iterations, CPU config.
 if(TARGET pidloc::pidloc)
   find_package(Torch REQUIRED)
-  pidloc_add_benchmark(pidloc_benchmark SOURCES pidloc_benchmark.cpp LIBS pidloc::pidloc ${TORCH_LIBRARIES})
+  pidloc_add_benchmark(pidloc_benchmark SOURCES pidloc_benchmark.cpp LIBS pidloc::pidloc pidloc::io ${TORCH_LIBRARIES})
   target_include_directories(pidloc_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(pidloc_benchmark PRIVATE PIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -1,10 +1,17 @@
-// One frame's PIDLoc inference (features of both images, 3 levels x 5 iterations) with the
-// CPU configuration (configs/pidloc_cpu.yaml) on synthetic inputs of the KITTI sizes.
+// One frame's PIDLoc inference (features of both images, 3 levels x 5 iterations) and one
+// training step (batch of 4: forward, backward, Adam) with the CPU configuration
+// (configs/pidloc_cpu.yaml) on synthetic inputs of the KITTI sizes.
+//
+// Like the pidloc program, it keeps freed memory in the process (frontend/io/process_memory.h);
+// PIDLOC_KEEP_FREED_MEMORY=0 runs it with glibc's defaults, for the comparison.
 #include <benchmark/benchmark.h>
+#include <spdlog/spdlog.h>
 
 #include <random>
 
+#include "frontend/io/process_memory.h"
 #include "frontend/pidloc/frame_loader.h"
+#include "frontend/pidloc/internal/network.h"
 #include "frontend/pidloc/localizer.h"
 
 namespace {
@@ -54,6 +61,29 @@ void BM_PidlocFramePreparation(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(inputs.frame(c).points_camera.size());
 }
 
+// One optimisation step of `pidloc train` on a batch of four frames.
+void BM_PidlocTrainingStep(benchmark::State& state, const std::string& branches) {
+  PidlocConfig c = loadPidlocConfig(PIDLOC_SOURCE_DIR "/configs/pidloc_cpu.yaml");
+  c.network.branches = branches;
+  torch::set_num_threads(1);
+  torch::manual_seed(1);
+  net::PidlocNet model(c);
+  model->train();
+  torch::optim::Adam optimizer(model->parameters(),
+                               torch::optim::AdamOptions(c.train.learning_rate));
+  const SyntheticInputs inputs;
+  const net::FrameBatch batch = net::collate(std::vector<PidlocFrame>(4, inputs.frame(c)));
+  for (auto _ : state) {
+    optimizer.zero_grad();
+    torch::Tensor loss = net::pidlocLoss(model->forward(batch), batch.ground_truth, 1.0);
+    loss.backward();
+    optimizer.step();
+    benchmark::DoNotOptimize(loss.item<double>());
+  }
+  state.counters["samples/s"] =
+      benchmark::Counter(4.0 * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_PidlocInference, PID, std::string("PID"))
@@ -61,5 +91,16 @@ BENCHMARK_CAPTURE(BM_PidlocInference, PID, std::string("PID"))
     ->Arg(2)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PidlocInference, P, std::string("P"))->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PidlocTrainingStep, PID, std::string("PID"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PidlocTrainingStep, P, std::string("P"))->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PidlocFramePreparation)->Unit(benchmark::kMillisecond);
-BENCHMARK_MAIN();
+
+int main(int argc, char** argv) {
+  const bool kept = keepFreedMemoryInProcess();
+  spdlog::info("freed memory kept in the process: {}", kept ? "yes" : "no (glibc defaults)");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

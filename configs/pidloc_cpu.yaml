@@ -57,6 +57,7 @@ train:                            # the optimisation
   threads: 1                      # LibTorch intra-op threads
   out: runs/pidloc_cpu            # checkpoint folder: last.pt (resumable), model.pt (final)
   checkpoint_every: 100           # steps between checkpoints (also at every epoch end)
-  max_minutes: 40                 # wall-clock budget; stops cleanly with a checkpoint (0 = none)
+  max_minutes: 60                 # wall-clock budget; stops cleanly with a checkpoint (0 = none)
   log_every: 5                    # steps between loss updates on the progress bar
   cache_frames: true              # keep decoded, resized frames in memory (about 0.5 MB each here)
+  colour_jitter: 0.6              # photometric augmentation, 0..1 (frame_loader.h): unseen areas have other palettes

@@ -58,3 +58,4 @@ train:                            # the optimisation
   max_minutes: 0                  # no wall-clock budget
   log_every: 20                   # steps between loss updates
   cache_frames: false             # 19,655 full-size frames would not fit in memory
+  colour_jitter: 0.0              # photometric augmentation, 0..1 (frame_loader.h); the paper names none

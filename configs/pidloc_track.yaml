@@ -64,3 +64,4 @@ train:                            # the optimisation
   max_minutes: 50                 # wall-clock budget; stops cleanly with a checkpoint (0 = none)
   log_every: 5                    # steps between loss updates on the progress bar
   cache_frames: true              # keep decoded, resized frames in memory (about 0.5 MB each here)
+  colour_jitter: 0.0              # photometric augmentation, 0..1 (frame_loader.h); the shipped tracker was trained without

@@ -13,6 +13,7 @@ pidloc_add_component(io
     kitti_sequences.cpp
     oxts.cpp
     point_cloud.cpp
+    process_memory.cpp
     progress_bar.cpp
     satellite_map.cpp
     elevation_map.cpp

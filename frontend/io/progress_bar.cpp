@@ -72,7 +72,8 @@ void ProgressBar::draw(bool force) {
     std::fprintf(stderr, "\r%s\033[K",
                  format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());
   } else {
-    if (!force && decile == last_decile_) return;
+    const bool minute = now - last_draw_ >= std::chrono::seconds(60);
+    if (!force && decile == last_decile_ && !minute) return;
     if (done_ == last_drawn_) return;
     std::fprintf(stderr, "%s\n",
                  format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());

@@ -1,6 +1,7 @@
 #pragma once
 // A progress bar for long work on stderr: count, rate, ETA. On a terminal it redraws one line;
-// in a log (CI, a pipe) it prints a line every 10 % so logs stay short.
+// in a log (CI, a pipe) it prints a line every 10 %, and at least once a minute so that a
+// time-budgeted run (pidloc train's max_minutes) still shows its rate, so logs stay short.
 //
 //   ProgressBar bar("simulate", frames, "frames");
 //   for (...) { ...; bar.advance(); }

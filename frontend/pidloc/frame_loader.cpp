@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
@@ -17,9 +18,70 @@
 namespace pidloc {
 namespace fs = std::filesystem;
 
+namespace {
+// ImageNet statistics: what a pretrained VGG-16 encoder expects, harmless from scratch.
+const cv::Scalar kMean(0.485, 0.456, 0.406), kStd(0.229, 0.224, 0.225);
+
+struct Appearance {
+  double brightness = 0.0, contrast = 1.0, saturation = 1.0;
+};
+
+// Applies the palette (channel order, gains) and an appearance to a normalised RGB image.
+void recolour(cv::Mat& normalised, const std::array<int, 3>& order,
+              const std::array<double, 3>& gain, const Appearance& look) {
+  CV_Assert(normalised.type() == CV_32FC3);
+  const cv::Mat& src = normalised;
+  cv::Mat out(src.size(), CV_32FC3);
+  // Mean luminance before the change, around which contrast scales.
+  double mean_luma = 0.0;
+  for (int r = 0; r < src.rows; ++r) {
+    const cv::Vec3f* s = src.ptr<cv::Vec3f>(r);
+    cv::Vec3f* o = out.ptr<cv::Vec3f>(r);
+    for (int c = 0; c < src.cols; ++c) {
+      cv::Vec3f rgb;
+      for (int k = 0; k < 3; ++k) {
+        const int from = order[std::size_t(k)];
+        rgb[k] = float((s[c][from] * kStd[from] + kMean[from]) * gain[std::size_t(k)]);
+      }
+      o[c] = rgb;
+      mean_luma += 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2];
+    }
+  }
+  mean_luma /= double(std::max(1, src.rows * src.cols));
+  for (int r = 0; r < out.rows; ++r) {
+    cv::Vec3f* o = out.ptr<cv::Vec3f>(r);
+    for (int c = 0; c < out.cols; ++c) {
+      cv::Vec3f& rgb = o[c];
+      const double luma = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2];
+      for (int k = 0; k < 3; ++k) {
+        double v = luma + look.saturation * (rgb[k] - luma);
+        v = mean_luma + look.contrast * (v - mean_luma) + look.brightness;
+        rgb[k] = float((std::clamp(v, 0.0, 1.0) - kMean[k]) / kStd[k]);
+      }
+    }
+  }
+  normalised = out;
+}
+}  // namespace
+
+void jitterColours(PidlocFrame& frame, double strength, std::uint64_t seed) {
+  if (strength <= 0.0) return;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), p(0.0, 1.0);
+  std::array<int, 3> order{0, 1, 2};
+  if (p(rng) < 0.5 * strength) std::shuffle(order.begin(), order.end(), rng);
+  std::array<double, 3> gain{};
+  for (double& g : gain) g = 1.0 + 0.3 * strength * u(rng);
+  for (cv::Mat* image : {&frame.ground, &frame.satellite}) {
+    Appearance look;
+    look.brightness = 0.15 * strength * u(rng);
+    look.contrast = 1.0 + 0.3 * strength * u(rng);
+    look.saturation = 1.0 + 0.3 * strength * u(rng);
+    recolour(*image, order, gain, look);
+  }
+}
+
 cv::Mat normaliseImage(const cv::Mat& bgr, cv::Size size) {
-  // ImageNet statistics: what a pretrained VGG-16 encoder expects, harmless from scratch.
-  static const cv::Scalar kMean(0.485, 0.456, 0.406), kStd(0.229, 0.224, 0.225);
   cv::Mat resized, rgb, f;
   if (bgr.size() == size) {
     resized = bgr;

@@ -45,6 +45,18 @@ struct PidlocFrame {
 // Turns BGR 8-bit images into the network's normalised float input of the given size.
 cv::Mat normaliseImage(const cv::Mat& bgr, cv::Size size);
 
+// Photometric augmentation for training (train.colour_jitter = strength in [0, 1]), in place on a
+// frame's normalised images. Simulated areas differ in their palettes (sim/world_style.h), and a
+// network trained on a few palettes learns the colours rather than the layout. Two draws:
+//  - a palette change shared by both images, so the ground-satellite correspondence stays true:
+//    with probability 0.5 * strength the colour channels are permuted, and every channel is
+//    scaled by its own gain in 1 +- 0.3 * strength;
+//  - an appearance change drawn for each image alone, as between a camera and an orthophoto:
+//    brightness +- 0.15 * strength, contrast and saturation 1 +- 0.3 * strength.
+// Both apply to RGB in [0, 1] (before the ImageNet normalisation) and clamp to that range. The
+// draw is fixed by `seed`, so a training run stays deterministic. Strength 0 leaves the frame.
+void jitterColours(PidlocFrame& frame, double strength, std::uint64_t seed);
+
 // The scan's points moved by `transform` (e.g. LiDAR -> rectified camera 2), as makeFrame takes
 // them.
 std::vector<Eigen::Vector3f> transformPoints(const PointCloud& scan,

@@ -146,6 +146,7 @@ PidlocConfig parsePidlocConfig(const std::string& text, const std::string& sourc
   t.max_minutes = train.number("max_minutes", t.max_minutes, 0.0, 1e6);
   t.log_every = int(train.integer("log_every", t.log_every, 1, 1000000));
   t.cache_frames = train.flag("cache_frames", t.cache_frames);
+  t.colour_jitter = train.number("colour_jitter", t.colour_jitter, 0.0, 1.0);
   file.finish();
 
   if (d.min_points > d.num_points) {

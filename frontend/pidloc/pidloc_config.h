@@ -68,6 +68,7 @@ struct PidlocTrainConfig {
   double max_minutes = 0.0;         // wall-clock budget, 0 = none
   int log_every = 10;               // steps between progress-bar loss updates
   bool cache_frames = true;         // keep decoded, resized frames in memory after epoch 1
+  double colour_jitter = 0.0;       // photometric augmentation strength (frame_loader.h)
 };
 
 struct PidlocConfig {

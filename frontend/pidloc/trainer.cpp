@@ -97,16 +97,19 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
     for (int b = 0; b < t.batch_size; ++b) {
       const std::size_t k = std::size_t(in_epoch * t.batch_size + b), index = order[k];
       const Pose2 offset = trainingOffset(config.data, t.seed, epoch, k);
-      if (!t.cache_frames) {
-        batch_frames.push_back(frames.load(index, offset));
-        continue;
+      PidlocFrame f;
+      if (t.cache_frames) {
+        // A frame's points are drawn from a seed of its own, so a cached frame is the frame that
+        // loading it again would give; only the initial pose changes.
+        if (!cache[index])
+          cache[index] = std::make_shared<PidlocFrame>(frames.load(index, Pose2{}));
+        f = *cache[index];  // jitterColours writes new images, the cached ones stay
+        f.initial = Pose2{f.ground_truth.x + offset.x, f.ground_truth.y + offset.y,
+                          wrapAngle(f.ground_truth.yaw + offset.yaw)};
+      } else {
+        f = frames.load(index, offset);
       }
-      // A frame's points are drawn from a seed of its own, so a cached frame is the frame that
-      // loading it again would give; only the initial pose changes.
-      if (!cache[index]) cache[index] = std::make_shared<PidlocFrame>(frames.load(index, Pose2{}));
-      PidlocFrame f = *cache[index];
-      f.initial = Pose2{f.ground_truth.x + offset.x, f.ground_truth.y + offset.y,
-                        wrapAngle(f.ground_truth.yaw + offset.yaw)};
+      jitterColours(f, t.colour_jitter, mix(mix(t.seed, std::uint64_t(epoch) + 0xc01), k));
       batch_frames.push_back(std::move(f));
     }
     const net::FrameBatch batch = net::collate(batch_frames).to(device);
@@ -156,9 +159,8 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
   return summary;
 }
 
-std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
-                                             const fs::path& root, const std::string& split,
-                                             std::size_t max_frames) {
+std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer, const fs::path& root,
+                                             const std::string& split, std::size_t max_frames) {
   const CrossViewFrames frames(root, split, localizer.config().data);
   const std::size_t n = max_frames > 0 ? std::min(max_frames, frames.size()) : frames.size();
   std::vector<FrameError> errors;

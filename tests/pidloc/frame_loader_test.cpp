@@ -105,5 +105,64 @@ TEST(PidlocFrames, SamplingIsDeterministicPerFrame) {
   EXPECT_NE(make(1), make(2));
 }
 
+PidlocFrame colourFrame(const cv::Mat& ground_bgr, const cv::Mat& satellite_bgr) {
+  const PidlocConfig c = tinyConfig();
+  return makeFrame(c.data, ground_bgr, satellite_bgr, testing::viewPoints(100, 5), testing::tinyK(),
+                   testing::cameraToVehicle(), 0.5, "<scan>", 1);
+}
+
+double maxDifference(const cv::Mat& a, const cv::Mat& b) {
+  return cv::norm(a, b, cv::NORM_INF);
+}
+
+TEST(PidlocColourJitter, ZeroStrengthLeavesTheFrameAndASeedFixesTheDraw) {
+  const PidlocFrame plain =
+      colourFrame(testing::randomImage(64, 32, 1), testing::randomImage(64, 64, 2));
+  PidlocFrame none = plain, a = plain, b = plain, c = plain;
+  jitterColours(none, 0.0, 7);
+  EXPECT_EQ(maxDifference(none.ground, plain.ground), 0.0);
+  EXPECT_EQ(maxDifference(none.satellite, plain.satellite), 0.0);
+  jitterColours(a, 1.0, 7);
+  jitterColours(b, 1.0, 7);
+  jitterColours(c, 1.0, 8);
+  EXPECT_EQ(maxDifference(a.ground, b.ground), 0.0);
+  EXPECT_EQ(maxDifference(a.satellite, b.satellite), 0.0);
+  EXPECT_GT(maxDifference(a.ground, plain.ground), 0.05);
+  EXPECT_GT(maxDifference(a.ground, c.ground), 0.05);
+  // The cached frame a copy came from keeps its images.
+  EXPECT_EQ(
+      maxDifference(
+          plain.ground,
+          colourFrame(testing::randomImage(64, 32, 1), testing::randomImage(64, 64, 2)).ground),
+      0.0);
+}
+
+TEST(PidlocColourJitter, ThePaletteChangeIsSharedByBothViewsAndStaysInRange) {
+  // Both views pure dark red: whatever channel order and gains a draw picks, the two images
+  // must still agree on which channel is strongest, and every value must stay a colour in [0, 1].
+  const cv::Mat red(64, 64, CV_8UC3, cv::Scalar(0, 0, 150));  // BGR
+  const cv::Scalar mean(0.485, 0.456, 0.406), stddev(0.229, 0.224, 0.225);
+  auto strongest = [&](const cv::Mat& normalised) {
+    const cv::Vec3f v = normalised.at<cv::Vec3f>(3, 3);
+    int best = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double rgb = v[k] * stddev[k] + mean[k];
+      EXPECT_GE(rgb, -1e-5);
+      EXPECT_LE(rgb, 1.0 + 1e-5);
+      if (rgb > v[best] * stddev[best] + mean[best]) best = k;
+    }
+    return best;
+  };
+  int permuted = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    PidlocFrame f = colourFrame(red(cv::Rect(0, 0, 64, 32)), red);
+    jitterColours(f, 1.0, seed);
+    const int ground = strongest(f.ground);
+    EXPECT_EQ(ground, strongest(f.satellite)) << "seed " << seed;
+    permuted += ground != 0;
+  }
+  EXPECT_GT(permuted, 5);  // strength 1 permutes the channels of about half the frames
+}
+
 }  // namespace
 }  // namespace pidloc

@@ -26,6 +26,7 @@ PidlocConfig trainConfig(const fs::path& root, const fs::path& out, int epochs,
   c.train.epochs = epochs;
   c.train.checkpoint_every = 1;
   c.train.log_every = 1;
+  c.train.colour_jitter = 0.5;  // resume must reproduce the augmentation too
   return c;
 }
 
