@@ -1,24 +1,68 @@
 // pidloc eval: single-frame localization metrics of a trained PIDLoc model under the
-// cross-view protocol (the split's own initial-pose perturbations).
+// cross-view protocol (the split's own initial-pose perturbations); with --plot also the
+// recall curves behind the @1 m / @5 m figures and the per-frame errors.
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
 #include <iostream>
 
 #include "apps/subcommands.h"
+#include "eval/plot_canvas.h"
 #include "frontend/io/atomic_file.h"
 #include "frontend/io/data_error.h"
+#include "frontend/io/image.h"
 #include "frontend/pidloc/localizer.h"
 #include "frontend/pidloc/trainer.h"
 
 namespace pidloc::apps {
 namespace {
 struct EvalOptions {
-  std::filesystem::path model, data, json, calibrate;
+  std::filesystem::path model, data, json, calibrate, plot;
   std::string split = "test2";
   std::size_t max_frames = 0;
   int threads = 0;
 };
+
+// Recall against the limit, 0..limit_max in 200 steps, one curve per kind of error.
+void writeRecallPlot(const std::filesystem::path& path, const std::string& title,
+                     const std::string& x_label, double limit_max,
+                     const std::vector<std::pair<std::string, std::vector<double>>>& curves) {
+  eval::PlotSpec spec;
+  spec.title = title;
+  spec.x_label = x_label;
+  spec.y_label = "recall (fraction of frames below the limit)";
+  spec.y_from_zero = true;
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    eval::PlotSeries series;
+    series.label = curves[c].first;
+    series.color = eval::seriesColor(c);
+    for (int k = 0; k <= 200; ++k) {
+      const double limit = limit_max * k / 200.0;
+      series.points.emplace_back(limit, recall(curves[c].second, limit));
+    }
+    spec.series.push_back(std::move(series));
+  }
+  writeImage(path, eval::renderLinePlot(spec));
+}
+
+void writePlots(const std::filesystem::path& dir, const std::vector<FrameError>& errors,
+                const std::string& split) {
+  std::filesystem::create_directories(dir);
+  std::vector<double> position, lateral, longitudinal, yaw;
+  for (const FrameError& e : errors) {
+    position.push_back(e.position_m);
+    lateral.push_back(e.lateral_m);
+    longitudinal.push_back(e.longitudinal_m);
+    yaw.push_back(e.yaw_deg);
+  }
+  const std::string frames = fmt::format("{} ({} frames)", split, errors.size());
+  writeRecallPlot(dir / "recall_position.png", "Position recall, " + frames, "limit (m)", 10.0,
+                  {{"lateral", lateral}, {"longitudinal", longitudinal}, {"position", position}});
+  writeRecallPlot(dir / "recall_yaw.png", "Yaw recall, " + frames, "limit (deg)", 10.0,
+                  {{"yaw", yaw}});
+  writeFileAtomically(dir / "frame_errors.csv", frameErrorsCsv(errors));
+}
 
 void runEval(const EvalOptions& options) {
   PidlocLocalizer localizer = PidlocLocalizer::load(options.model);
@@ -41,6 +85,7 @@ void runEval(const EvalOptions& options) {
   }
   const std::string json = toJson(summarize(errors));
   writeFileAtomically(options.json, json);
+  if (!options.plot.empty()) writePlots(options.plot, errors, options.split);
   std::cout << json;
 }
 }  // namespace
@@ -58,6 +103,8 @@ CLI::App* registerEval(CLI::App& program) {
   command->add_option("--split", options->split, "split name: <data>/<split>_files.txt")
       ->capture_default_str();
   command->add_option("--json", options->json, "metrics JSON to write")->required();
+  command->add_option("--plot", options->plot,
+                      "folder for recall_position.png, recall_yaw.png and frame_errors.csv");
   command->add_option("--max-frames", options->max_frames,
                       "evaluate only the first N frames (0: all)");
   command->add_option("--calibrate", options->calibrate,

@@ -3,12 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
 #include "eval/plot_canvas.h"
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
+#include "frontend/io/image.h"
 
 namespace pidloc::eval {
 namespace {
@@ -16,13 +14,6 @@ const char* axisName(int axis) {
   return axis == 0 ? "x (m)" : axis == 1 ? "y (m)" : "z (m)";
 }
 
-void writePng(const std::filesystem::path& path, const cv::Mat& image) {
-  writeThroughTemporary(path, [&](const std::filesystem::path& temporary) {
-    if (!cv::imwrite(temporary.string(), image)) {
-      throw DataError(path.string(), "", "a PNG OpenCV can write", "cv::imwrite failed");
-    }
-  });
-}
 }  // namespace
 
 PlotPlane widestPlane(const std::vector<std::vector<Eigen::Vector3d>>& trajectories) {
@@ -71,7 +62,7 @@ void writeBirdsEyePlot(const std::filesystem::path& path,
   if (!ground_truth.empty()) {
     spec.series.push_back({"", project({ground_truth.front()}), cv::Scalar(0, 0, 0), 4});
   }
-  writePng(path, renderLinePlot(spec));
+  writeImage(path, renderLinePlot(spec));
 }
 
 void writeErrorOverDistancePlot(const std::filesystem::path& path,
@@ -96,7 +87,7 @@ void writeErrorOverDistancePlot(const std::filesystem::path& path,
     }
     spec.series.push_back(std::move(series));
   }
-  writePng(path, renderLinePlot(spec));
+  writeImage(path, renderLinePlot(spec));
 }
 
 }  // namespace pidloc::eval

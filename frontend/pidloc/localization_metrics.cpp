@@ -1,5 +1,7 @@
 #include "frontend/pidloc/localization_metrics.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -41,12 +43,23 @@ double mean(const std::vector<double>& v) {
   for (double x : v) s += x;
   return v.empty() ? 0.0 : s / double(v.size());
 }
-double fraction(const std::vector<double>& v, double limit) {
-  std::size_t n = 0;
-  for (double x : v) n += x < limit;
-  return v.empty() ? 0.0 : double(n) / double(v.size());
-}
 }  // namespace
+
+double recall(const std::vector<double>& errors, double limit) {
+  std::size_t n = 0;
+  for (double x : errors) n += x < limit;
+  return errors.empty() ? 0.0 : double(n) / double(errors.size());
+}
+
+std::string frameErrorsCsv(const std::vector<FrameError>& errors) {
+  std::string csv = "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees\n";
+  for (const FrameError& e : errors) {
+    csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}\n", e.position_m, e.lateral_m,
+                       e.longitudinal_m, e.yaw_deg, e.latency_ms,
+                       e.nees ? fmt::format("{:.6f}", *e.nees) : std::string());
+  }
+  return csv;
+}
 
 LocalizationMetrics summarize(const std::vector<FrameError>& errors) {
   if (errors.empty()) throw std::invalid_argument("localization metrics need at least one frame");
@@ -70,14 +83,14 @@ LocalizationMetrics summarize(const std::vector<FrameError>& errors) {
   m.samples = errors.size();
   m.position_mean = mean(pos);
   m.position_median = median(pos);
-  m.lateral_recall_1m = fraction(lat, 1.0);
-  m.lateral_recall_5m = fraction(lat, 5.0);
-  m.longitudinal_recall_1m = fraction(lon, 1.0);
-  m.longitudinal_recall_5m = fraction(lon, 5.0);
+  m.lateral_recall_1m = recall(lat, 1.0);
+  m.lateral_recall_5m = recall(lat, 5.0);
+  m.longitudinal_recall_1m = recall(lon, 1.0);
+  m.longitudinal_recall_5m = recall(lon, 5.0);
   m.yaw_mean = mean(yaw);
   m.yaw_median = median(yaw);
-  m.yaw_recall_1deg = fraction(yaw, 1.0);
-  m.yaw_recall_5deg = fraction(yaw, 5.0);
+  m.yaw_recall_1deg = recall(yaw, 1.0);
+  m.yaw_recall_5deg = recall(yaw, 5.0);
   m.latency_median_ms = median(ms);
   if (all_cov) {
     m.nees_mean = mean(nees);

@@ -37,6 +37,15 @@ struct LocalizationMetrics {
 
 LocalizationMetrics summarize(const std::vector<FrameError>& errors);
 
+// The fraction of errors strictly below `limit`: the protocol's recall (lateral recall @1 m is
+// recall(lateral errors, 1.0)). Evaluated over a range of limits it is the recall curve that
+// `pidloc eval --plot` draws. 0 for no errors.
+double recall(const std::vector<double>& errors, double limit);
+
+// One frame per line, for plots and per-frame analysis: position_m, lateral_m,
+// longitudinal_m, yaw_deg, latency_ms, nees (empty without a covariance).
+std::string frameErrorsCsv(const std::vector<FrameError>& errors);
+
 // Covariance calibration: the scalar s for which Sigma' = s Sigma gives a mean NEES equal to the
 // 3 degrees of freedom on these frames (s = mean NEES / 3; NEES scales as 1/s). Matching the
 // mean, not a quantile, because the back end's least squares weighs each fix by its inverse

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "frontend/pidloc/frame_loader.h"
@@ -18,6 +19,10 @@ struct ShippedModel {
   std::string file, config, branches;
   bool covariance;
 };
+// For ctest's test names: the file, not the struct's bytes.
+void PrintTo(const ShippedModel& m, std::ostream* os) {
+  *os << m.file;
+}
 
 class ShippedModels : public ::testing::TestWithParam<ShippedModel> {};
 

@@ -1,0 +1,49 @@
+// `pidloc eval` as a user runs it: a saved model on a cross-view layout on disk gives the
+// metrics JSON, and with --plot the two recall curves and the per-frame errors, which agree with
+// the JSON.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "frontend/pidloc/localizer.h"
+#include "tests/pidloc/mini_layout.h"
+#include "tests/pidloc/tiny.h"
+#include "tests/support/run_program.h"
+
+namespace pidloc {
+namespace {
+namespace fs = std::filesystem;
+
+TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
+  testing::MiniLayout layout("eval_cli");
+  const fs::path model = layout.scratch / "tiny.pt", json = layout.scratch / "m.json",
+                 plots = layout.scratch / "plots";
+  PidlocLocalizer(testing::tinyConfig()).save(model);
+  const testing::ProgramResult r =
+      testing::runPidloc("eval --model " + model.string() + " --data " + layout.root.string() +
+                         " --split test2 --json " + json.string() + " --plot " + plots.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream json_file(json);
+  const nlohmann::json metrics = nlohmann::json::parse(json_file);
+  EXPECT_EQ(metrics["samples"], 1);
+  for (const char* png : {"recall_position.png", "recall_yaw.png"}) {
+    const cv::Mat image = cv::imread((plots / png).string());
+    ASSERT_FALSE(image.empty()) << png;
+    EXPECT_EQ(image.cols, 1000);
+  }
+  std::ifstream csv(plots / "frame_errors.csv");
+  std::string header, line;
+  ASSERT_TRUE(std::getline(csv, header) && std::getline(csv, line));
+  EXPECT_EQ(header, "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees");
+  std::istringstream fields(line);
+  double position = 0;
+  fields >> position;
+  EXPECT_NEAR(position, metrics["position_error_m"]["mean"].get<double>(), 1e-5);
+  EXPECT_FALSE(std::getline(csv, line)) << "one frame in test2";
+}
+
+}  // namespace
+}  // namespace pidloc
