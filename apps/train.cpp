@@ -1,9 +1,15 @@
-// pidloc train: trains the PIDLoc network on a cross-view layout (configs/pidloc_cpu.yaml).
+// pidloc train: trains the PIDLoc network on a cross-view layout (configs/pidloc_cpu.yaml), and
+// draws the loss curve of <train.out>/train_log.csv as <train.out>/loss.png.
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "apps/subcommands.h"
+#include "eval/plot_canvas.h"
+#include "frontend/io/data_error.h"
+#include "frontend/io/image.h"
 #include "frontend/pidloc/pidloc_config.h"
 #include "frontend/pidloc/trainer.h"
 
@@ -15,6 +21,34 @@ struct TrainOptions {
   std::string data, out;
 };
 
+// The loss against the step, from the log the trainer appends to (a resumed run continues it).
+void writeLossPlot(const std::filesystem::path& log_path, const std::filesystem::path& png,
+                   const std::string& title) {
+  std::ifstream log(log_path);
+  std::string line;
+  std::getline(log, line);  // header: step,epoch,loss,samples_per_s,elapsed_s
+  eval::PlotSeries loss;
+  loss.label = "mean loss over the last train.log_every steps";
+  loss.color = eval::seriesColor(0);
+  for (int row = 2; std::getline(log, line); ++row) {
+    std::istringstream fields(line);
+    double step = 0, epoch = 0, value = 0;
+    char comma1 = 0, comma2 = 0;
+    if (!(fields >> step >> comma1 >> epoch >> comma2 >> value) || comma1 != ',' || comma2 != ',')
+      throw DataError(log_path.string(), "line " + std::to_string(row),
+                      "step,epoch,loss,samples_per_s,elapsed_s", line);
+    loss.points.emplace_back(step, value);
+  }
+  if (loss.points.size() < 2) return;  // nothing to draw yet
+  eval::PlotSpec spec;
+  spec.title = title;
+  spec.x_label = "step";
+  spec.y_label = "loss (L1 over levels: m of x, y + deg of yaw)";
+  spec.y_from_zero = true;
+  spec.series.push_back(std::move(loss));
+  writeImage(png, eval::renderLinePlot(spec));
+}
+
 void runTrain(const TrainOptions& options) {
   PidlocConfig config = loadPidlocConfig(options.config);
   // Paths are not part of the fingerprint, so overriding them keeps --resume valid.
@@ -24,6 +58,9 @@ void runTrain(const TrainOptions& options) {
   const TrainSummary s = trainPidloc(config, options.resume);
   spdlog::info("{} steps, {} epochs, last loss {:.3f}, {:.2f} samples/s; checkpoint {}", s.steps,
                s.epochs_completed, s.last_loss, s.samples_per_second, s.checkpoint.string());
+  const std::filesystem::path out(config.train.out);
+  writeLossPlot(out / "train_log.csv", out / "loss.png",
+                "Training loss, " + options.config.filename().string());
 }
 }  // namespace
 

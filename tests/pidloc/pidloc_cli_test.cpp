@@ -1,4 +1,5 @@
-// `pidloc eval` as a user runs it: a saved model on a cross-view layout on disk gives the
+// `pidloc train` and `pidloc eval` as a user runs them, on a cross-view layout on disk. Train
+// leaves the final model, the resumable checkpoint, the loss log and its plot. Eval gives the
 // metrics JSON, and with --plot the two recall curves and the per-frame errors, which agree with
 // the JSON.
 #include <gtest/gtest.h>
@@ -16,6 +17,26 @@
 namespace pidloc {
 namespace {
 namespace fs = std::filesystem;
+
+TEST(TrainProgram, WritesTheModelTheLogAndTheLossPlot) {
+  testing::MiniLayout layout("train_cli");
+  const fs::path config = layout.scratch / "tiny.yaml", out = layout.scratch / "run";
+  std::ofstream(config)
+      << testing::tinyConfig("PID", "spe", true, "  epochs: 3\n  log_every: 1\n").source_text;
+  const testing::ProgramResult r =
+      testing::runPidloc("train --config " + config.string() + " --data " + layout.root.string() +
+                         " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "model.pt"));
+  EXPECT_TRUE(fs::exists(out / "last.pt"));
+  std::ifstream log(out / "train_log.csv");
+  int lines = 0;
+  for (std::string line; std::getline(log, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 3);  // header, then one step per epoch (2 frames, batch 2)
+  const cv::Mat plot = cv::imread((out / "loss.png").string());
+  ASSERT_FALSE(plot.empty()) << r.output;
+  EXPECT_EQ(plot.cols, 1000);
+}
 
 TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   testing::MiniLayout layout("eval_cli");
