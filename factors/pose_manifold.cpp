@@ -14,6 +14,10 @@ Eigen::Quaterniond quaternionOf(const double* x) {
   return Eigen::Quaterniond(x[6], x[3], x[4], x[5]).normalized();
 }
 
+// The manifold's parameters are a quaternion, so Plus and Minus stay in quaternions rather than
+// going through geometry/lie.h's expSO3 / logSO3 and a matrix: that would cost two conversions
+// per call and lose the short-way-round choice of the double cover that Minus needs. The two
+// agree (tests/factors/pose_manifold_test.cpp checks Plus against retract()).
 // Unit quaternion of the full-angle rotation vector theta.
 Eigen::Quaterniond quaternionExp(const Eigen::Vector3d& theta) {
   const double angle = theta.norm();
