@@ -2,14 +2,13 @@
 // draws the loss curve of <train.out>/train_log.csv as <train.out>/loss.png.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "apps/subcommands.h"
 #include "eval/plot_canvas.h"
-#include "frontend/io/data_error.h"
 #include "frontend/io/image.h"
+#include "frontend/io/text.h"
 #include "frontend/pidloc/pidloc_config.h"
 #include "frontend/pidloc/trainer.h"
 
@@ -24,20 +23,18 @@ struct TrainOptions {
 // The loss against the step, from the log the trainer appends to (a resumed run continues it).
 void writeLossPlot(const std::filesystem::path& log_path, const std::filesystem::path& png,
                    const std::string& title) {
-  std::ifstream log(log_path);
-  std::string line;
-  std::getline(log, line);  // header: step,epoch,loss,samples_per_s,elapsed_s
   eval::PlotSeries loss;
   loss.label = "mean loss over the last train.log_every steps";
   loss.color = eval::seriesColor(0);
-  for (int row = 2; std::getline(log, line); ++row) {
-    std::istringstream fields(line);
-    double step = 0, epoch = 0, value = 0;
-    char comma1 = 0, comma2 = 0;
-    if (!(fields >> step >> comma1 >> epoch >> comma2 >> value) || comma1 != ',' || comma2 != ',')
-      throw DataError(log_path.string(), "line " + std::to_string(row),
-                      "step,epoch,loss,samples_per_s,elapsed_s", line);
-    loss.points.emplace_back(step, value);
+  const std::string text = readTextFile(log_path);
+  for (const TextLine& line : splitLines(text)) {
+    // The header: step,epoch,loss,samples_per_s,elapsed_s.
+    if (line.number == 1 || isBlank(line.text)) continue;
+    std::string fields(line.text);
+    std::replace(fields.begin(), fields.end(), ',', ' ');
+    const std::vector<double> row =
+        parseDoubles(fields, 5, log_path.string(), lineName(line.number));
+    loss.points.emplace_back(row[0], row[2]);
   }
   if (loss.points.size() < 2) return;  // nothing to draw yet
   eval::PlotSpec spec;
