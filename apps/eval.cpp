@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "apps/subcommands.h"
 #include "eval/plot_canvas.h"
@@ -20,6 +21,7 @@ namespace {
 struct EvalOptions {
   std::filesystem::path model, data, json, calibrate, plot;
   std::string split = "test2";
+  std::string tiles;  // empty: the model's data.tiles
   std::size_t max_frames = 0;
   int threads = 0;
 };
@@ -66,9 +68,10 @@ void writePlots(const std::filesystem::path& dir, const std::vector<FrameError>&
 
 void runEval(const EvalOptions& options) {
   PidlocLocalizer localizer = PidlocLocalizer::load(options.model);
+  const std::string tiles = options.tiles.empty() ? localizer.config().data.tiles : options.tiles;
   setPidlocThreads(options.threads > 0 ? options.threads : localizer.config().train.threads);
   std::vector<FrameError> errors =
-      evaluatePidlocFrames(localizer, options.data, options.split, options.max_frames);
+      evaluatePidlocFrames(localizer, options.data, options.split, options.max_frames, tiles);
   if (!options.calibrate.empty()) {
     if (!localizer.hasCovariance()) {
       throw DataError(options.model.string(), "",
@@ -83,7 +86,12 @@ void runEval(const EvalOptions& options) {
     spdlog::info("covariance scale {:.4g} fitted on {} frames of '{}'; calibrated model: {}", scale,
                  errors.size(), options.split, options.calibrate.string());
   }
-  const std::string json = toJson(summarize(errors));
+  // Which protocol made the figures travels with them: a ground-truth-centred figure is not
+  // comparable to an around-start one.
+  nlohmann::ordered_json report = nlohmann::ordered_json::parse(toJson(summarize(errors)));
+  report["tiles"] = tiles;
+  report["split"] = options.split;
+  const std::string json = report.dump(2) + "\n";
   writeFileAtomically(options.json, json);
   if (!options.plot.empty()) writePlots(options.plot, errors, options.split);
   std::cout << json;
@@ -110,6 +118,12 @@ CLI::App* registerEval(CLI::App& program) {
   command->add_option("--calibrate", options->calibrate,
                       "fit the covariance scale on this split (mean NEES = 3) and write the "
                       "calibrated model here; the JSON then reports the calibrated covariance");
+  command
+      ->add_option("--tiles", options->tiles,
+                   "around-start: cut each tile from the drive's GeoTIFF around the perturbed "
+                   "start (honest; the default of shipped configs) | ground-truth: the "
+                   "layout's truth-centred satmap/ tiles (comparison with published numbers)")
+      ->check(CLI::IsMember({"around-start", "ground-truth"}));
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");
   command->callback([options] { runEval(*options); });

@@ -10,12 +10,13 @@
 // that exists (without one, height is the odometry's); the model to the shipped tracker. DIR (new
 // or empty) gets, all poses being the vehicle (IMU) in the map frame:
 //   fused.txt / fused.tum          the fused trajectory (fixed-lag smoothed), KITTI and TUM
+//   online.txt / online.tum        the causal estimate: each frame's pose as the run knew it then
 //   odometry.txt / odometry.tum    LiDAR odometry alone from the same initial fix
 //   ground_truth.txt / .tum        the drive's OXTS poses, when it has them
 //   fixes.csv                      every PIDLoc fix: prediction, estimate, sigmas, decision
 //   gravity.csv                    every accelerometer reading: up direction, decision, error
-//   metrics.json                   fused / odometry (traj-eval keys + ape_horizontal_m), fixes,
-//                                  gravity, height, gaps, timings
+//   metrics.json                   fused / online / odometry (traj-eval keys + ape_horizontal_m),
+//                                  fixes and fix_refinement, gravity, height, gaps, timings
 //   plots/trajectory_map.png       ground truth, odometry, fused over the satellite map
 //   plots/ape_over_distance.png    horizontal position error against distance travelled
 //   plots/height_over_distance.png height error against distance travelled
@@ -151,8 +152,13 @@ void runRun(const RunOptions& options) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  std::vector<Pose3> odometry;
-  for (const FusionFrame& f : results) odometry.push_back(f.odometry_pose);
+  // Three estimates: odometry alone; online, what the vehicle knew at each frame (causal); fused,
+  // the smoothed trajectory once the run is over.
+  std::vector<Pose3> odometry, online;
+  for (const FusionFrame& f : results) {
+    odometry.push_back(f.odometry_pose);
+    online.push_back(f.online_pose);
+  }
   const std::vector<Pose3> fused = fusion.smoothedTrajectory();
 
   const fs::path out = fs::absolute(options.out).lexically_normal();
@@ -161,7 +167,7 @@ void runRun(const RunOptions& options) {
     fs::create_directories(staging / "plots");
     const std::vector<double>& stamps = sequence->times();
     const std::pair<const char*, const std::vector<Pose3>*> outputs[] = {
-        {"fused", &fused}, {"odometry", &odometry}, {"ground_truth", &truth}};
+        {"fused", &fused}, {"online", &online}, {"odometry", &odometry}, {"ground_truth", &truth}};
     for (const auto& [name, poses] : outputs) {
       const Trajectory t = withStamps(*poses, stamps);
       writeTrajectory(staging / (std::string(name) + ".txt"), t, TrajectoryFormat::kKitti);
@@ -174,6 +180,8 @@ void runRun(const RunOptions& options) {
     const Trajectory truth_t = withStamps(truth, stamps);
     const eval::TrajectoryEvaluation fused_eval =
         eval::evaluateTrajectory(truth_t, withStamps(fused, stamps));
+    const eval::TrajectoryEvaluation online_eval =
+        eval::evaluateTrajectory(truth_t, withStamps(online, stamps));
     const eval::TrajectoryEvaluation odometry_eval =
         eval::evaluateTrajectory(truth_t, withStamps(odometry, stamps));
     // The satellite view fixes east, north and heading, gravity roll and pitch, and a DEM (when
@@ -190,8 +198,10 @@ void runRun(const RunOptions& options) {
       return std::pair{e.rmse, errors};
     };
     nlohmann::json fused_json = eval::evaluationToJson(fused_eval);
+    nlohmann::json online_json = eval::evaluationToJson(online_eval);
     nlohmann::json odometry_json = eval::evaluationToJson(odometry_eval);
     const auto [fused_rmse, fused_errors] = horizontal(fused, &fused_json);
+    const auto [online_rmse, online_errors] = horizontal(online, &online_json);
     const auto [odometry_rmse, odometry_errors] = horizontal(odometry, &odometry_json);
     nlohmann::json metrics = {
         {"sequence", fs::absolute(options.sequence).string()},
@@ -200,10 +210,14 @@ void runRun(const RunOptions& options) {
         {"model", fs::absolute(model_path).string()},
         {"frames", frames},
         {"fused", fused_json},
+        {"online", online_json},
         {"odometry", odometry_json},
         {"odometry_to_fused_horizontal_rmse_ratio",
          fused_rmse > 0 ? nlohmann::json(odometry_rmse / fused_rmse) : nlohmann::json(nullptr)},
+        {"odometry_to_online_horizontal_rmse_ratio",
+         online_rmse > 0 ? nlohmann::json(odometry_rmse / online_rmse) : nlohmann::json(nullptr)},
         {"fixes", fixesToJson(results)},
+        {"fix_refinement", fixRefinementToJson(results, truth)},
         {"gaps", gapsToJson(results)},
         {"gravity", gravityToJson(results, &truth)},
         {"height", heightToJson(results, &truth, config.elevation.body_height_m)},
@@ -231,7 +245,9 @@ void runRun(const RunOptions& options) {
     const std::vector<double> distance = eval::travelledDistances(truth);
     eval::writeErrorOverDistancePlot(
         staging / "plots" / "ape_over_distance.png",
-        {{"LiDAR odometry", distance, odometry_errors}, {"fused", distance, fused_errors}},
+        {{"LiDAR odometry", distance, odometry_errors},
+         {"online (causal)", distance, online_errors},
+         {"fused", distance, fused_errors}},
         "horizontal position error, " + sequence->path().filename().string(), "horizontal APE (m)");
     auto heightErrors = [&](const std::vector<Pose3>& estimate) {
       std::vector<double> metres;

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <optional>
 
 #include "apps/subcommands.h"
 #include "frontend/io/config_reader.h"
@@ -23,6 +24,7 @@ struct SimulateOptions {
   std::size_t start = 0;
   int same_area_drives = -1, cross_area_drives = -1;  // -1: from the config
   bool procedural = false;
+  std::optional<double> heading_deg;  // overrides initial_heading_deg
 };
 
 // The YAML keys of configs/simulate.yaml, each with its range; unknown keys are errors.
@@ -58,6 +60,7 @@ sim::SimulationConfig readConfig(const fs::path& path) {
   c.satellite_metres_per_pixel =
       satellite.number("metres_per_pixel", c.satellite_metres_per_pixel, 0.02, 5.0);
   c.tile_size = int(satellite.integer("tile_size", c.tile_size, 32, 4096));
+  c.start_reach_m = satellite.number("start_reach_m", c.start_reach_m, 0.0, 500.0);
   c.dem_metres_per_pixel =
       satellite.number("dem_metres_per_pixel", c.dem_metres_per_pixel, 0.1, 100.0);
   c.dem_error_m = satellite.number("dem_error_m", c.dem_error_m, 0.0, 100.0);
@@ -74,12 +77,14 @@ sim::SimulationConfig readConfig(const fs::path& path) {
 
 void run(const SimulateOptions& options) {
   if (options.procedural && (!options.trajectory.empty() || !options.times.empty())) {
-    throw std::invalid_argument("--procedural drives its own route: it takes no --trajectory or --times");
+    throw std::invalid_argument(
+        "--procedural drives its own route: it takes no --trajectory or --times");
   }
   sim::SimulationConfig config = readConfig(options.config);
   config.frames = options.frames;
   config.seed = options.seed;
   config.start = options.start;
+  if (options.heading_deg) config.initial_heading_deg = *options.heading_deg;
   if (options.same_area_drives >= 0) config.same_area_drives = options.same_area_drives;
   if (options.cross_area_drives >= 0) config.cross_area_drives = options.cross_area_drives;
 
@@ -159,6 +164,10 @@ CLI::App* registerSimulate(CLI::App& program) {
   app->add_flag("--procedural", options->procedural,
                 "Drive a procedural route instead of a KITTI trajectory");
   app->add_option("--start", options->start, "First trajectory frame to use");
+  app->add_option("--heading", options->heading_deg,
+                  "Heading of drive 1's first frame, degrees counter-clockwise from East (the "
+                  "other drives draw theirs); overrides initial_heading_deg")
+      ->check(CLI::Range(-180.0, 180.0));
   app->add_option("--same-area-drives", options->same_area_drives, "Drives in the training area")
       ->check(CLI::Range(0, 100));
   app->add_option("--cross-area-drives", options->cross_area_drives,

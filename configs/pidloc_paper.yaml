@@ -19,6 +19,7 @@ data:                             # where the samples come from and how they are
   shift_x_m: 20.0                 # +-20 m
   shift_y_m: 20.0                 # +-20 m
   shift_yaw_deg: 10.0             # +-10 deg
+  tiles: around-start             # around-start (cut from satellite/<drive>.tif around the perturbed start, as the run does) | ground-truth (satmap/ PNGs centred on the truth: comparison only)
 
 network:                          # the architecture (part of the checkpoint fingerprint)
   encoder: vgg16                  # VGG-16 encoder (13 convs, 64..512 channels), random decoder

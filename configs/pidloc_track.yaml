@@ -21,6 +21,7 @@ data:                             # where the samples come from and how they are
   shift_x_m: 5.0                  # initial-pose noise range, east (uniform +-), and test-line scale
   shift_y_m: 5.0                  # north
   shift_yaw_deg: 5.0              # yaw, degrees
+  tiles: around-start             # around-start (cut from satellite/<drive>.tif around the perturbed start, as the run does) | ground-truth (satmap/ PNGs centred on the truth: comparison only)
 
 network:                          # the architecture (part of the checkpoint fingerprint)
   encoder: custom                 # custom (widths below, from scratch) | vgg16 (paper; 64..512, 13 convs)
@@ -61,7 +62,7 @@ train:                            # the optimisation
   threads: 1                      # LibTorch intra-op threads
   out: runs/pidloc_trk            # checkpoint folder: last.pt (resumable), model.pt (final)
   checkpoint_every: 100           # steps between checkpoints (also at every epoch end)
-  max_minutes: 50                 # wall-clock budget; stops cleanly with a checkpoint (0 = none)
+  max_minutes: 60                 # wall-clock budget; stops cleanly with a checkpoint (0 = none)
   log_every: 5                    # steps between loss updates on the progress bar
-  cache_frames: true              # keep decoded, resized frames in memory (about 0.5 MB each here)
-  colour_jitter: 0.0              # photometric augmentation, 0..1 (frame_loader.h); the shipped tracker was trained without
+  cache_frames: true              # keep decoded frames in memory, with the map piece that tiles around any start are cut from (1-2 MB each)
+  colour_jitter: 0.6              # photometric augmentation, 0..1 (frame_loader.h): unseen areas have other palettes

@@ -31,6 +31,7 @@ lidar:                      # Velodyne HDL-64E-like
 satellite:                  # the orthophoto and its per-frame tiles
   metres_per_pixel: 0.19583 # the cross-view KITTI tiles' 0.2 m/px (zoom 18 at latitude 49.015)
   tile_size: 512            # pixels, per-frame tiles in satmap/
+  start_reach_m: 30.0       # metres: tiles centred this far from the truth still fit in the GeoTIFF (around-start protocol, +-20 m)
   dem_metres_per_pixel: 1.0 # the terrain model satellite/<drive>_dem.tif (altitudes, GeoTIFF)
   dem_error_m: 0.1          # metres, 1 sigma of its smooth error (a LiDAR DTM's is 0.1-0.2)
 

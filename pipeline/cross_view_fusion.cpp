@@ -224,107 +224,132 @@ FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<Po
   return fix;
 }
 
+// The loop body, as KISS-ICP's RegisterFrame: odometry, predict, measure what is due, update the
+// window, keep the books.
 FusionFrame CrossViewFusion::step() {
   if (done()) throw std::logic_error("CrossViewFusion::step: every frame is processed");
   FusionFrame out;
   out.index = next_;
   out.time = sequence_.time(next_);
-  const Key key = Key(next_);
+  const OdometryStep odometry = trackOdometry(&out);
+  const Pose3 predicted = next_ == 0 ? initial_pose_ : smoother_.currentPose() * odometry.motion;
+  const DueMeasurements due = measure(odometry, predicted, &out);
+  updateWindow(odometry, due, &out);
+  keepAnchor(odometry.motion, out.keyframe);
+  ++next_;
+  return out;
+}
 
-  const auto t_odometry = std::chrono::steady_clock::now();
+CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
+  const auto started = std::chrono::steady_clock::now();
   std::string scan_error;
-  const std::optional<PointCloud> scan = nextScan(&scan_error);
+  OdometryStep step;
+  step.scan = nextScan(&scan_error);
   odometry::OdometryFrame odo;
-  if (scan) {
-    odo = odometry_.registerFrame(*scan, out.time);
+  if (step.scan) {
+    odo = odometry_.registerFrame(*step.scan, out->time);
   } else {
     // No points: the odometry fails the frame and keeps the constant-velocity prediction.
-    odo = odometry_.registerFrame(std::vector<Eigen::Vector3d>{}, {}, out.time);
-    out.gap = GapKind::kScan;
-    out.warning =
+    odo = odometry_.registerFrame(std::vector<Eigen::Vector3d>{}, {}, out->time);
+    out->gap = GapKind::kScan;
+    out->warning =
         fmt::format("frame {}: scan unreadable, odometry predicts it: {}", next_, scan_error);
   }
-  out.odometry_flags = odo.flags;
+  out->odometry_flags = step.flags = odo.flags;
   const Pose3& V = vehicle_from_lidar_;
-  const Pose3 motion = V * odo.motion * V.inverse();
-  const Matrix6d motion_covariance = conjugatedMotionCovariance(V, odo.motion, odo.covariance);
-  out.odometry_pose = initial_pose_ * V * odo.pose * V.inverse();
-  out.odometry_ms = millisecondsSince(t_odometry);
+  step.motion = V * odo.motion * V.inverse();
+  step.covariance = conjugatedMotionCovariance(V, odo.motion, odo.covariance);
+  out->odometry_pose = initial_pose_ * V * odo.pose * V.inverse();
+  out->odometry_ms = millisecondsSince(started);
+  return step;
+}
+
+CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& odometry,
+                                                          const Pose3& predicted,
+                                                          FusionFrame* out) {
+  DueMeasurements due;
+  const double travelled = next_ == 0 ? 0.0 : odometry.motion.translation().norm();
 
   // PIDLoc at the first frame and then every interval_m metres, from the predicted pose.
-  const Pose3 predicted = next_ == 0 ? initial_pose_ : smoother_.currentPose() * motion;
-  if (next_ > 0) distance_since_fix_ += motion.translation().norm();
-  std::optional<AbsoluteMeasurement> absolute;
+  distance_since_fix_ += travelled;
   if (next_ == 0 || distance_since_fix_ >= config_.localization.interval_m) {
     distance_since_fix_ = 0.0;
-    const auto t_pidloc = std::chrono::steady_clock::now();
+    const auto started = std::chrono::steady_clock::now();
     GapKind gap = GapKind::kNone;
     std::string warning;
-    out.fix = attemptFix(next_, scan, predicted, &gap, &warning);
-    if (out.gap == GapKind::kNone) {
-      out.gap = gap;
-      out.warning = warning;
+    out->fix = attemptFix(next_, odometry.scan, predicted, &gap, &warning);
+    if (out->gap == GapKind::kNone) {
+      out->gap = gap;
+      out->warning = warning;
     }
-    if (out.fix->measured) absolute = AbsoluteMeasurement{*out.fix->measured, out.fix->covariance};
-    out.pidloc_ms = millisecondsSince(t_pidloc);
+    if (out->fix->measured)
+      due.absolute = AbsoluteMeasurement{*out->fix->measured, out->fix->covariance};
+    out->pidloc_ms = millisecondsSince(started);
   }
 
-  std::optional<GravityMeasurement> gravity;
+  // Gravity when an accelerometer window closes, from frames the odometry tracked.
   if (config_.gravity.enabled) {
     const OxtsPacket& imu = (*sequence_.oxts())[next_];
-    out.gravity =
-        gravity_.addFrame(out.time, Eigen::Vector3d(imu.ax, imu.ay, imu.az), motion,
-                          !(odo.flags & (odometry::kOdometryFailed | odometry::kOdometryInitial)));
-    if (out.gravity && out.gravity->accepted) {
-      gravity = GravityMeasurement{out.gravity->up, config_.gravity.sigma_deg * kDegree};
+    const bool tracked =
+        !(odometry.flags & (odometry::kOdometryFailed | odometry::kOdometryInitial));
+    out->gravity = gravity_.addFrame(out->time, Eigen::Vector3d(imu.ax, imu.ay, imu.az),
+                                     odometry.motion, tracked);
+    if (out->gravity && out->gravity->accepted) {
+      due.gravity = GravityMeasurement{out->gravity->up, config_.gravity.sigma_deg * kDegree};
     }
   }
 
-  std::optional<HeightMeasurement> height;
+  // The terrain model's plane at the predicted position every elevation.interval_m metres.
   if (elevation_ && next_ > 0) {
-    distance_since_height_ += motion.translation().norm();
+    distance_since_height_ += travelled;
     if (distance_since_height_ >= config_.elevation.interval_m) {
       distance_since_height_ = 0.0;
-      out.height_attempted = true;
+      out->height_attempted = true;
       TerrainPlane plane;
       plane.centre = predicted.translation().head<2>();
       if (const auto z = elevation_->heightAt(plane.centre, &plane.gradient)) {
         plane.height = *z;
-        out.terrain = plane;
-        height =
+        out->terrain = plane;
+        due.height =
             HeightMeasurement{plane, config_.elevation.body_height_m, config_.elevation.sigma_m};
       }
     }
   }
+  return due;
+}
 
-  const auto t_backend = std::chrono::steady_clock::now();
+void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasurements& due,
+                                   FusionFrame* out) {
+  const auto started = std::chrono::steady_clock::now();
+  const Key key = Key(next_);
   SmootherUpdate update;
   if (next_ == 0) {
     smoother_.initialize(key, initial_pose_, initialFixCovariance(config_.initial_fix));
-    if (absolute) update = smoother_.addAbsolute(key, *absolute);
+    if (due.absolute) update = smoother_.addAbsolute(key, *due.absolute);
     update.keyframe = true;
   } else {
-    update = smoother_.addFrame(key, motion, motion_covariance, absolute, gravity, height);
+    update = smoother_.addFrame(key, odometry.motion, odometry.covariance, due.absolute,
+                                due.gravity, due.height);
   }
-  out.backend_ms = millisecondsSince(t_backend);
-  if (out.fix) {
-    out.fix->decision = update.absolute;
-    out.fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
+  out->backend_ms = millisecondsSince(started);
+  if (out->fix) {
+    out->fix->decision = update.absolute;
+    out->fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
   }
-  out.gravity_decision = update.gravity;
-  out.height_decision = update.height;
-  out.keyframe = update.keyframe;
-  out.online_pose = smoother_.currentPose();
+  out->gravity_decision = update.gravity;
+  out->height_decision = update.height;
+  out->keyframe = update.keyframe;
+  out->online_pose = smoother_.currentPose();
+}
 
-  if (out.keyframe) {
-    last_keyframe_ = key;
+void CrossViewFusion::keepAnchor(const Pose3& motion, bool keyframe) {
+  if (keyframe) {
+    last_keyframe_ = Key(next_);
     since_keyframe_ = Pose3::Identity();
   } else {
     since_keyframe_ = since_keyframe_ * motion;
   }
   anchors_.emplace_back(last_keyframe_, since_keyframe_);
-  ++next_;
-  return out;
 }
 
 std::vector<Pose3> CrossViewFusion::smoothedTrajectory() const {

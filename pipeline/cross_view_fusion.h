@@ -112,6 +112,23 @@ class CrossViewFusion {
   const SlidingWindowSmoother& smoother() const { return smoother_; }
 
  private:
+  struct OdometryStep {
+    std::optional<PointCloud> scan;    // none when unreadable
+    Pose3 motion = Pose3::Identity();  // the vehicle's, since the previous frame
+    Matrix6d covariance = Matrix6d::Zero();
+    unsigned flags = 0;
+  };
+  struct DueMeasurements {
+    std::optional<AbsoluteMeasurement> absolute;
+    std::optional<GravityMeasurement> gravity;
+    std::optional<HeightMeasurement> height;
+  };
+  // step()'s named steps, in order.
+  OdometryStep trackOdometry(FusionFrame* out);
+  DueMeasurements measure(const OdometryStep& odometry, const Pose3& predicted, FusionFrame* out);
+  void updateWindow(const OdometryStep& odometry, const DueMeasurements& due, FusionFrame* out);
+  void keepAnchor(const Pose3& motion, bool keyframe);
+
   std::optional<PointCloud> nextScan(std::string* error);
   FixAttempt attemptFix(std::size_t frame, const std::optional<PointCloud>& scan,
                         const Pose3& predicted, GapKind* gap, std::string* warning) const;

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "frontend/pidloc/localization_metrics.h"
+#include "frontend/pidloc/refinement.h"
+
 namespace pidloc {
 namespace {
 const char* decisionName(AbsoluteDecision d) {
@@ -150,6 +153,18 @@ nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames) {
           {"accepted", accepted},
           {"rejected_by_gate", rejected},
           {"skipped", skipped}};
+}
+
+nlohmann::json fixRefinementToJson(const std::vector<FusionFrame>& frames,
+                                   const std::vector<Pose3>& truth) {
+  std::vector<RefinementSample> samples;
+  for (const FusionFrame& f : frames) {
+    if (!f.fix || !f.fix->measured || f.index >= truth.size()) continue;
+    const Pose2 t = toPose2(truth[f.index]);
+    samples.push_back(
+        frameError(*f.fix->measured, t, 0.0, std::nullopt, f.fix->predicted).refinement.value());
+  }
+  return nlohmann::json::parse(refinementJson(refinement(samples)));
 }
 
 nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall_seconds) {

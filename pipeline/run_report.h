@@ -24,6 +24,10 @@ nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall
 // accepted readings (tilt_error_deg) and of those the gate rejected (rejected_tilt_error_deg).
 nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
                              const std::vector<Pose3>* truth);
+// Whether the fixes refine the prediction they start from (frontend/pidloc/refinement.h): every
+// measured fix against its prediction, both against `truth` (vehicle poses in the map frame).
+nlohmann::json fixRefinementToJson(const std::vector<FusionFrame>& frames,
+                                   const std::vector<Pose3>& truth);
 // One line per fix attempt: frame, time, predicted, measured and its sigmas, decision, gate
 // statistic, gap; with `truth` (vehicle poses in the map frame) also the errors of both.
 std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth);

@@ -1,52 +1,75 @@
 #!/usr/bin/env bash
-# The simulated cross-view layout that the shipped PIDLoc models were trained, calibrated and
-# tested on (models/README.md), in one command. It writes 14 simulations under OUT/parts and
-# merges them into OUT/merged:
-#   train   8 areas: area 1 (seed 7, 6 same-area drives) and areas 2-8 (seeds 102-108, 2 each)
-#   test1   the same-area test frames of those areas
-#   test2   8 unseen areas: area 1's 2 cross-area drives, 3 each of seeds 111 and 112
-#   calib   12 other unseen areas for the covariance scale (seeds 109, 110, 113, 114),
-#           also split as val (109) and cal (the rest)
-# Every area gets its own raw_data date. FRAMES (default 150) frames per drive; full-size camera,
-# LiDAR thinned to 520 firings per revolution. A simulation already complete is kept, so an
-# interrupted run continues where it stopped.
+# The simulated cross-view layout that the shipped PIDLoc models are trained, calibrated and
+# tested on (models/README.md), in one command. Test and calibration drives are unseen in style
+# (each area its own seed) AND in road geometry: they follow KITTI trajectories that no training
+# drive follows.
 #
-# Usage: [BUILD=build] [FRAMES=150] bash scripts/cross_view_data.sh OUT
+#   train  KITTI 00, 01, 03, 05, 08    8 areas (area1: 6 drives; areas 2-8: 2 each)
+#   test1                              the same-area frames held out of those areas
+#   calib  KITTI 04, 06                8 unseen areas for the covariance scale (val + cal)
+#   test2  KITTI 02, 07, 09, 10        10 unseen areas, 1,500 frames at FRAMES=150
+#
+# It writes one simulation per area group under OUT/parts and merges them into OUT/merged. Every
+# group gets its own raw_data date and seed; within a group, drive d starts d*FRAMES frames later
+# along the trajectory and (after the first) at a heading of its own. FRAMES (default 150)
+# frames per drive; full-size camera, LiDAR thinned to 520 firings per revolution. A simulation
+# already complete is kept, so an interrupted run continues where it stopped.
+#
+# Usage: [BUILD=build] [FRAMES=150] [POSES=../shared/data/kitti_odometry_gt/poses] \
+#          bash scripts/cross_view_data.sh OUT
 #   then: build/bin/pidloc train --config configs/pidloc_cpu.yaml --data OUT/merged ...
 set -euo pipefail
 [ $# -eq 1 ] || { echo "usage: [BUILD=build] [FRAMES=150] $0 OUT" >&2; exit 2; }
 root=$(cd "$(dirname "$0")/.." && pwd)
 pidloc=${BUILD:-$root/build}/bin/pidloc
 [ -x "$pidloc" ] || { echo "cross_view_data: $pidloc not found; build first" >&2; exit 1; }
+poses=${POSES:-$root/../shared/data/kitti_odometry_gt/poses}
+[ -f "$poses/00.txt" ] || { echo "cross_view_data: no KITTI poses in $poses (set POSES)" >&2; exit 1; }
 out=$1
 frames=${FRAMES:-150}
 parts=$out/parts
 mkdir -p "$parts"
 
-# simulate NAME SEED SAME_AREA_DRIVES CROSS_AREA_DRIVES [DATE]
+# simulate NAME SEED KITTI_SEQ START SAME_AREA_DRIVES CROSS_AREA_DRIVES DATE HEADING
 simulate() {
-  local name=$1 seed=$2 same=$3 cross=$4 date=${5:-}
+  local name=$1 seed=$2 seq=$3 start=$4 same=$5 cross=$6 date=$7 heading=$8
   local config=$parts/$name.yaml
-  { [ -n "$date" ] && echo "date: $date"; printf 'lidar:\n  azimuth_steps: 520\n'; } > "$config"
+  printf 'date: %s\nlidar:\n  azimuth_steps: 520\n' "$date" > "$config"
   if [ -f "$parts/$name/simulation.json" ]; then
     echo "cross_view_data: $parts/$name is complete, kept"
     return
   fi
   rm -rf "$parts/$name"
   "$pidloc" simulate --out "$parts/$name" --frames "$frames" --seed "$seed" \
+    --trajectory "$poses/$seq.txt" --start "$start" --heading "$heading" \
     --same-area-drives "$same" --cross-area-drives "$cross" --config "$config"
 }
 
-simulate area1 7 6 2  # the simulator's default date, 2026_01_01
-for a in 2 3 4 5 6 7 8; do simulate "area$a" $((100 + a)) 2 0 "2026_01_0$a"; done
-simulate val 109 0 2 2026_01_09
-simulate cal 110 0 4 2026_01_10
-for n in 11 12; do simulate "t$n" "1$n" 0 3 "2026_01_$n"; done
-for n in 13 14; do simulate "c$n" "1$n" 0 3 "2026_01_$n"; done
+# Training: 2,400 frames at FRAMES=150 (80 % of them; test1 holds the rest out in blocks). KITTI
+# 08 starts at frame 300: its ground truth climbs ~9 m over its first ~275 frames, which the
+# simulated terrain cannot follow, and the camera would see the ground from below.
+simulate area1 7 00 0 6 0 2026_01_01 0
+simulate area2 102 00 2000 2 0 2026_01_02 40
+simulate area3 103 01 100 2 0 2026_01_03 -70
+simulate area4 104 03 0 2 0 2026_01_04 110
+simulate area5 105 05 0 2 0 2026_01_05 -150
+simulate area6 106 05 1500 2 0 2026_01_06 20
+simulate area7 107 08 300 2 0 2026_01_07 -30
+simulate area8 108 08 2500 2 0 2026_01_08 160
+# Calibration (val + cal): trajectories 04 and 06.
+simulate val 109 06 0 0 2 2026_01_09 -100
+simulate cal 110 06 300 0 4 2026_01_10 60
+simulate c13 113 04 0 0 1 2026_01_13 -10
+simulate c14 114 06 900 0 1 2026_01_14 135
+# Cross-area test: trajectories 02, 07, 09 and 10.
+simulate t11 111 02 0 0 3 2026_01_11 75
+simulate t12 112 07 0 0 3 2026_01_12 -120
+simulate t15 115 09 0 0 2 2026_01_15 10
+simulate t16 116 10 0 0 2 2026_01_16 -45
 
 rm -rf "$out/merged"
-bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts/area1" "$parts"/area{2..8} \
-  "$parts/val=test2:val" "$parts/cal=test2:cal" "$parts/t11" "$parts/t12" \
-  "$parts/c13=test2:cal" "$parts/c14=test2:cal"
+bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..8} \
+  "$parts/val=test2:val" "$parts/cal=test2:cal" "$parts/c13=test2:cal" "$parts/c14=test2:cal" \
+  "$parts/t11" "$parts/t12" "$parts/t15" "$parts/t16"
 cat "$out/merged/val_files.txt" "$out/merged/cal_files.txt" > "$out/merged/calib_files.txt"
 echo "cross_view_data: $out/merged"

@@ -121,13 +121,9 @@ PointCloud scanLidar(const World& world, const Pose3& map_from_velodyne, const L
   }
   for (std::size_t i = 0; i < rays; ++i) {
     if (ranges[i] <= 0.0f) continue;
-    if (moving) {
-      const Pose3& firing = column_pose[i % steps];
-      cloud.points.push_back(
-          (firing * (double(ranges[i]) * local[i].cast<double>())).cast<float>());
-    } else {
-      cloud.points.push_back(ranges[i] * local[i]);
-    }
+    // The sensor reports range and direction in its own frame at the moment of firing, as an
+    // HDL-64E does: a moving car's sweep is distorted, and undoing that is the odometry's job.
+    cloud.points.push_back(ranges[i] * local[i]);
     cloud.reflectance.push_back(reflectance[i]);
     if (truth) {
       truth->materials.push_back(materials[i]);

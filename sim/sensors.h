@@ -37,8 +37,9 @@ struct LidarTruth {
 // starting behind the car; a firing at sweep fraction f in [0, 1) leaves from
 // map_from_velodyne * Exp((f - 0.5) * sweep_motion), so a moving car gets KITTI's motion
 // distortion (sweep_motion: the SE(3) tangent (rho, phi) of one sweep's motion in the sensor
-// frame; zero for a still scan). Points are in the mid-sweep sensor frame, reflectance by
-// material and incidence. `noise_key` seeds the per-ray noise (same key, same scan).
+// frame; zero for a still scan). Each point is in the sensor frame of its own firing, as the
+// sensor reports it (a moving sweep is distorted; frontend/odometry/deskew.h undoes that),
+// reflectance by material and incidence. `noise_key` seeds the per-ray noise (same key, same scan).
 PointCloud scanLidar(const World& world, const Pose3& map_from_velodyne, const LidarConfig& config,
                      std::uint64_t noise_key, LidarTruth* truth = nullptr,
                      const Vector6d& sweep_motion = Vector6d::Zero());

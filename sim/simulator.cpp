@@ -171,11 +171,12 @@ SimulationSummary simulate(const Trajectory& camera_trajectory, const std::vecto
                                  : std::uniform_real_distribution<double>(-M_PI, M_PI)(heading_rng);
       const DrivePath path =
           drivePathFromKitti(camera_trajectory, times, start, config.frames, heading, rig);
-      // The world reaches at least half a satellite tile beyond the drive, so every tile is
-      // covered.
+      // The world reaches at least half a satellite tile and start_reach_m beyond the drive, so
+      // every tile, around the truth or a perturbed start, is covered.
       GroundMapConfig ground = config.ground;
       ground.margin =
-          std::max(ground.margin, 0.5 * config.tile_size * config.satellite_metres_per_pixel + 5.0);
+          std::max(ground.margin, 0.5 * config.tile_size * config.satellite_metres_per_pixel +
+                                      config.start_reach_m + 5.0);
       const World world(path, style, layout_seed, ground);
 
       // The satellite orthophoto covering the drive, as a GeoTIFF, then tiles cut from it.

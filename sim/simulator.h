@@ -43,6 +43,10 @@ struct SimulationConfig {
   GroundMapConfig ground;
   double satellite_metres_per_pixel = cross_view::metresPerPixel();
   int tile_size = cross_view::kTileSize;
+  // How far from the truth a tile's centre may lie and still be cut from the drive's GeoTIFF:
+  // the around-start protocol cuts tiles around starts up to +-20 m off on each axis (28.3 m
+  // diagonally), so the world reaches this much further than half a tile beyond the drive.
+  double start_reach_m = 30.0;
   // The terrain model written beside the orthophoto (satellite/<drive>_dem.tif): what a user's
   // DEM/DTM is, with a smooth error of its own (value noise on a 25 m lattice, 1 sigma).
   double dem_metres_per_pixel = 1.0;

@@ -37,6 +37,11 @@ void ProgressBar::advance(std::size_t steps) {
   draw(false);
 }
 
+void ProgressBar::resumeAt(std::size_t done) {
+  done_ = resumed_at_ = std::min(total_, done);
+  draw(false);
+}
+
 void ProgressBar::setStatus(std::string status) {
   status_ = std::move(status);
 }
@@ -50,12 +55,13 @@ void ProgressBar::finish() {
 
 std::string ProgressBar::format(const std::string& label, std::size_t done, std::size_t total,
                                 const std::string& unit, double elapsed_s,
-                                const std::string& status, int width) {
+                                const std::string& status, int width, std::size_t resumed_at) {
   const double fraction = total ? double(done) / double(total) : 1.0;
   const int filled = static_cast<int>(fraction * width);
   std::string bar(filled, '=');
   if (filled < width) bar += '>' + std::string(width - filled - 1, ' ');
-  const double rate = elapsed_s > 0 ? done / elapsed_s : 0.0;
+  const std::size_t counted = done > resumed_at ? done - resumed_at : 0;
+  const double rate = elapsed_s > 0 ? double(counted) / elapsed_s : 0.0;
   const double eta = rate > 0 ? (total - done) / rate : -1.0;
   std::string line = fmt::format("{} {:>{}}/{} [{}] {:.1f} {}/s elapsed {} ETA {}", label, done,
                                  std::to_string(total).size(), total, bar, rate, unit,
@@ -69,14 +75,16 @@ void ProgressBar::draw(bool force) {
   const int decile = total_ ? static_cast<int>(10 * done_ / total_) : 10;
   if (interactive_) {
     if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    std::fprintf(stderr, "\r%s\033[K",
-                 format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());
+    std::fprintf(
+        stderr, "\r%s\033[K",
+        format(label_, done_, total_, unit_, elapsedSeconds(), status_, 30, resumed_at_).c_str());
   } else {
     const bool minute = now - last_draw_ >= std::chrono::seconds(60);
     if (!force && decile == last_decile_ && !minute) return;
     if (done_ == last_drawn_) return;
-    std::fprintf(stderr, "%s\n",
-                 format(label_, done_, total_, unit_, elapsedSeconds(), status_).c_str());
+    std::fprintf(
+        stderr, "%s\n",
+        format(label_, done_, total_, unit_, elapsedSeconds(), status_, 30, resumed_at_).c_str());
   }
   std::fflush(stderr);
   last_draw_ = now;

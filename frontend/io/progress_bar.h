@@ -19,6 +19,9 @@ class ProgressBar {
   ~ProgressBar();
 
   void advance(std::size_t steps = 1);
+  // Work finished before this process (a resumed run): shown in the count, kept out of the rate
+  // and the ETA, which are this process's own.
+  void resumeAt(std::size_t done);
   // Extra text shown after the rate, e.g. "loss 0.231".
   void setStatus(std::string status);
   void finish();
@@ -26,15 +29,16 @@ class ProgressBar {
   std::size_t done() const { return done_; }
   double elapsedSeconds() const;
   // Pure formatting, exposed for tests: "label  42/100 [=====>    ] 12.3 frames/s ETA 0:05".
+  // The rate counts the work after `resumed_at`.
   static std::string format(const std::string& label, std::size_t done, std::size_t total,
                             const std::string& unit, double elapsed_s, const std::string& status,
-                            int width = 30);
+                            int width = 30, std::size_t resumed_at = 0);
 
  private:
   void draw(bool force);
 
   std::string label_, unit_, status_;
-  std::size_t total_, done_ = 0;
+  std::size_t total_, done_ = 0, resumed_at_ = 0;
   std::chrono::steady_clock::time_point start_, last_draw_;
   bool interactive_;
   bool finished_ = false;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "frontend/io/atomic_file.h"
 #include "frontend/io/data_error.h"
@@ -72,21 +73,53 @@ Eigen::Vector2d SatelliteMap::bottomRight() const {
   return top_left_ + Eigen::Vector2d(width_ * metres_per_pixel_, -height_ * metres_per_pixel_);
 }
 
-Eigen::Vector2d SatelliteMap::rasterPixelOf(const Eigen::Vector2d& p) const {
-  return {(p.x() - top_left_.x()) / metres_per_pixel_ - 0.5,
-          (top_left_.y() - p.y()) / metres_per_pixel_ - 0.5};
+namespace {
+// Raster pixel of a tile's pixel (0, 0): the tile's centre point sits at its (width/2, height/2).
+Eigen::Vector2d firstPixel(const OrthophotoPatch& raster, const Eigen::Vector2d& centre, int width,
+                           int height) {
+  return raster.pixelOf(centre) - Eigen::Vector2d(width / 2.0, height / 2.0);
+}
+}  // namespace
+
+bool OrthophotoPatch::covers(const Eigen::Vector2d& centre, int width, int height) const {
+  if (width <= 0 || height <= 0 || !centre.allFinite() || image.empty()) return false;
+  // A patch read for exactly this tile has its first pixel at 0 up to rounding (top_left is
+  // computed), which must not count as outside; warpAffine's 1/32 px weights never see it.
+  constexpr double kRounding = 1e-6;
+  const Eigen::Vector2d first = firstPixel(*this, centre, width, height);
+  const double x0 = std::floor(first.x() + kRounding), y0 = std::floor(first.y() + kRounding);
+  return x0 >= 0 && y0 >= 0 && x0 + width + 1 <= image.cols && y0 + height + 1 <= image.rows;
+}
+
+SatelliteTile OrthophotoPatch::tileAround(const Eigen::Vector2d& centre, int width,
+                                          int height) const {
+  if (!covers(centre, width, height)) {
+    throw std::out_of_range(
+        fmt::format("OrthophotoPatch: a {}x{} tile at ({:.2f}, {:.2f}) m "
+                    "reaches outside the {}x{} px patch",
+                    width, height, centre.x(), centre.y(), image.cols, image.rows));
+  }
+  // Tile pixel (u, v) samples patch pixel first + (u, v). warpAffine's fixed-point weights depend
+  // only on the sub-pixel part, so any patch holding the window gives the same bytes.
+  const Eigen::Vector2d first = firstPixel(*this, centre, width, height);
+  const cv::Matx23d shift(1, 0, first.x(), 0, 1, first.y());
+  SatelliteTile tile;
+  cv::warpAffine(image, tile.image, shift, cv::Size(width, height),
+                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  tile.centre = centre;
+  tile.metres_per_pixel = metres_per_pixel;
+  return tile;
 }
 
 bool SatelliteMap::covers(const Eigen::Vector2d& centre, int width, int height) const {
   if (width <= 0 || height <= 0 || !centre.allFinite()) return false;
-  // Raster pixel of the tile's pixel (0, 0); bilinear needs one more pixel on the far side.
-  const Eigen::Vector2d first = rasterPixelOf(centre) - Eigen::Vector2d(width / 2.0, height / 2.0) +
-                                Eigen::Vector2d(0.0, 0.0);
+  const Eigen::Vector2d first = firstPixel(geometry(), centre, width, height);
   const double x0 = std::floor(first.x()), y0 = std::floor(first.y());
   return x0 >= 0 && y0 >= 0 && x0 + width + 1 <= width_ && y0 + height + 1 <= height_;
 }
 
-SatelliteTile SatelliteMap::tileAround(const Eigen::Vector2d& centre, int width, int height) const {
+OrthophotoPatch SatelliteMap::patchAround(const Eigen::Vector2d& centre, int width,
+                                          int height) const {
   if (!covers(centre, width, height)) {
     const Eigen::Vector2d br = bottomRight();
     throw DataError(
@@ -98,9 +131,7 @@ SatelliteTile SatelliteMap::tileAround(const Eigen::Vector2d& centre, int width,
             top_left_.x(), br.x(), br.y(), top_left_.y()),
         "one reaching outside it");
   }
-  // Tile pixel (u, v) sits at raster pixel first + (u, v): read the covering window once, then
-  // shift it by the sub-pixel remainder.
-  const Eigen::Vector2d first = rasterPixelOf(centre) - Eigen::Vector2d(width / 2.0, height / 2.0);
+  const Eigen::Vector2d first = firstPixel(geometry(), centre, width, height);
   const int x0 = static_cast<int>(std::floor(first.x())),
             y0 = static_cast<int>(std::floor(first.y()));
   const int window_w = width + 1, window_h = height + 1;
@@ -115,13 +146,11 @@ SatelliteTile SatelliteMap::tileAround(const Eigen::Vector2d& centre, int width,
                     "a readable raster", lastGdalError());
   }
   if (bands_ == 1) cv::cvtColor(window, window, cv::COLOR_GRAY2BGR);
-  const cv::Matx23d shift(1, 0, first.x() - x0, 0, 1, first.y() - y0);
-  SatelliteTile tile;
-  cv::warpAffine(window, tile.image, shift, cv::Size(width, height),
-                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-  tile.centre = centre;
-  tile.metres_per_pixel = metres_per_pixel_;
-  return tile;
+  return {window, top_left_ + metres_per_pixel_ * Eigen::Vector2d(x0, -y0), metres_per_pixel_};
+}
+
+SatelliteTile SatelliteMap::tileAround(const Eigen::Vector2d& centre, int width, int height) const {
+  return patchAround(centre, width, height).tileAround(centre, width, height);
 }
 
 cv::Mat SatelliteMap::image() const {

@@ -42,6 +42,10 @@ class SatelliteMap {
   // map's extent).
   SatelliteTile tileAround(const Eigen::Vector2d& centre, int width, int height) const;
   bool covers(const Eigen::Vector2d& centre, int width, int height) const;
+  // The raster-aligned window under a width x height tile centred at `centre`, one pixel wider
+  // for bilinear sampling; its tileAround(centre, width, height) is this map's. A window that
+  // reaches outside the raster is the same DataError as tileAround's.
+  OrthophotoPatch patchAround(const Eigen::Vector2d& centre, int width, int height) const;
   // The whole raster, 8-bit BGR (pixel (0, 0) at topLeft()).
   cv::Mat image() const;
 
@@ -55,8 +59,8 @@ class SatelliteMap {
 
  private:
   SatelliteMap() = default;
-  // Continuous pixel-index coordinates (pixel centres at integers) of a map point.
-  Eigen::Vector2d rasterPixelOf(const Eigen::Vector2d& map_point) const;
+  // The raster's geometry without its pixels: pixelOf gives raster pixel-index coordinates.
+  OrthophotoPatch geometry() const { return {cv::Mat(), top_left_, metres_per_pixel_}; }
 
   std::filesystem::path path_;
   std::unique_ptr<GDALDataset, void (*)(GDALDataset*)> dataset_{nullptr, nullptr};

@@ -26,4 +26,26 @@ struct SatelliteTile {
   }
 };
 
+// A raster-aligned piece of a north-up orthophoto: pixel (0, 0)'s top-left corner lies at map
+// point `top_left`, pixel centres at integers. SatelliteMap::tileAround cuts through one, and a
+// training loop keeps one per frame to cut tiles around many starting poses without going back to
+// the file; both cut with tileAround below, so a tile is the same bytes either way.
+struct OrthophotoPatch {
+  cv::Mat image;  // 8-bit BGR
+  Eigen::Vector2d top_left = Eigen::Vector2d::Zero();
+  double metres_per_pixel = 0.2;
+
+  // Continuous pixel-index coordinates of a map point.
+  Eigen::Vector2d pixelOf(const Eigen::Vector2d& map_point) const {
+    return {(map_point.x() - top_left.x()) / metres_per_pixel - 0.5,
+            (top_left.y() - map_point.y()) / metres_per_pixel - 0.5};
+  }
+  // Whether a width x height tile centred at `centre` (map frame) lies inside, with the one more
+  // pixel on the far side that bilinear sampling reads.
+  bool covers(const Eigen::Vector2d& centre, int width, int height) const;
+  // That tile, bilinear; one that does not lie inside is std::out_of_range (callers that can name
+  // a file check covers() first).
+  SatelliteTile tileAround(const Eigen::Vector2d& centre, int width, int height) const;
+};
+
 }  // namespace pidloc

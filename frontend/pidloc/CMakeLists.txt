@@ -6,6 +6,7 @@ pidloc_add_component(pidloc
   SOURCES
     frame_loader.cpp
     localization_metrics.cpp
+    refinement.cpp
     localizer.cpp
     pidloc_config.cpp
     trainer.cpp

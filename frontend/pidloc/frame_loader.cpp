@@ -10,10 +10,12 @@
 #include <random>
 
 #include "frontend/io/data_error.h"
+#include "frontend/io/geodesy.h"
 #include "frontend/io/image.h"
 #include "frontend/io/kitti_calibration.h"
 #include "frontend/io/oxts.h"
 #include "frontend/io/point_cloud.h"
+#include "frontend/io/satellite_map.h"
 
 namespace pidloc {
 namespace fs = std::filesystem;
@@ -228,17 +230,52 @@ Pose2 splitOffset(const SplitEntry& e, const PidlocDataConfig& c) {
           e.theta.value_or(0.0) * c.shift_yaw_deg * M_PI / 180.0};
 }
 
+struct CrossViewFrames::DriveMap {
+  SatelliteMap map;
+  LocalEnuFrame enu;
+};
+
+const CrossViewFrames::DriveMap& CrossViewFrames::driveMap(const std::string& drive) const {
+  auto it = maps_.find(drive);
+  if (it != maps_.end()) return *it->second;
+  const fs::path path = root_ / "satellite" / (drive + ".tif");
+  if (!fs::exists(path)) {
+    throw DataError(path.string(), "",
+                    "the drive's satellite GeoTIFF, from which data.tiles: around-start cuts "
+                    "tiles around the starting pose (a layout with only satmap/ tiles needs "
+                    "data.tiles: ground-truth, or `pidloc eval --tiles ground-truth`)",
+                    "no such file");
+  }
+  SatelliteMap map = SatelliteMap::open(path);
+  if (!map.origin()) {
+    throw DataError(path.string(), "metadata PIDLOC_ORIGIN_LAT/_LON/_ALT",
+                    "the map's geodetic origin, to place the OXTS poses in it", "none");
+  }
+  if (std::abs(map.metresPerPixel() / config_.tile_metres_per_pixel - 1.0) > 0.01) {
+    throw DataError(
+        path.string(), "pixel size",
+        fmt::format("data.tile_metres_per_pixel = {:.5f} m", config_.tile_metres_per_pixel),
+        fmt::format("{:.5f} m", map.metresPerPixel()));
+  }
+  const GeodeticPoint origin = *map.origin();
+  auto entry = std::make_shared<DriveMap>(DriveMap{std::move(map), LocalEnuFrame(origin)});
+  return *maps_.emplace(drive, entry).first->second;
+}
+
 PidlocFrame CrossViewFrames::load(std::size_t i) const {
   return load(i, splitOffset(entries_.at(i), config_));
 }
 
 PidlocFrame CrossViewFrames::load(std::size_t i, const Pose2& offset) const {
+  return place(source(i, std::max(std::abs(offset.x), std::abs(offset.y))), offset);
+}
+
+FrameSource CrossViewFrames::source(std::size_t i, double margin_m) const {
   const SplitEntry& e = entries_.at(i);
   const Calibration& calib = calibration(e.date);
   const fs::path drive = layout_.rawDrive(e.date, e.drive);
   const cv::Mat ground = readImage(layout_.groundImage(e), calib.image_size);
-  const cv::Mat sat =
-      readImage(layout_.satelliteTile(e), cv::Size(config_.tile_size, config_.tile_size));
+  const bool around_start = config_.tiles == "around-start";
   const fs::path scan_path = drive / "velodyne_points" / "data" / (e.frame + ".bin");
   const PointCloud scan = readVelodyneScan(scan_path);
   const OxtsPacket oxts = readOxtsPacket(drive / "oxts" / "data" / (e.frame + ".txt"));
@@ -246,11 +283,56 @@ PidlocFrame CrossViewFrames::load(std::size_t i, const Pose2& offset) const {
       transformPoints(scan, calib.camera_to_velo.inverse());
   std::uint64_t seed = 1469598103934665603ULL;
   for (unsigned char ch : e.name()) seed = (seed ^ ch) * 1099511628211ULL;
-  PidlocFrame f = makeFrame(config_, ground, sat, cam_points, calib.K, calib.camera_to_imu,
-                            config_.tile_metres_per_pixel, scan_path.string(), seed);
-  f.name = e.name();
-  f.ground_truth = Pose2{0.0, 0.0, wrapAngle(oxts.yaw)};
-  f.initial = Pose2{offset.x, offset.y, wrapAngle(oxts.yaw + offset.yaw)};
+  FrameSource s;
+  cv::Mat tile;
+  if (around_start) {
+    const DriveMap& m = driveMap(e.drive);
+    const Pose3 imu = m.enu.poseOf(oxts);
+    const Eigen::Matrix3d& r = imu.linear();
+    s.truth_in_map =
+        Pose2{imu.translation().x(), imu.translation().y(), std::atan2(r(1, 0), r(0, 0))};
+    // Every tile centred within margin_m of the truth, rounded out to whole pixels.
+    const int grow = 2 * int(std::ceil(margin_m / m.map.metresPerPixel())) + 2;
+    s.patch = m.map.patchAround(imu.translation().head<2>(), config_.tile_size + grow,
+                                config_.tile_size + grow);
+    s.map_path = m.map.path().string();
+    // makeFrame needs a tile of the right size; place() puts the real one in.
+    tile = cv::Mat(config_.tile_size, config_.tile_size, CV_8UC3, cv::Scalar::all(0));
+  } else {
+    tile = readImage(layout_.satelliteTile(e), cv::Size(config_.tile_size, config_.tile_size));
+  }
+  s.frame = makeFrame(config_, ground, tile, cam_points, calib.K, calib.camera_to_imu,
+                      config_.tile_metres_per_pixel, scan_path.string(), seed);
+  s.frame.name = e.name();
+  if (around_start) {
+    s.frame.satellite = cv::Mat();
+    s.frame.ground_truth = s.truth_in_map;
+  } else {
+    s.frame.ground_truth = Pose2{0.0, 0.0, wrapAngle(oxts.yaw)};
+  }
+  return s;
+}
+
+PidlocFrame CrossViewFrames::place(const FrameSource& s, const Pose2& offset) const {
+  PidlocFrame f = s.frame;
+  if (config_.tiles == "ground-truth") {
+    f.initial = Pose2{f.ground_truth.x + offset.x, f.ground_truth.y + offset.y,
+                      wrapAngle(f.ground_truth.yaw + offset.yaw)};
+    return f;
+  }
+  // The tile frame's origin is the start: the truth sits at minus the perturbation.
+  const Eigen::Vector2d start(s.truth_in_map.x + offset.x, s.truth_in_map.y + offset.y);
+  if (!s.patch.covers(start, config_.tile_size, config_.tile_size)) {
+    throw DataError(s.map_path,
+                    fmt::format("frame {}, start ({:.2f}, {:.2f}) m", f.name, start.x(), start.y()),
+                    "a starting pose whose tile lies inside the map piece loaded for the frame",
+                    fmt::format("an offset of ({:.2f}, {:.2f}) m", offset.x, offset.y));
+  }
+  const SatelliteTile tile = s.patch.tileAround(start, config_.tile_size, config_.tile_size);
+  f.satellite =
+      normaliseImage(tile.image, cv::Size(config_.satellite_size, config_.satellite_size));
+  f.ground_truth = Pose2{-offset.x, -offset.y, wrapAngle(s.truth_in_map.yaw)};
+  f.initial = Pose2{0.0, 0.0, wrapAngle(s.truth_in_map.yaw + offset.yaw)};
   return f;
 }
 

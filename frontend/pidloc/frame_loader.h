@@ -4,8 +4,15 @@
 // the ground-truth pose and an initial pose. No LibTorch: the network converts frames itself.
 //
 // Pose convention: p = (x, y, yaw) is the vehicle (IMU) pose in the tile frame, East-North
-// metres from the tile centre, yaw counter-clockwise from East. The tile is centred on the
-// frame's IMU position, so the ground truth is (0, 0, yaw_oxts).
+// metres from the tile centre, yaw counter-clockwise from East. Where the tile is centred is the
+// protocol (data.tiles):
+//  - around-start (default): the tile is cut from the drive's GeoTIFF (satellite/<drive>.tif)
+//    around the perturbed starting pose, as `pidloc run` cuts it around its prediction. The
+//    initial pose is (0, 0, yaw_start) and the ground truth lies wherever the perturbation put
+//    it; nothing in the input marks where the answer is.
+//  - ground-truth: the layout's satmap/ tile, centred on the frame's IMU position, so the ground
+//    truth is (0, 0, yaw_oxts) and the initial pose is the perturbation. A network trained this
+//    way learns that the answer is at the centre (PIDLoc, Sec. 4); comparison only.
 //
 // Points: the scan is moved to the rectified camera-2 frame; points in front of the camera
 // (data.min_depth..max_depth) that project inside the image are kept. None in view is a
@@ -24,6 +31,7 @@
 
 #include "frontend/io/cross_view.h"
 #include "frontend/io/point_cloud.h"
+#include "frontend/io/satellite_tile.h"
 #include "frontend/pidloc/pidloc_config.h"
 #include "geometry/pose.h"
 
@@ -73,6 +81,16 @@ PidlocFrame makeFrame(const PidlocDataConfig& config, const cv::Mat& ground_bgr,
                       double metres_per_pixel, const std::string& source,
                       std::uint64_t sample_seed);
 
+// A frame before its starting pose is drawn: images, points and the truth, and under the
+// around-start protocol the piece of the drive's map from which every tile within `margin_m` of
+// the truth can be cut. The trainer keeps these and draws a new start for every sample.
+struct FrameSource {
+  PidlocFrame frame;      // satellite filled only under ground-truth tiles
+  Pose2 truth_in_map;     // around-start: the IMU pose in the map frame
+  OrthophotoPatch patch;  // around-start: the map around the truth
+  std::string map_path;   // names the map in errors
+};
+
 class CrossViewFrames {
  public:
   // Reads `<root>/<split>_files.txt`. Calibration is read once per date.
@@ -85,16 +103,23 @@ class CrossViewFrames {
   // `initial_offset` (x, y metres, yaw radians) added to the ground truth.
   PidlocFrame load(std::size_t i) const;
   PidlocFrame load(std::size_t i, const Pose2& initial_offset) const;
+  // Frame i without a start: its patch holds every tile centred within margin_m (each axis) of
+  // the truth. place() then makes the frame for one perturbation; load() is place(source()).
+  FrameSource source(std::size_t i, double margin_m) const;
+  PidlocFrame place(const FrameSource& source, const Pose2& initial_offset) const;
 
  private:
   struct Calibration;
+  struct DriveMap;
   const Calibration& calibration(const std::string& date) const;
+  const DriveMap& driveMap(const std::string& drive) const;
 
   std::filesystem::path root_;
   CrossViewLayout layout_;
   std::vector<SplitEntry> entries_;
   PidlocDataConfig config_;
   mutable std::map<std::string, std::shared_ptr<Calibration>> calibrations_;
+  mutable std::map<std::string, std::shared_ptr<DriveMap>> maps_;
 };
 
 // The split line's perturbation in metres and radians: (shift_x * sx, shift_y * sy, theta * syaw).

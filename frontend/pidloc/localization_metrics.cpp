@@ -14,7 +14,8 @@ constexpr double kChiSquare3Dof95 = 7.814727903251178;  // chi-square quantile, 
 }  // namespace
 
 FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
-                      const std::optional<Eigen::Matrix3d>& covariance) {
+                      const std::optional<Eigen::Matrix3d>& covariance,
+                      const std::optional<Pose2>& start) {
   FrameError e;
   const Eigen::Vector2d d(est.x - truth.x, est.y - truth.y);
   e.position_m = d.norm();
@@ -27,6 +28,14 @@ FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
     const Eigen::Vector3d r(d.x(), d.y(), wrapAngle(est.yaw - truth.yaw));
     e.nees = r.dot(covariance->ldlt().solve(r));
     e.inside_95 = *e.nees <= kChiSquare3Dof95;
+  }
+  if (start) {
+    RefinementSample r;
+    r.start_error = Eigen::Vector2d(start->x - truth.x, start->y - truth.y);
+    r.final_error = d;
+    r.start_yaw_deg = std::abs(wrapAngle(start->yaw - truth.yaw)) * 180.0 / M_PI;
+    r.final_yaw_deg = e.yaw_deg;
+    e.refinement = r;
   }
   return e;
 }
@@ -52,11 +61,20 @@ double recall(const std::vector<double>& errors, double limit) {
 }
 
 std::string frameErrorsCsv(const std::vector<FrameError>& errors) {
-  std::string csv = "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees\n";
+  std::string csv =
+      "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
+      "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m\n";
   for (const FrameError& e : errors) {
-    csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}\n", e.position_m, e.lateral_m,
+    csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}", e.position_m, e.lateral_m,
                        e.longitudinal_m, e.yaw_deg, e.latency_ms,
                        e.nees ? fmt::format("{:.6f}", *e.nees) : std::string());
+    if (const auto& r = e.refinement) {
+      csv += fmt::format(",{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", r->start_error.norm(),
+                         r->start_yaw_deg, r->final_error.x(), r->final_error.y(),
+                         r->start_error.x(), r->start_error.y());
+    } else {
+      csv += ",,,,,,\n";
+    }
   }
   return csv;
 }
@@ -66,6 +84,7 @@ LocalizationMetrics summarize(const std::vector<FrameError>& errors) {
   std::vector<double> pos, lat, lon, yaw, ms, nees;
   std::size_t inside = 0;
   bool all_cov = true;
+  std::vector<RefinementSample> starts;
   for (const FrameError& e : errors) {
     pos.push_back(e.position_m);
     lat.push_back(e.lateral_m);
@@ -78,6 +97,7 @@ LocalizationMetrics summarize(const std::vector<FrameError>& errors) {
     } else {
       all_cov = false;
     }
+    if (e.refinement) starts.push_back(*e.refinement);
   }
   LocalizationMetrics m;
   m.samples = errors.size();
@@ -96,6 +116,7 @@ LocalizationMetrics summarize(const std::vector<FrameError>& errors) {
     m.nees_mean = mean(nees);
     m.coverage_95 = double(inside) / double(errors.size());
   }
+  if (starts.size() == errors.size()) m.refinement = refinement(starts);
   return m;
 }
 
@@ -110,6 +131,7 @@ std::string toJson(const LocalizationMetrics& m) {
   j["latency_ms"] = {{"median", m.latency_median_ms}};
   if (m.nees_mean) j["nees_mean"] = *m.nees_mean;
   if (m.coverage_95) j["coverage_95"] = *m.coverage_95;
+  if (m.refinement) j["refinement"] = nlohmann::json::parse(refinementJson(*m.refinement));
   return j.dump(2) + "\n";
 }
 

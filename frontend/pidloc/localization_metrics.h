@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "frontend/pidloc/refinement.h"
 #include "geometry/pose.h"
 
 namespace pidloc {
@@ -19,10 +20,13 @@ struct FrameError {
   double latency_ms = 0;
   std::optional<double> nees;     // with a covariance only
   std::optional<bool> inside_95;  // NEES below the 95 % chi-square bound (3 DoF)
+  // With the pose the estimate started from: both errors, for the refinement figures.
+  std::optional<RefinementSample> refinement;
 };
 
 FrameError frameError(const Pose2& estimate, const Pose2& truth, double latency_ms,
-                      const std::optional<Eigen::Matrix3d>& covariance = std::nullopt);
+                      const std::optional<Eigen::Matrix3d>& covariance = std::nullopt,
+                      const std::optional<Pose2>& start = std::nullopt);
 
 struct LocalizationMetrics {
   std::size_t samples = 0;
@@ -33,6 +37,7 @@ struct LocalizationMetrics {
   double yaw_recall_1deg = 0, yaw_recall_5deg = 0;
   double latency_median_ms = 0;
   std::optional<double> nees_mean, coverage_95;  // only when every frame has a covariance
+  std::optional<Refinement> refinement;          // only when every frame has its start
 };
 
 LocalizationMetrics summarize(const std::vector<FrameError>& errors);
@@ -43,7 +48,8 @@ LocalizationMetrics summarize(const std::vector<FrameError>& errors);
 double recall(const std::vector<double>& errors, double limit);
 
 // One frame per line, for plots and per-frame analysis: position_m, lateral_m,
-// longitudinal_m, yaw_deg, latency_ms, nees (empty without a covariance).
+// longitudinal_m, yaw_deg, latency_ms, nees (empty without a covariance), then with the start:
+// start_position_m, start_yaw_deg, error_x_m, error_y_m, start_error_x_m, start_error_y_m.
 std::string frameErrorsCsv(const std::vector<FrameError>& errors);
 
 // Covariance calibration: the scalar s for which Sigma' = s Sigma gives a mean NEES equal to the
@@ -54,7 +60,8 @@ std::string frameErrorsCsv(const std::vector<FrameError>& errors);
 double meanMatchingCovarianceScale(const std::vector<FrameError>& errors);
 // The same frames as if every covariance had been multiplied by `scale`.
 std::vector<FrameError> withCovarianceScaled(std::vector<FrameError> errors, double scale);
-// Keys exactly as shared/DESIGN.md `eval`; covariance keys only when present.
+// Keys exactly as shared/DESIGN.md `eval`; covariance keys only when present; "refinement"
+// (refinement.h) when every frame has its start.
 std::string toJson(const LocalizationMetrics& metrics);
 
 }  // namespace pidloc

@@ -49,16 +49,17 @@ std::string PidlocConfig::describeArchitecture() const {
   const PidlocDataConfig& d = data;
   const PidlocNetworkConfig& n = network;
   return fmt::format(
-      "ground={}x{} sat={} tile={}@{:.6g} points={} order={} shift={:.6g},{:.6g},{:.6g} | "
-      "encoder={} widths={} convs={} dims={} norm={} branches={} head={} pe={} iters={} "
-      "scale={} detach={} frame={} hc={} phi={} pe_dims={} psi={} i={:.6g},{},{},{},{} d={}",
-      d.ground_width, d.ground_height, d.satellite_size, d.tile_size, d.tile_metres_per_pixel,
-      d.num_points, d.point_order, d.shift_x_m, d.shift_y_m, d.shift_yaw_deg, n.encoder,
-      join(n.encoder_widths), join(n.encoder_convs), join(n.feature_dims), n.normalize_features,
-      n.branches, n.pose_head, n.positional_encoding, n.iterations, join(n.level_scale),
-      n.detach_between_levels, n.update_frame, n.head_channels, join(n.point_mlp), join(n.pe_dims),
-      join(n.psi_dims), n.i_radius_fraction, n.i_samples_per_side, n.i_layout, n.i_yaw,
-      n.i_scale_with_level, n.d_mode) +
+             "ground={}x{} sat={} tile={}@{:.6g} points={} order={} shift={:.6g},{:.6g},{:.6g} | "
+             "encoder={} widths={} convs={} dims={} norm={} branches={} head={} pe={} iters={} "
+             "scale={} detach={} frame={} hc={} phi={} pe_dims={} psi={} i={:.6g},{},{},{},{} d={}",
+             d.ground_width, d.ground_height, d.satellite_size, d.tile_size,
+             d.tile_metres_per_pixel, d.num_points, d.point_order, d.shift_x_m, d.shift_y_m,
+             d.shift_yaw_deg, n.encoder, join(n.encoder_widths), join(n.encoder_convs),
+             join(n.feature_dims), n.normalize_features, n.branches, n.pose_head,
+             n.positional_encoding, n.iterations, join(n.level_scale), n.detach_between_levels,
+             n.update_frame, n.head_channels, join(n.point_mlp), join(n.pe_dims), join(n.psi_dims),
+             n.i_radius_fraction, n.i_samples_per_side, n.i_layout, n.i_yaw, n.i_scale_with_level,
+             n.d_mode) +
          // Appended only when present, so checkpoints made before the head keep their fingerprint.
          (n.covariance_head == "none" ? std::string() : " cov=" + n.covariance_head);
 }
@@ -91,6 +92,7 @@ PidlocConfig parsePidlocConfig(const std::string& text, const std::string& sourc
   d.shift_x_m = data.number("shift_x_m", d.shift_x_m, 0.1, 500.0);
   d.shift_y_m = data.number("shift_y_m", d.shift_y_m, 0.1, 500.0);
   d.shift_yaw_deg = data.number("shift_yaw_deg", d.shift_yaw_deg, 0.1, 180.0);
+  d.tiles = data.text("tiles", d.tiles, {"around-start", "ground-truth"});
 
   ConfigSection net = root.section("network");
   PidlocNetworkConfig& n = c.network;

@@ -22,6 +22,13 @@ struct PidlocDataConfig {
   double min_depth = 1.0, max_depth = 80.0;    // metres along the camera axis
   std::string point_order = "azimuth";         // azimuth | random
   double shift_x_m = 20.0, shift_y_m = 20.0, shift_yaw_deg = 10.0;  // initial-pose noise
+  // Where a frame's satellite tile is centred (frame_loader.h); a protocol, not part of the
+  // network, so outside the fingerprint:
+  //   around-start  cut from the drive's GeoTIFF around the perturbed starting pose, as
+  //                 `pidloc run` cuts around its prediction (the default: no truth in the input);
+  //   ground-truth  the layout's satmap/ PNGs, centred on the true pose (the cross-view KITTI
+  //                 layout's tiles; for comparison with published numbers only).
+  std::string tiles = "around-start";
 };
 
 struct PidlocNetworkConfig {

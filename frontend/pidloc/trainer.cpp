@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <numeric>
@@ -79,14 +80,16 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
   std::ofstream log(out / "train_log.csv", std::ios::app);
   if (new_log) log << "step,epoch,loss,samples_per_s,elapsed_s\n";
   ProgressBar bar("train", std::size_t(total), "steps");
-  if (step > 0) bar.advance(std::size_t(std::min(step, total)));
+  if (step > 0) bar.resumeAt(std::size_t(std::min(step, total)));
   const auto start = std::chrono::steady_clock::now();
   long long samples = 0;
   double loss_sum = 0.0;
   int loss_count = 0;
   std::vector<std::size_t> order;
   long long order_epoch = -1;
-  std::vector<std::shared_ptr<PidlocFrame>> cache(frames.size());
+  std::vector<std::shared_ptr<FrameSource>> cache(frames.size());
+  const double max_shift = std::max(config.data.shift_x_m, config.data.shift_y_m);
+  std::vector<char> unusable(frames.size(), 0);
   while (step < total) {
     const long long epoch = step / steps_per_epoch, in_epoch = step % steps_per_epoch;
     if (epoch != order_epoch) {
@@ -95,19 +98,33 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
     }
     std::vector<PidlocFrame> batch_frames;
     for (int b = 0; b < t.batch_size; ++b) {
-      const std::size_t k = std::size_t(in_epoch * t.batch_size + b), index = order[k];
+      const std::size_t k = std::size_t(in_epoch * t.batch_size + b);
       const Pose2 offset = trainingOffset(config.data, t.seed, epoch, k);
+      // A frame that cannot be a sample (no LiDAR point in the camera's view, a start whose tile
+      // leaves the map) is named once and replaced by the next one in the epoch's order, so one
+      // bad frame does not end an hour of training; a split with no usable frame is an error.
       PidlocFrame f;
-      if (t.cache_frames) {
-        // A frame's points are drawn from a seed of its own, so a cached frame is the frame that
-        // loading it again would give; only the initial pose changes.
-        if (!cache[index])
-          cache[index] = std::make_shared<PidlocFrame>(frames.load(index, Pose2{}));
-        f = *cache[index];  // jitterColours writes new images, the cached ones stay
-        f.initial = Pose2{f.ground_truth.x + offset.x, f.ground_truth.y + offset.y,
-                          wrapAngle(f.ground_truth.yaw + offset.yaw)};
-      } else {
-        f = frames.load(index, offset);
+      for (std::size_t tried = 0;; ++tried) {
+        const std::size_t index = order[(k + tried) % order.size()];
+        if (unusable[index]) continue;
+        try {
+          if (t.cache_frames) {
+            // A frame's points are drawn from a seed of its own, so a cached source is the frame
+            // that loading it again would give; only the start, and the tile cut around it,
+            // change.
+            if (!cache[index])
+              cache[index] = std::make_shared<FrameSource>(frames.source(index, max_shift));
+            f = frames.place(*cache[index], offset);  // jitterColours writes new images
+          } else {
+            f = frames.load(index, offset);
+          }
+          break;
+        } catch (const DataError& e) {
+          unusable[index] = 1;
+          ++summary.skipped_frames;
+          spdlog::warn("training skips {}: {}", frames.entry(index).name(), e.what());
+          if (summary.skipped_frames == frames.size()) throw;
+        }
       }
       jitterColours(f, t.colour_jitter, mix(mix(t.seed, std::uint64_t(epoch) + 0xc01), k));
       batch_frames.push_back(std::move(f));
@@ -160,8 +177,11 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
 }
 
 std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer, const fs::path& root,
-                                             const std::string& split, std::size_t max_frames) {
-  const CrossViewFrames frames(root, split, localizer.config().data);
+                                             const std::string& split, std::size_t max_frames,
+                                             const std::string& tiles) {
+  PidlocDataConfig data = localizer.config().data;
+  if (!tiles.empty()) data.tiles = tiles;
+  const CrossViewFrames frames(root, split, data);
   const std::size_t n = max_frames > 0 ? std::min(max_frames, frames.size()) : frames.size();
   std::vector<FrameError> errors;
   ProgressBar bar("eval", n, "frames");
@@ -171,7 +191,7 @@ std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer, c
     const PidlocResult r = localizer.localize(f);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    errors.push_back(frameError(r.pose, f.ground_truth, ms, r.covariance));
+    errors.push_back(frameError(r.pose, f.ground_truth, ms, r.covariance, f.initial));
     bar.advance();
   }
   bar.finish();

@@ -21,6 +21,7 @@ struct TrainSummary {
   double last_loss = 0.0;
   double samples_per_second = 0.0;
   bool stopped_by_budget = false;
+  std::size_t skipped_frames = 0;    // frames that could not be a sample (named in the log)
   std::filesystem::path checkpoint;  // <out>/last.pt
 };
 
@@ -31,11 +32,12 @@ struct TrainSummary {
 // bar on stderr.
 TrainSummary trainPidloc(const PidlocConfig& config, bool resume);
 
-// Runs the localizer on every frame of `root`/<split>_files.txt with the split's perturbations.
+// Runs the localizer on every frame of `root`/<split>_files.txt with the split's perturbations,
+// with tiles cut as `tiles` says (data.tiles: around-start | ground-truth; empty: the model's).
 std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
                                              const std::filesystem::path& root,
-                                             const std::string& split,
-                                             std::size_t max_frames = 0);
+                                             const std::string& split, std::size_t max_frames = 0,
+                                             const std::string& tiles = "");
 LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer,
                                    const std::filesystem::path& root, const std::string& split,
                                    std::size_t max_frames = 0);

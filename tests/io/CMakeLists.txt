@@ -8,6 +8,7 @@ pidloc_add_test(test_io
     oxts_test.cpp
     point_cloud_test.cpp
     process_memory_test.cpp
+    progress_bar_test.cpp
     satellite_map_test.cpp
     elevation_map_test.cpp
     sequence_test.cpp

@@ -108,6 +108,27 @@ TEST_F(SatelliteMapTest, TileOutsideTheMapIsAnError) {
   EXPECT_TRUE(map.covers({0.0, 0.0}, 64, 64));
 }
 
+// A patch kept in memory cuts the same bytes as the map for every tile inside it: the trainer
+// cuts tiles around many starts from one patch per frame, and they must be the run's tiles.
+TEST_F(SatelliteMapTest, APatchCutsTheMapsOwnTilesAndKnowsItsEdges) {
+  const SatelliteMap map = SatelliteMap::open(path_);
+  const Eigen::Vector2d truth(3.37, -11.81);
+  const OrthophotoPatch patch = map.patchAround(truth, 100 + 42, 100 + 42);
+  EXPECT_EQ(patch.metres_per_pixel, kMpp);
+  for (const Eigen::Vector2d& start : {truth, Eigen::Vector2d(truth + Eigen::Vector2d(4.0, -3.9)),
+                                       Eigen::Vector2d(truth + Eigen::Vector2d(-3.93, 0.11))}) {
+    ASSERT_TRUE(patch.covers(start, 100, 100));
+    const SatelliteTile a = map.tileAround(start, 100, 100), b = patch.tileAround(start, 100, 100);
+    EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0.0);
+    EXPECT_EQ(a.centre, b.centre);
+  }
+  // 21 whole pixels of margin on a side (42 px plus the one bilinear sampling reads): a start
+  // 22 px (4.4 m) off is outside.
+  EXPECT_TRUE(patch.covers(truth + Eigen::Vector2d(4.2, -4.2), 100, 100));
+  EXPECT_FALSE(patch.covers(truth + Eigen::Vector2d(4.4, 0.0), 100, 100));
+  EXPECT_THROW(patch.tileAround(truth + Eigen::Vector2d(0.0, -4.4), 100, 100), std::out_of_range);
+}
+
 TEST(SatelliteMap, NonRasterFileIsAnError) {
   ScratchDir dir;
   testing::writeText(dir / "map.tif", "not a tiff");

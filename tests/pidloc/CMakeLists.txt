@@ -7,6 +7,7 @@ pidloc_add_test(test_pidloc
     frame_loader_test.cpp
     metrics_test.cpp
     network_test.cpp
+    refinement_test.cpp
     shipped_models_test.cpp
     trainer_test.cpp
   LIBS pidloc::pidloc pidloc::io ${TORCH_LIBRARIES})

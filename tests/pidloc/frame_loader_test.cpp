@@ -12,6 +12,7 @@
 #include "frontend/io/kitti_calibration.h"
 #include "frontend/io/oxts.h"
 #include "frontend/io/point_cloud.h"
+#include "frontend/io/satellite_map.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
 
@@ -23,7 +24,7 @@ using testing::tinyConfig;
 
 TEST(PidlocFrames, LoadsAFrameWithTheSplitPerturbation) {
   PidlocConfig c = tinyConfig();
-  c.data.tile_metres_per_pixel = 0.5;
+  c.data.tiles = "ground-truth";
   MiniLayout layout("ok");
   const CrossViewFrames frames(layout.root, "test2", c.data);
   ASSERT_EQ(frames.size(), 1u);
@@ -41,6 +42,81 @@ TEST(PidlocFrames, LoadsAFrameWithTheSplitPerturbation) {
   for (std::size_t i = 0; i < f.points_camera.size(); ++i) {
     EXPECT_NEAR(f.points_vehicle[i].x(), f.points_camera[i].z(), 1e-4);
     EXPECT_NEAR(f.points_vehicle[i].y(), -f.points_camera[i].x(), 1e-4);
+  }
+}
+
+// The honest protocol: the tile is cut from the drive's GeoTIFF around the perturbed start, so
+// the start is the tile's centre and the truth lies where the perturbation put it. This fails if
+// the default protocol ever centres an eval tile on the true pose again.
+TEST(PidlocFrames, DefaultTilesAreCutAroundTheStartNotTheTruth) {
+  const PidlocConfig c = tinyConfig();
+  ASSERT_EQ(c.data.tiles, "around-start");
+  MiniLayout layout("honest");
+  const CrossViewFrames frames(layout.root, "test2", c.data);
+  const PidlocFrame f = frames.load(0);
+  const Pose2 offset = splitOffset(frames.entry(0), c.data);
+  ASSERT_GT(std::hypot(offset.x, offset.y), 5.0);
+  EXPECT_NEAR(f.initial.x, 0.0, 1e-9);
+  EXPECT_NEAR(f.initial.y, 0.0, 1e-9);
+  EXPECT_NEAR(f.initial.yaw, 0.7 + offset.yaw, 1e-9);
+  EXPECT_NEAR(f.ground_truth.x, -offset.x, 1e-9);
+  EXPECT_NEAR(f.ground_truth.y, -offset.y, 1e-9);
+  EXPECT_NEAR(f.ground_truth.yaw, 0.7, 1e-9);
+
+  // The tile is the map's tile around the start (the truth is at the map origin), not the one
+  // around the truth, and not the layout's satmap/ PNG.
+  const SatelliteMap map = SatelliteMap::open(layout.mapPath());
+  const auto input = [&](const cv::Mat& bgr) {
+    return normaliseImage(bgr, cv::Size(c.data.satellite_size, c.data.satellite_size));
+  };
+  const auto maxDifference = [](const cv::Mat& a, const cv::Mat& b) {
+    return cv::norm(a, b, cv::NORM_INF);
+  };
+  const cv::Mat around_start =
+      input(map.tileAround({offset.x, offset.y}, c.data.tile_size, c.data.tile_size).image);
+  const cv::Mat around_truth =
+      input(map.tileAround({0, 0}, c.data.tile_size, c.data.tile_size).image);
+  EXPECT_EQ(maxDifference(f.satellite, around_start), 0.0);
+  EXPECT_GT(maxDifference(f.satellite, around_truth), 0.5);
+  PidlocDataConfig truth_centred = c.data;
+  truth_centred.tiles = "ground-truth";
+  const PidlocFrame g = CrossViewFrames(layout.root, "test2", truth_centred).load(0);
+  EXPECT_GT(maxDifference(f.satellite, g.satellite), 0.5);
+  EXPECT_EQ(maxDifference(f.ground, g.ground), 0.0);  // the same frame otherwise
+}
+
+// What the trainer caches (a source with a margin) gives the frame that loading it gives, for
+// any start inside the margin.
+TEST(PidlocFrames, ASourcePlacedAtAnOffsetIsTheFrameLoadedAtIt) {
+  const PidlocConfig c = tinyConfig();
+  MiniLayout layout("source");
+  const CrossViewFrames frames(layout.root, "train", c.data);
+  const FrameSource source = frames.source(1, 12.0);
+  for (const Pose2& offset : {Pose2{11.9, -12.0, 0.1}, Pose2{-3.3, 7.25, -0.2}, Pose2{}}) {
+    const PidlocFrame placed = frames.place(source, offset), loaded = frames.load(1, offset);
+    EXPECT_EQ(cv::norm(placed.satellite, loaded.satellite, cv::NORM_INF), 0.0);
+    EXPECT_NEAR(placed.ground_truth.x, loaded.ground_truth.x, 1e-12);
+    EXPECT_NEAR(placed.initial.yaw, loaded.initial.yaw, 1e-12);
+  }
+  // Beyond the margin the start's tile is not in the cached piece: an error naming the map.
+  try {
+    frames.place(source, Pose2{30.0, 0.0, 0.0});
+    FAIL() << "expected a DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(e.file().find("satellite"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PidlocFrames, AroundStartWithoutTheDrivesGeoTiffNamesItAndTheWayOut) {
+  MiniLayout layout("no_map");
+  std::filesystem::remove(layout.mapPath());
+  const CrossViewFrames frames(layout.root, "test2", tinyConfig().data);
+  try {
+    frames.load(0);
+    FAIL() << "expected a DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(e.file().find(".tif"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ground-truth"), std::string::npos) << e.what();
   }
 }
 

@@ -25,12 +25,15 @@ TEST(PidlocMetrics, RecallIsStrictlyBelowTheLimitAndTheCsvHasAFrameALine) {
   EXPECT_EQ(recall({}, 1.0), 0.0);
   EXPECT_NEAR(recall({0.5, 1.0, 2.0, 7.0}, 1.0), 0.25, 1e-12);  // 1.0 is not below 1 m
   EXPECT_NEAR(recall({0.5, 1.0, 2.0, 7.0}, 5.0), 0.75, 1e-12);
-  std::vector<FrameError> errors{frameError({3.0, 4.0, 0}, {0, 0, 0}, 12.5),
-                                 frameError({0, 1, 0}, {0, 0, 0}, 8, Eigen::Matrix3d::Identity())};
+  std::vector<FrameError> errors{
+      frameError({3.0, 4.0, 0}, {0, 0, 0}, 12.5),
+      frameError({0, 1, 0}, {0, 0, 0}, 8, Eigen::Matrix3d::Identity(), Pose2{0, -2, 0.5})};
   EXPECT_EQ(frameErrorsCsv(errors),
-            "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees\n"
-            "5.000000,4.000000,3.000000,0.000000,12.500,\n"
-            "1.000000,1.000000,0.000000,0.000000,8.000,1.000000\n");
+            "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
+            "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m\n"
+            "5.000000,4.000000,3.000000,0.000000,12.500,,,,,,,\n"
+            "1.000000,1.000000,0.000000,0.000000,8.000,1.000000,2.000000,28.647890,0.000000,"
+            "1.000000,0.000000,-2.000000\n");
 }
 
 TEST(PidlocMetrics, JsonHasExactlyTheDesignKeys) {

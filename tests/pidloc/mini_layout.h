@@ -7,6 +7,7 @@
 #include "frontend/io/kitti_calibration.h"
 #include "frontend/io/oxts.h"
 #include "frontend/io/point_cloud.h"
+#include "frontend/io/satellite_map.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/support/scratch_dir.h"
 
@@ -14,11 +15,16 @@ namespace pidloc::testing {
 namespace fs = std::filesystem;
 
 // A two-frame cross-view layout: 64x32 camera, 64x64 tile, velodyne = IMU frame; both frames in
-// train_files.txt, the first in test2_files.txt with a perturbation.
+// train_files.txt, the first in test2_files.txt with a perturbation. Both frames sit at the map
+// origin; the drive's GeoTIFF (satellite/<drive>.tif, 0.5 m per pixel, 100 m square around the
+// origin) is what the around-start protocol cuts its tiles from.
 struct MiniLayout {
   ScratchDir scratch;
   fs::path root;
   SplitEntry entry{"2026_01_01", "2026_01_01_drive_0001_sync", "0000000000", 0.5, -0.25, 0.1};
+
+  GeodeticPoint origin{49.015, 8.43, 0.0};
+  fs::path mapPath() const { return root / "satellite" / (entry.drive + ".tif"); }
 
   explicit MiniLayout(const std::string& name, cv::Size image_size = {64, 32},
                       std::vector<Eigen::Vector3f> velo_points = {}) {
@@ -58,6 +64,7 @@ struct MiniLayout {
       writeOxtsPacket(drive / "oxts" / "data" / (frame + ".txt"), oxts);
       train.push_back(SplitEntry{entry.date, entry.drive, frame, {}, {}, {}});
     }
+    SatelliteMap::write(mapPath(), randomImage(200, 200, 99), origin, 0.5, {-50.0, 50.0});
     writeSplitFile(root / "train_files.txt", train);
     writeSplitFile(root / "test2_files.txt", {entry});
   }

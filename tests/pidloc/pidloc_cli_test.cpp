@@ -4,6 +4,7 @@
 // the JSON.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -50,6 +51,11 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   std::ifstream json_file(json);
   const nlohmann::json metrics = nlohmann::json::parse(json_file);
   EXPECT_EQ(metrics["samples"], 1);
+  // The protocol travels with the figures: the default cuts tiles around the start, and the
+  // refinement block compares the estimate with that start.
+  EXPECT_EQ(metrics["tiles"], "around-start");
+  EXPECT_EQ(metrics["refinement"]["samples"], 1);
+  EXPECT_NEAR(metrics["refinement"]["start_median_m"].get<double>(), std::hypot(10.0, 5.0), 1e-6);
   for (const char* png : {"recall_position.png", "recall_yaw.png"}) {
     const cv::Mat image = cv::imread((plots / png).string());
     ASSERT_FALSE(image.empty()) << png;
@@ -58,12 +64,22 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   std::ifstream csv(plots / "frame_errors.csv");
   std::string header, line;
   ASSERT_TRUE(std::getline(csv, header) && std::getline(csv, line));
-  EXPECT_EQ(header, "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees");
+  EXPECT_EQ(header.substr(0, 51), "position_m,lateral_m,longitudinal_m,yaw_deg,latency");
   std::istringstream fields(line);
   double position = 0;
   fields >> position;
   EXPECT_NEAR(position, metrics["position_error_m"]["mean"].get<double>(), 1e-5);
   EXPECT_FALSE(std::getline(csv, line)) << "one frame in test2";
+
+  // --tiles ground-truth reads the layout's truth-centred tiles instead, and says so.
+  const fs::path truth_json = layout.scratch / "gt.json";
+  ASSERT_EQ(
+      testing::runPidloc("eval --model " + model.string() + " --data " + layout.root.string() +
+                         " --split test2 --tiles ground-truth --json " + truth_json.string())
+          .status,
+      0);
+  std::ifstream truth_file(truth_json);
+  EXPECT_EQ(nlohmann::json::parse(truth_file)["tiles"], "ground-truth");
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "frontend/io/data_error.h"
+#include "frontend/io/point_cloud.h"
 #include "frontend/pidloc/localizer.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
@@ -28,6 +29,26 @@ PidlocConfig trainConfig(const fs::path& root, const fs::path& out, int epochs,
   c.train.log_every = 1;
   c.train.colour_jitter = 0.5;  // resume must reproduce the augmentation too
   return c;
+}
+
+// A frame that cannot be a sample is skipped and counted, not the end of the run; a split in
+// which no frame can be one is still an error.
+TEST(PidlocTrainer, AFrameWithNoPointInViewIsSkippedNotFatal) {
+  testing::MiniLayout layout("skip");
+  const fs::path scan = layout.root / "raw_data" / layout.entry.date / layout.entry.drive /
+                        "velodyne_points" / "data" / "0000000001.bin";
+  PointCloud behind;  // every point behind the car: none in camera 2's view
+  for (int i = 0; i < 40; ++i) behind.points.emplace_back(-5.0f - float(i), 0.3f, 0.0f);
+  behind.reflectance.assign(behind.points.size(), 0.5f);
+  writeVelodyneScan(scan, behind);
+  const TrainSummary summary = trainPidloc(trainConfig(layout.root, layout.root / "run", 2), false);
+  EXPECT_EQ(summary.steps, 4);
+  EXPECT_EQ(summary.skipped_frames, 1u);
+
+  const fs::path first = layout.root / "raw_data" / layout.entry.date / layout.entry.drive /
+                         "velodyne_points" / "data" / "0000000000.bin";
+  writeVelodyneScan(first, behind);
+  EXPECT_THROW(trainPidloc(trainConfig(layout.root, layout.root / "run2", 1), false), DataError);
 }
 
 TEST(PidlocTrainer, ResumeContinuesExactlyLikeAnUninterruptedRun) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -31,9 +32,9 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
                 pipelineData().model.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* name :
-       {"fused.txt", "fused.tum", "odometry.txt", "odometry.tum", "ground_truth.txt",
-        "ground_truth.tum", "fixes.csv", "gravity.csv", "metrics.json", "plots/trajectory_map.png",
-        "plots/ape_over_distance.png"}) {
+       {"fused.txt", "fused.tum", "online.txt", "online.tum", "odometry.txt", "odometry.tum",
+        "ground_truth.txt", "ground_truth.tum", "fixes.csv", "gravity.csv", "metrics.json",
+        "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
   }
   for (const auto& e : fs::directory_iterator(dir.path())) {
@@ -43,17 +44,29 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   EXPECT_EQ(readTrajectory(out / "odometry.tum").size(), 40u);
 
   const nlohmann::json m = nlohmann::json::parse(readTextFile(out / "metrics.json"));
-  for (const char* run : {"fused", "odometry"}) {
+  const Trajectory truth_poses = readTrajectory(out / "ground_truth.txt");
+  for (const char* run : {"fused", "online", "odometry"}) {
     ASSERT_TRUE(m.contains(run)) << m.dump(2);
     EXPECT_EQ(m[run]["poses"], 40);
     EXPECT_EQ(m[run]["alignment"], "none");
-    EXPECT_GE(m[run]["ape_trans_m"]["rmse"].get<double>(), 0.0);
     EXPECT_TRUE(m[run].contains("rpe_trans_m"));
     EXPECT_TRUE(m[run].contains("kitti_t_err_pct"));
-    EXPECT_GE(m[run]["ape_horizontal_m"]["rmse"].get<double>(), 0.0);
-    EXPECT_LE(m[run]["ape_horizontal_m"]["rmse"].get<double>(),
-              m[run]["ape_trans_m"]["rmse"].get<double>() + 1e-9);
+    // The figures are those of the trajectory file beside them, against the truth, unaligned.
+    const Trajectory estimate = readTrajectory(out / (std::string(run) + ".txt"));
+    double horizontal = 0.0, full = 0.0;
+    for (std::size_t i = 0; i < estimate.size(); ++i) {
+      const Eigen::Vector3d d =
+          estimate.poses[i].translation() - truth_poses.poses[i].translation();
+      horizontal += d.head<2>().squaredNorm();
+      full += d.squaredNorm();
+    }
+    EXPECT_NEAR(m[run]["ape_horizontal_m"]["rmse"].get<double>(), std::sqrt(horizontal / 40), 1e-3)
+        << run;
+    EXPECT_NEAR(m[run]["ape_trans_m"]["rmse"].get<double>(), std::sqrt(full / 40), 1e-3) << run;
   }
+  // Every measured fix is in the refinement figures.
+  EXPECT_EQ(m["fix_refinement"]["samples"].get<int>(),
+            m["fixes"]["attempted"].get<int>() - m["fixes"]["skipped"].get<int>());
   EXPECT_TRUE(m["gaps"].is_array());
   EXPECT_EQ(m["gaps"].size(), 0u);
   EXPECT_GE(m["fixes"]["attempted"].get<int>(), 1);

@@ -99,14 +99,20 @@ BilinearSample bilinearSample(const torch::Tensor& Fm, const torch::Tensor& u,
   return s;
 }
 
+std::pair<torch::Tensor, torch::Tensor> rotateByYaw(const torch::Tensor& yaw,
+                                                    const torch::Tensor& a,
+                                                    const torch::Tensor& b) {
+  const torch::Tensor c = torch::cos(yaw), s = torch::sin(yaw);
+  return {c * a - s * b, s * a + c * b};
+}
+
 SatelliteProjection projectToSatellite(const torch::Tensor& points, const torch::Tensor& poses,
                                        const torch::Tensor& tile, bool derivatives) {
   const int64_t B = points.size(0);
   const torch::Tensor a = points.select(2, 0).unsqueeze(1), b = points.select(2, 1).unsqueeze(1);
   const torch::Tensor x = poses.select(2, 0).unsqueeze(2), y = poses.select(2, 1).unsqueeze(2);
-  const torch::Tensor th = poses.select(2, 2).unsqueeze(2);
-  const torch::Tensor c = torch::cos(th), s = torch::sin(th);
-  const torch::Tensor east = x + c * a - s * b, north = y + s * a + c * b;
+  const auto [da, db] = rotateByYaw(poses.select(2, 2).unsqueeze(2), a, b);
+  const torch::Tensor east = x + da, north = y + db;
   const torch::Tensor T = tile.select(1, 0).view({B, 1, 1}),
                       mpp = tile.select(1, 1).view({B, 1, 1});
   SatelliteProjection p;
@@ -375,11 +381,9 @@ torch::Tensor applyDelta(const torch::Tensor& pose, const torch::Tensor& delta,
                          bool vehicle_frame) {
   if (!vehicle_frame) return pose.unsqueeze(1) + (delta.dim() == 2 ? delta.unsqueeze(1) : delta);
   const torch::Tensor d = delta.dim() == 2 ? delta.unsqueeze(1) : delta;
-  const torch::Tensor yaw = pose.select(1, 2).view({-1, 1});
-  const torch::Tensor c = torch::cos(yaw), s = torch::sin(yaw);
-  const torch::Tensor dx = d.select(2, 0), dy = d.select(2, 1);
-  return torch::stack({pose.select(1, 0).view({-1, 1}) + c * dx - s * dy,
-                       pose.select(1, 1).view({-1, 1}) + s * dx + c * dy,
+  const auto [dx, dy] =
+      rotateByYaw(pose.select(1, 2).view({-1, 1}), d.select(2, 0), d.select(2, 1));
+  return torch::stack({pose.select(1, 0).view({-1, 1}) + dx, pose.select(1, 1).view({-1, 1}) + dy,
                        pose.select(1, 2).view({-1, 1}) + d.select(2, 2)},
                       2);
 }
@@ -447,14 +451,13 @@ torch::Tensor PidlocNetImpl::pointFeatures(int level, const torch::Tensor& pose,
   }
   if (n.positional_encoding) {
     // Coordinates relative to the current estimate (vehicle frame, or map-aligned for map-frame
-    // updates), never the absolute tile position: the tile is centred on the ground truth, and
-    // absolute coordinates would let the head learn "go to the centre".
+    // updates), never the absolute tile position: that would let the head learn where the tile
+    // centre is (the start under around-start tiles, the truth under ground-truth ones).
     torch::Tensor xyz = batch.points_vehicle;
     if (!vehicle) {
-      const torch::Tensor yaw = pose.select(1, 2).view({B, 1});
-      const torch::Tensor c = torch::cos(yaw), sn = torch::sin(yaw);
-      const torch::Tensor a = xyz.select(2, 0), b = xyz.select(2, 1);
-      xyz = torch::stack({c * a - sn * b, sn * a + c * b, xyz.select(2, 2)}, 2);
+      const auto [a, b] =
+          rotateByYaw(pose.select(1, 2).view({B, 1}), xyz.select(2, 0), xyz.select(2, 1));
+      xyz = torch::stack({a, b, xyz.select(2, 2)}, 2);
     }
     parts.push_back(pe->forward(xyz / config.data.shift_x_m).transpose(1, 2));
   }
@@ -507,10 +510,9 @@ torch::Tensor wrapAngles(const torch::Tensor& a) {
 // The final estimate's error in its own frame (longitudinal, lateral, wrapped yaw), [B, 3].
 torch::Tensor errorInEstimateFrame(const torch::Tensor& estimate, const torch::Tensor& gt) {
   const torch::Tensor d = estimate - gt;
-  const torch::Tensor c = torch::cos(estimate.select(1, 2)), s = torch::sin(estimate.select(1, 2));
-  return torch::stack({c * d.select(1, 0) + s * d.select(1, 1),
-                       -s * d.select(1, 0) + c * d.select(1, 1), wrapAngles(d.select(1, 2))},
-                      1);
+  const auto [longitudinal, lateral] =
+      rotateByYaw(-estimate.select(1, 2), d.select(1, 0), d.select(1, 1));
+  return torch::stack({longitudinal, lateral, wrapAngles(d.select(1, 2))}, 1);
 }
 }  // namespace
 

@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include <utility>
 #include <vector>
 
 #include "frontend/pidloc/frame_loader.h"
@@ -40,6 +41,12 @@ struct BilinearSample {
 };
 BilinearSample bilinearSample(const torch::Tensor& F, const torch::Tensor& u,
                               const torch::Tensor& v, bool derivatives);
+
+// (a, b) turned counter-clockwise by yaw: (cos(yaw) a - sin(yaw) b, sin(yaw) a + cos(yaw) b),
+// broadcasting. The one rotation of the network (points to the map, updates to the map, errors
+// into the estimate's frame with -yaw).
+std::pair<torch::Tensor, torch::Tensor> rotateByYaw(const torch::Tensor& yaw,
+                                                    const torch::Tensor& a, const torch::Tensor& b);
 
 // Parallel projection of vehicle-frame points into the original tile for poses [B, K, 3]:
 // u = T/2 + E/mpp, v = T/2 - N/mpp with (E, N) = R(yaw) (a, b) + (x, y). Returns u, v [B, K, N]
