@@ -16,7 +16,8 @@
 //   fixes.csv                      every PIDLoc fix: prediction, estimate, sigmas, decision
 //   gravity.csv                    every accelerometer reading: up direction, decision, error
 //   metrics.json                   fused / online / odometry (traj-eval keys + ape_horizontal_m),
-//                                  fixes and fix_refinement, gravity, height, gaps, timings
+//                                  fixes, fix_refinement and fix_error_correlation, gravity,
+//                                  height, gaps, timings
 //   plots/trajectory_map.png       ground truth, odometry, fused over the satellite map
 //   plots/ape_over_distance.png    horizontal position error against distance travelled
 //   plots/height_over_distance.png height error against distance travelled
@@ -218,6 +219,7 @@ void runRun(const RunOptions& options) {
          online_rmse > 0 ? nlohmann::json(odometry_rmse / online_rmse) : nlohmann::json(nullptr)},
         {"fixes", fixesToJson(results)},
         {"fix_refinement", fixRefinementToJson(results, truth)},
+        {"fix_error_correlation", fixErrorCorrelationToJson(results, truth)},
         {"gaps", gapsToJson(results)},
         {"gravity", gravityToJson(results, &truth)},
         {"height", heightToJson(results, &truth, config.elevation.body_height_m)},

@@ -167,6 +167,40 @@ nlohmann::json fixRefinementToJson(const std::vector<FusionFrame>& frames,
   return nlohmann::json::parse(refinementJson(refinement(samples)));
 }
 
+ErrorCorrelation errorCorrelation(const std::vector<Eigen::Vector2d>& errors, int max_lag) {
+  ErrorCorrelation c;
+  double power = 0.0;
+  for (const Eigen::Vector2d& e : errors) power += e.squaredNorm();
+  if (power <= 0.0) return c;
+  bool positive = true;
+  for (int lag = 1; lag <= max_lag && std::size_t(lag) < errors.size(); ++lag) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k + std::size_t(lag) < errors.size(); ++k)
+      sum += errors[k].dot(errors[k + std::size_t(lag)]);
+    const double rho = sum / power;
+    c.rho.push_back(rho);
+    positive = positive && rho > 0.0;
+    if (positive) c.integrated_time += 2.0 * rho;
+  }
+  return c;
+}
+
+nlohmann::json fixErrorCorrelationToJson(const std::vector<FusionFrame>& frames,
+                                         const std::vector<Pose3>& truth, int max_lag) {
+  std::vector<Eigen::Vector2d> errors;
+  for (const FusionFrame& f : frames) {
+    if (!f.fix || !f.fix->measured || f.index >= truth.size()) continue;
+    errors.push_back(f.fix->measured->translation() - toPose2(truth[f.index]).translation());
+  }
+  const ErrorCorrelation c = errorCorrelation(errors, max_lag);
+  std::vector<int> lags(c.rho.size());
+  for (std::size_t i = 0; i < lags.size(); ++i) lags[i] = int(i) + 1;
+  return {{"fixes", errors.size()},
+          {"lag_fixes", lags},
+          {"rho", c.rho},
+          {"integrated_time", c.integrated_time}};
+}
+
 nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall_seconds) {
   std::vector<double> odometry, pidloc, backend;
   for (const FusionFrame& f : frames) {

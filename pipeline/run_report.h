@@ -28,6 +28,22 @@ nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
 // measured fix against its prediction, both against `truth` (vehicle poses in the map frame).
 nlohmann::json fixRefinementToJson(const std::vector<FusionFrame>& frames,
                                    const std::vector<Pose3>& truth);
+// How correlated successive fix errors are, the reason fixes treated as independent let their
+// common bias through (PIDLOC_NOTES). For errors e_k of consecutive measured fixes (x-y, metres),
+//   rho(l) = sum_k e_k . e_{k+l} / sum_k |e_k|^2      (about zero, not the mean: a shared bias
+//                                                      is the correlation that matters),
+// and the integrated correlation time tau = 1 + 2 sum_{l=1..L} rho(l), summed while rho stays
+// positive (L <= max_lag): N such fixes carry the information of N / tau independent ones, so
+// tau is the factor by which their covariance would have to grow to be honest about a bias.
+struct ErrorCorrelation {
+  std::vector<double> rho;  // lags 1..max_lag (fewer for short sequences)
+  double integrated_time = 1.0;
+};
+ErrorCorrelation errorCorrelation(const std::vector<Eigen::Vector2d>& errors, int max_lag);
+// {"lag_fixes", "rho", "integrated_time", "fixes"} for the measured fixes against `truth`.
+nlohmann::json fixErrorCorrelationToJson(const std::vector<FusionFrame>& frames,
+                                         const std::vector<Pose3>& truth, int max_lag = 20);
+
 // One line per fix attempt: frame, time, predicted, measured and its sigmas, decision, gate
 // statistic, gap; with `truth` (vehicle poses in the map frame) also the errors of both.
 std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth);

@@ -10,7 +10,7 @@ pidloc_add_test(test_pidloc
     refinement_test.cpp
     shipped_models_test.cpp
     trainer_test.cpp
-  LIBS pidloc::pidloc pidloc::io ${TORCH_LIBRARIES})
+  LIBS pidloc::pidloc pidloc::io pidloc::sim ${TORCH_LIBRARIES})
 
 # Runs the real build/bin/pidloc, so the program must be built first.
 pidloc_add_test(test_pidloc_cli SOURCES pidloc_cli_test.cpp

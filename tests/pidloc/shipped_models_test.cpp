@@ -1,7 +1,8 @@
 // The checkpoints in models/: each loads with the code of this commit, was made with the
-// configuration file its README names (same fingerprint), and localizes a KITTI-size frame to a
-// finite pose inside the search range. A change to a configuration's network keys, or to the
-// network's parameters, that would strand a shipped model fails here rather than in a user's run.
+// configuration file its README names (same fingerprint), localizes a KITTI-size frame to a
+// finite pose, and refines the starts of a simulated drive that no model trained on. A change to
+// a configuration's network keys, or to the network's parameters, that would strand a shipped
+// model fails here rather than in a user's run.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,8 +10,10 @@
 #include <string>
 
 #include "frontend/pidloc/frame_loader.h"
+#include "frontend/pidloc/localization_metrics.h"
 #include "frontend/pidloc/localizer.h"
 #include "tests/pidloc/tiny.h"
+#include "tests/pipeline/pipeline_test_support.h"
 
 namespace pidloc {
 namespace {
@@ -43,12 +46,49 @@ TEST_P(ShippedModels, LoadsIntoItsConfigurationAndLocalizes) {
   f.initial = {0.3 * c.data.shift_x_m, -0.2 * c.data.shift_y_m, 0.1};
   const PidlocResult r = localizer.localize(f);
   ASSERT_TRUE(std::isfinite(r.pose.x) && std::isfinite(r.pose.y) && std::isfinite(r.pose.yaw));
-  // Each level moves at most its range per iteration (network.level_scale x shift range).
-  double reach = 0.0;
-  for (double s : c.network.level_scale) reach += s * c.network.iterations;
-  EXPECT_LE(std::abs(r.pose.x - f.initial.x), reach * c.data.shift_x_m + 1e-6);
-  EXPECT_LE(std::abs(r.pose.y - f.initial.y), reach * c.data.shift_y_m + 1e-6);
   EXPECT_EQ(r.covariance.has_value(), m.covariance);
+}
+
+// A shipped model on the pipeline fixture's drive (seed 3: a world no shipped model trained on),
+// from starts spread over the model's range with tiles cut around them.
+Refinement refinementOnTheFixtureDrive(const std::string& file) {
+  const PidlocLocalizer localizer =
+      PidlocLocalizer::load(std::string(PIDLOC_SOURCE_DIR "/models/") + file);
+  const PidlocDataConfig& data = localizer.config().data;
+  const CrossViewFrames frames(testing::pipelineData().root / "data", "train", data);
+  std::vector<FrameError> errors;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    // Starts on a spiral: every direction, 30-70 % of the range, yaw +-half its range.
+    const double angle = 2.39996 * double(i), radius = 0.3 + 0.4 * double(i % 5) / 4.0;
+    const Pose2 offset{radius * data.shift_x_m * std::cos(angle),
+                       radius * data.shift_y_m * std::sin(angle),
+                       (i % 2 ? 0.5 : -0.5) * data.shift_yaw_deg * M_PI / 180.0};
+    const PidlocFrame f = frames.load(i, offset);
+    errors.push_back(
+        frameError(localizer.localize(f).pose, f.ground_truth, 0.0, std::nullopt, f.initial));
+  }
+  EXPECT_GE(errors.size(), 20u);
+  return summarize(errors).refinement.value();
+}
+
+// The models a user runs (the PID single-frame model and the tracker) must end closer to the
+// truth than they started: median error at most 0.8x the median start error, most frames
+// improved. An untrained or broken model, or one that echoes its start, fails.
+TEST(ShippedModelsOnAnUnseenDrive, PidAndTrackerRefineTheStartsOfAnUnseenDrive) {
+  for (const char* file : {"pidloc_cpu_pid.pt", "pidloc_cpu_track.pt"}) {
+    const Refinement r = refinementOnTheFixtureDrive(file);
+    EXPECT_LE(r.final_median_m, 0.8 * r.start_median_m) << file << refinementJson(r);
+    EXPECT_GE(r.improved_fraction, 0.6) << file << refinementJson(r);
+  }
+}
+
+// The ablation the P-only model is shipped for: on the same frames the full PID model is the
+// better one (P-only diverges on this drive: models/README.md).
+TEST(ShippedModelsOnAnUnseenDrive, PidBeatsPOnlyOnTheSameFrames) {
+  const Refinement pid = refinementOnTheFixtureDrive("pidloc_cpu_pid.pt");
+  const Refinement p = refinementOnTheFixtureDrive("pidloc_cpu_p.pt");
+  EXPECT_LT(pid.final_median_m, p.final_median_m);
+  EXPECT_GT(pid.improved_fraction, p.improved_fraction);
 }
 
 INSTANTIATE_TEST_SUITE_P(

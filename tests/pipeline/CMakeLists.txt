@@ -5,5 +5,6 @@ pidloc_add_test(test_pipeline
     fusion_test.cpp
     gravity_estimator_test.cpp
     run_cli_test.cpp
+    run_report_test.cpp
   LIBS pidloc::pipeline pidloc::sim pidloc::io nlohmann_json::nlohmann_json opencv_imgcodecs)
 add_dependencies(test_pipeline pidloc)

@@ -64,6 +64,7 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
         << run;
     EXPECT_NEAR(m[run]["ape_trans_m"]["rmse"].get<double>(), std::sqrt(full / 40), 1e-3) << run;
   }
+  EXPECT_GE(m["fix_error_correlation"]["integrated_time"].get<double>(), 1.0);
   // Every measured fix is in the refinement figures.
   EXPECT_EQ(m["fix_refinement"]["samples"].get<int>(),
             m["fixes"]["attempted"].get<int>() - m["fixes"]["skipped"].get<int>());
