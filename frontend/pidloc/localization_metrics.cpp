@@ -40,13 +40,14 @@ FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
   return e;
 }
 
-namespace {
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
+
+namespace {
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;

@@ -46,6 +46,8 @@ LocalizationMetrics summarize(const std::vector<FrameError>& errors);
 // recall(lateral errors, 1.0)). Evaluated over a range of limits it is the recall curve that
 // `pidloc eval --plot` draws. 0 for no errors.
 double recall(const std::vector<double>& errors, double limit);
+// The median (the mean of the middle two for an even count); 0 for no values.
+double median(std::vector<double> values);
 
 // One frame per line, for plots and per-frame analysis: position_m, lateral_m,
 // longitudinal_m, yaw_deg, latency_ms, nees (empty without a covariance), then with the start:

@@ -4,15 +4,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "frontend/pidloc/localization_metrics.h"
+
 namespace pidloc {
 namespace {
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 double fraction(std::size_t part, std::size_t whole) {
   return whole == 0 ? 0.0 : double(part) / double(whole);
 }
