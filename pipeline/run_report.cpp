@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include "frontend/pidloc/localization_metrics.h"
 #include "frontend/pidloc/refinement.h"
@@ -155,14 +156,25 @@ nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames) {
           {"skipped", skipped}};
 }
 
+namespace {
+// Every fix that PIDLoc measured on a frame with a true pose, with that pose.
+std::vector<std::pair<const FixAttempt*, Pose2>> measuredFixes(
+    const std::vector<FusionFrame>& frames, const std::vector<Pose3>& truth) {
+  std::vector<std::pair<const FixAttempt*, Pose2>> fixes;
+  for (const FusionFrame& f : frames) {
+    if (f.fix && f.fix->measured && f.index < truth.size())
+      fixes.emplace_back(&*f.fix, toPose2(truth[f.index]));
+  }
+  return fixes;
+}
+}  // namespace
+
 nlohmann::json fixRefinementToJson(const std::vector<FusionFrame>& frames,
                                    const std::vector<Pose3>& truth) {
   std::vector<RefinementSample> samples;
-  for (const FusionFrame& f : frames) {
-    if (!f.fix || !f.fix->measured || f.index >= truth.size()) continue;
-    const Pose2 t = toPose2(truth[f.index]);
+  for (const auto& [fix, t] : measuredFixes(frames, truth)) {
     samples.push_back(
-        frameError(*f.fix->measured, t, 0.0, std::nullopt, f.fix->predicted).refinement.value());
+        frameError(*fix->measured, t, 0.0, std::nullopt, fix->predicted).refinement.value());
   }
   return nlohmann::json::parse(refinementJson(refinement(samples)));
 }
@@ -188,10 +200,8 @@ ErrorCorrelation errorCorrelation(const std::vector<Eigen::Vector2d>& errors, in
 nlohmann::json fixErrorCorrelationToJson(const std::vector<FusionFrame>& frames,
                                          const std::vector<Pose3>& truth, int max_lag) {
   std::vector<Eigen::Vector2d> errors;
-  for (const FusionFrame& f : frames) {
-    if (!f.fix || !f.fix->measured || f.index >= truth.size()) continue;
-    errors.push_back(f.fix->measured->translation() - toPose2(truth[f.index]).translation());
-  }
+  for (const auto& [fix, t] : measuredFixes(frames, truth))
+    errors.push_back(fix->measured->translation() - t.translation());
   const ErrorCorrelation c = errorCorrelation(errors, max_lag);
   std::vector<int> lags(c.rho.size());
   for (std::size_t i = 0; i < lags.size(); ++i) lags[i] = int(i) + 1;

@@ -79,16 +79,27 @@ Eigen::Vector2d firstPixel(const OrthophotoPatch& raster, const Eigen::Vector2d&
                            int height) {
   return raster.pixelOf(centre) - Eigen::Vector2d(width / 2.0, height / 2.0);
 }
+
+// The whole pixel a tile's first pixel falls in. A patch read for exactly one tile has that
+// tile's first pixel at 0 up to rounding (its top_left is computed), which must not count as
+// pixel -1; warpAffine's 1/32 px weights never see the difference.
+Eigen::Vector2i firstWholePixel(const Eigen::Vector2d& first) {
+  constexpr double kRounding = 1e-6;
+  return {int(std::floor(first.x() + kRounding)), int(std::floor(first.y() + kRounding))};
+}
+
+// Whether a width x height tile whose first pixel is `first`, and the one more pixel on the far
+// side that bilinear sampling reads, lies inside a raster of cols x rows pixels.
+bool windowInside(const Eigen::Vector2d& first, int width, int height, int cols, int rows) {
+  if (width <= 0 || height <= 0 || !first.allFinite()) return false;
+  const Eigen::Vector2i p = firstWholePixel(first);
+  return p.x() >= 0 && p.y() >= 0 && p.x() + width + 1 <= cols && p.y() + height + 1 <= rows;
+}
 }  // namespace
 
 bool OrthophotoPatch::covers(const Eigen::Vector2d& centre, int width, int height) const {
-  if (width <= 0 || height <= 0 || !centre.allFinite() || image.empty()) return false;
-  // A patch read for exactly this tile has its first pixel at 0 up to rounding (top_left is
-  // computed), which must not count as outside; warpAffine's 1/32 px weights never see it.
-  constexpr double kRounding = 1e-6;
-  const Eigen::Vector2d first = firstPixel(*this, centre, width, height);
-  const double x0 = std::floor(first.x() + kRounding), y0 = std::floor(first.y() + kRounding);
-  return x0 >= 0 && y0 >= 0 && x0 + width + 1 <= image.cols && y0 + height + 1 <= image.rows;
+  return windowInside(firstPixel(*this, centre, width, height), width, height, image.cols,
+                      image.rows);
 }
 
 SatelliteTile OrthophotoPatch::tileAround(const Eigen::Vector2d& centre, int width,
@@ -112,10 +123,8 @@ SatelliteTile OrthophotoPatch::tileAround(const Eigen::Vector2d& centre, int wid
 }
 
 bool SatelliteMap::covers(const Eigen::Vector2d& centre, int width, int height) const {
-  if (width <= 0 || height <= 0 || !centre.allFinite()) return false;
-  const Eigen::Vector2d first = firstPixel(geometry(), centre, width, height);
-  const double x0 = std::floor(first.x()), y0 = std::floor(first.y());
-  return x0 >= 0 && y0 >= 0 && x0 + width + 1 <= width_ && y0 + height + 1 <= height_;
+  return windowInside(firstPixel(geometry(), centre, width, height), width, height, width_,
+                      height_);
 }
 
 OrthophotoPatch SatelliteMap::patchAround(const Eigen::Vector2d& centre, int width,
@@ -131,9 +140,8 @@ OrthophotoPatch SatelliteMap::patchAround(const Eigen::Vector2d& centre, int wid
             top_left_.x(), br.x(), br.y(), top_left_.y()),
         "one reaching outside it");
   }
-  const Eigen::Vector2d first = firstPixel(geometry(), centre, width, height);
-  const int x0 = static_cast<int>(std::floor(first.x())),
-            y0 = static_cast<int>(std::floor(first.y()));
+  const Eigen::Vector2i first = firstWholePixel(firstPixel(geometry(), centre, width, height));
+  const int x0 = first.x(), y0 = first.y();
   const int window_w = width + 1, window_h = height + 1;
   cv::Mat window(window_h, window_w, bands_ == 3 ? CV_8UC3 : CV_8UC1);
   int band_map[3] = {3, 2, 1};
