@@ -1,5 +1,8 @@
 // pidloc train: trains the PIDLoc network on a cross-view layout (configs/pidloc_cpu.yaml), and
-// draws the loss curve of <train.out>/train_log.csv as <train.out>/loss.png.
+// draws the loss curve of <train.out>/train_log.csv as <train.out>/loss.png. Started by a
+// launcher that sets RANK, WORLD_SIZE, MASTER_ADDR and MASTER_PORT (torchrun,
+// scripts/train_distributed.sh), it is one rank of a data-parallel job; rank 0 writes.
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -9,6 +12,7 @@
 #include "eval/plot_canvas.h"
 #include "frontend/io/image.h"
 #include "frontend/io/text.h"
+#include "frontend/pidloc/launch_environment.h"
 #include "frontend/pidloc/pidloc_config.h"
 #include "frontend/pidloc/trainer.h"
 
@@ -51,8 +55,17 @@ void runTrain(const TrainOptions& options) {
   // Paths are not part of the fingerprint, so overriding them keeps --resume valid.
   if (!options.data.empty()) config.data.root = options.data;
   if (!options.out.empty()) config.train.out = options.out;
-  spdlog::info("pidloc train: {} (fingerprint {})", options.config.string(), config.fingerprint());
-  const TrainSummary s = trainPidloc(config, options.resume);
+  const LaunchEnvironment launch = readLaunchEnvironment();
+  if (launch.distributed()) {
+    // The other ranks say only what goes wrong, and say who they are.
+    spdlog::set_pattern(fmt::format("[%H:%M:%S.%e] [rank {}] [%l] %v", launch.rank));
+    if (launch.rank != 0) spdlog::set_level(spdlog::level::warn);
+  }
+  spdlog::info("pidloc train: {} (fingerprint {}), {} rank(s) of {} thread(s)",
+               options.config.string(), config.fingerprint(), launch.world_size,
+               config.train.threads);
+  const TrainSummary s = trainPidloc(config, options.resume, launch);
+  if (launch.rank != 0) return;
   spdlog::info("{} steps, {} epochs, last loss {:.3f}, {:.2f} samples/s; checkpoint {}", s.steps,
                s.epochs_completed, s.last_loss, s.samples_per_second, s.checkpoint.string());
   const std::filesystem::path out(config.train.out);

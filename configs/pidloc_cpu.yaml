@@ -49,7 +49,7 @@ network:                          # the architecture (part of the checkpoint fin
 
 train:                            # the optimisation
   epochs: 40                      # passes over the training split (max_minutes may stop it first)
-  batch_size: 4                   # frames per step (paper: 4)
+  batch_size: 4                   # frames per step and rank (paper: 4); a data-parallel step takes WORLD_SIZE x this
   learning_rate: 0.0003           # Adam (paper: 1e-4; higher here for the short CPU budget)
   grad_clip: 5.0                  # max gradient norm over all parameters (0 = off)
   yaw_loss_weight: 1.0            # L1 loss weight per degree of yaw against metres of x and y
@@ -62,3 +62,4 @@ train:                            # the optimisation
   log_every: 5                    # steps between loss updates on the progress bar
   cache_frames: true              # keep decoded frames in memory, with the map piece that tiles around any start are cut from (1-2 MB each)
   colour_jitter: 0.6              # photometric augmentation, 0..1 (frame_loader.h): unseen areas have other palettes
+  rank_timeout_s: 300             # data-parallel runs: seconds the ranks wait for a missing one (start, each step) before stopping

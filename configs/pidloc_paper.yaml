@@ -47,7 +47,7 @@ network:                          # the architecture (part of the checkpoint fin
 
 train:                            # the optimisation
   epochs: 30                      # paper
-  batch_size: 4                   # paper
+  batch_size: 4                   # paper; per rank: a data-parallel step takes WORLD_SIZE x this
   learning_rate: 0.0001           # Adam, paper
   grad_clip: 1.0                  # max gradient norm
   yaw_loss_weight: 1.0            # per degree
@@ -60,3 +60,4 @@ train:                            # the optimisation
   log_every: 20                   # steps between loss updates
   cache_frames: false             # 19,655 full-size frames would not fit in memory
   colour_jitter: 0.0              # photometric augmentation, 0..1 (frame_loader.h); the paper names none
+  rank_timeout_s: 300             # data-parallel runs: seconds the ranks wait for a missing one (start, each step) before stopping

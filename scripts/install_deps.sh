@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake git clang libclang-rt-14-dev
   libeigen3-dev libceres-dev libsuitesparse-dev
-  libopencv-dev libpcl-dev libtorch-dev
+  libopencv-dev libpcl-dev libtorch-dev libgloo-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libtbb-dev libembree-dev libgdal-dev gdal-bin libgeographiclib-dev libnanoflann-dev

@@ -89,7 +89,7 @@ PidlocResult PidlocLocalizer::localize(const PidlocFrame& frame) const {
 }
 
 void PidlocLocalizer::save(const std::filesystem::path& checkpoint) const {
-  net::saveCheckpoint(checkpoint, impl_->config, impl_->net, nullptr, 0, 0);
+  net::saveCheckpoint(checkpoint, impl_->config, impl_->net, nullptr, TrainingProgress{});
 }
 
 bool PidlocLocalizer::hasCovariance() const {

@@ -64,9 +64,16 @@ class PidlocLocalizer {
 };
 
 // What a checkpoint file says about itself, without building a network.
-struct CheckpointInfo {
-  std::string fingerprint, config_text;
+// How far a training run got. A data-parallel step consumes WORLD_SIZE x train.batch_size
+// samples, so a run resumed at another world size continues from `samples`.
+struct TrainingProgress {
   long long epoch = 0, step = 0;
+  long long samples = 0;  // 0 in checkpoints from before data-parallel training
+  int world_size = 1;
+};
+
+struct CheckpointInfo : TrainingProgress {
+  std::string fingerprint, config_text;
   bool has_optimizer = false;
 };
 CheckpointInfo readCheckpointInfo(const std::filesystem::path& checkpoint);

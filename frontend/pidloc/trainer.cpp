@@ -7,12 +7,14 @@
 #include <chrono>
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include "frontend/io/data_error.h"
 #include "frontend/io/progress_bar.h"
 #include "frontend/pidloc/frame_loader.h"
 #include "frontend/pidloc/internal/checkpoint.h"
+#include "frontend/pidloc/internal/data_parallel.h"
 
 namespace pidloc {
 namespace {
@@ -41,15 +43,52 @@ Pose2 trainingOffset(const PidlocDataConfig& d, std::uint64_t seed, long long ep
   return {a * d.shift_x_m, b * d.shift_y_m, c * d.shift_yaw_deg * M_PI / 180.0};
 }
 
+// What every rank of a job must agree on: the network and its inputs (the fingerprint) and the
+// settings that shape the optimisation. Threads and paths may differ between machines.
+std::string trainingIdentity(const PidlocConfig& c) {
+  const PidlocTrainConfig& t = c.train;
+  return fmt::format(
+      "{} batch={} lr={:.9g} clip={:.9g} yaw={:.9g} nll={:.9g} seed={} epochs={} "
+      "jitter={:.9g} cache={} device={}",
+      c.fingerprint(), t.batch_size, t.learning_rate, t.grad_clip, t.yaw_loss_weight, t.nll_weight,
+      t.seed, t.epochs, t.colour_jitter, t.cache_frames,
+      torch::Device(t.device).is_cuda() ? "cuda" : "cpu");
+}
+
+// The training split as a count and a hash of its frame names, so that two ranks reading
+// different layouts (or the same layout at another revision) do not train together.
+std::string splitIdentity(const CrossViewFrames& frames) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    h = mix(h, std::hash<std::string>{}(frames.entry(i).name()));
+  return fmt::format("{} frames, names {:016x}", frames.size(), h);
+}
+
 }  // namespace
 
-TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
+TrainSummary trainPidloc(const PidlocConfig& config, bool resume, const LaunchEnvironment& launch) {
   const PidlocTrainConfig& t = config.train;
   torch::set_num_threads(t.threads);
   if (config.data.root.empty())
     throw DataError(config.train.out, "", "data.root in the configuration");
   const CrossViewFrames frames(config.data.root, config.data.train_split, config.data);
-  const torch::Device device = net::parseDevice(t.device);
+  torch::Device device = net::parseDevice(t.device);
+  if (device.is_cuda() && launch.distributed() && !device.has_index())
+    device = torch::Device(torch::kCUDA, torch::DeviceIndex(launch.local_rank));
+
+  // Step 1: join the job, and refuse to start if the ranks do not train the same thing.
+  std::unique_ptr<net::DataParallelGroup> group;
+  if (launch.distributed()) {
+    group = std::make_unique<net::DataParallelGroup>(
+        launch, device, std::chrono::milliseconds(std::int64_t(t.rank_timeout_s * 1000.0)));
+    group->requireSameOnEveryRank("configuration", trainingIdentity(config));
+    group->requireSameOnEveryRank("training split", splitIdentity(frames));
+  }
+  const bool leader = launch.rank == 0;  // the only rank that writes anything
+  const int world = launch.world_size;
+  const long long global_batch = (long long)t.batch_size * world;
+
+  // Step 2: the model and the optimizer, from the seed or the checkpoint, equal on every rank.
   torch::manual_seed(t.seed);
   net::PidlocNet model(config);
   if (!config.network.pretrained.empty()) model->unet->loadVgg16(config.network.pretrained);
@@ -58,29 +97,48 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(t.learning_rate));
 
   const fs::path out(t.out), last = fs::path(t.out) / "last.pt";
-  fs::create_directories(out);
-  const long long steps_per_epoch = (long long)(frames.size() / std::size_t(t.batch_size));
+  if (leader) fs::create_directories(out);
+  const long long steps_per_epoch = (long long)frames.size() / global_batch;
   if (steps_per_epoch == 0) {
     throw DataError(config.data.root, "",
-                    fmt::format("at least train.batch_size = {} training frames", t.batch_size),
+                    fmt::format("at least one global batch of training frames (train.batch_size "
+                                "{} x {} rank(s))",
+                                t.batch_size, world),
                     std::to_string(frames.size()));
   }
   long long step = 0;
   if (resume) {
     const CheckpointInfo info = net::loadCheckpoint(last, config, model, &optimizer, device);
-    step = info.step;
-    spdlog::info("resuming from {} at step {} (epoch {})", last.string(), step,
-                 step / steps_per_epoch);
+    // The samples seen carry over between world sizes; checkpoints from before data-parallel
+    // training count steps of train.batch_size on one process.
+    const long long samples = info.samples > 0 ? info.samples : info.step * t.batch_size;
+    step = samples / global_batch;
+    if (leader)
+      spdlog::info("resuming from {} after {} samples ({} rank(s) then, {} now): step {}, epoch {}",
+                   last.string(), samples, info.world_size, world, step, step / steps_per_epoch);
+  }
+  if (group) {
+    std::vector<torch::Tensor> state = model->parameters();
+    for (const torch::Tensor& b : model->buffers()) state.push_back(b);
+    group->broadcastFromRankZero(state);
   }
   const long long total = steps_per_epoch * t.epochs;
   TrainSummary summary;
   summary.checkpoint = last;
+  summary.world_size = world;
   // A plain loss curve beside the checkpoints: the progress bar only keeps the latest value.
-  const bool new_log = !fs::exists(out / "train_log.csv");
-  std::ofstream log(out / "train_log.csv", std::ios::app);
-  if (new_log) log << "step,epoch,loss,samples_per_s,elapsed_s\n";
-  ProgressBar bar("train", std::size_t(total), "steps");
-  if (step > 0) bar.resumeAt(std::size_t(std::min(step, total)));
+  std::ofstream log;
+  std::optional<ProgressBar> bar;
+  if (leader) {
+    const bool new_log = !fs::exists(out / "train_log.csv");
+    log.open(out / "train_log.csv", std::ios::app);
+    if (new_log) log << "step,epoch,loss,samples_per_s,elapsed_s\n";
+    bar.emplace("train", std::size_t(total), "steps");
+    if (step > 0) bar->resumeAt(std::size_t(std::min(step, total)));
+  }
+  const auto progress = [&](long long at) {
+    return TrainingProgress{at / steps_per_epoch, at, at * global_batch, world};
+  };
   const auto start = std::chrono::steady_clock::now();
   long long samples = 0;
   double loss_sum = 0.0;
@@ -96,9 +154,11 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
       order = epochOrder(frames.size(), t.seed, epoch);
       order_epoch = epoch;
     }
+    // Step 3: this rank's shard of the global batch: samples rank*B .. rank*B + B - 1 of it.
     std::vector<PidlocFrame> batch_frames;
     for (int b = 0; b < t.batch_size; ++b) {
-      const std::size_t k = std::size_t(in_epoch * t.batch_size + b);
+      const std::size_t k =
+          std::size_t(in_epoch * global_batch + (long long)launch.rank * t.batch_size + b);
       const Pose2 offset = trainingOffset(config.data, t.seed, epoch, k);
       // A frame that cannot be a sample (no LiDAR point in the camera's view, a start whose tile
       // leaves the map) is named once and replaced by the next one in the epoch's order, so one
@@ -129,6 +189,7 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
       jitterColours(f, t.colour_jitter, mix(mix(t.seed, std::uint64_t(epoch) + 0xc01), k));
       batch_frames.push_back(std::move(f));
     }
+    // Step 4: the loss and its gradient, averaged over the ranks with the step's scalars.
     const net::FrameBatch batch = net::collate(batch_frames).to(device);
     optimizer.zero_grad();
     const net::PidlocOutput output = model->forward(batch);
@@ -137,40 +198,51 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume) {
       loss = loss + t.nll_weight * net::covarianceNll(output, batch.ground_truth, model->range);
     }
     loss.backward();
-    // The clipping the paper uses as the I branch's anti-windup.
+    double step_loss = loss.item<double>();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    bool out_of_time = t.max_minutes > 0 && elapsed > t.max_minutes * 60.0;
+    if (group) {
+      // Every rank stops at the step the first of them runs out of time (its clock may differ).
+      const std::vector<double> mean =
+          group->averageGradients(model->parameters(), {step_loss, out_of_time ? 1.0 : 0.0}, step);
+      step_loss = mean[0];
+      out_of_time = mean[1] > 0.0;
+    }
+    // Step 5: the optimizer step, with the clipping the paper uses as the I branch's anti-windup.
     if (t.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), t.grad_clip);
     optimizer.step();
     ++step;
-    samples += t.batch_size;
-    summary.last_loss = loss.item<double>();
+    samples += global_batch;
+    summary.last_loss = step_loss;
     loss_sum += summary.last_loss;
     ++loss_count;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     summary.samples_per_second = double(samples) / std::max(elapsed, 1e-9);
-    if (step % t.log_every == 0 || step == total) {
-      bar.setStatus(fmt::format("loss {:.3f} {:.2f} samples/s", loss_sum / loss_count,
-                                summary.samples_per_second));
+    if (leader && (step % t.log_every == 0 || step == total)) {
+      bar->setStatus(fmt::format("loss {:.3f} {:.2f} samples/s", loss_sum / loss_count,
+                                 summary.samples_per_second));
       log << step << ',' << epoch << ',' << loss_sum / loss_count << ','
           << summary.samples_per_second << ',' << elapsed << std::endl;
+    }
+    if (step % t.log_every == 0 || step == total) {
       loss_sum = 0.0;
       loss_count = 0;
     }
-    bar.advance();
+    if (bar) bar->advance();
     const bool epoch_end = step % steps_per_epoch == 0;
-    const bool out_of_time = t.max_minutes > 0 && elapsed > t.max_minutes * 60.0;
-    if (epoch_end || step % t.checkpoint_every == 0 || step == total || out_of_time) {
-      net::saveCheckpoint(last, config, model, &optimizer, step / steps_per_epoch, step);
+    if (leader && (epoch_end || step % t.checkpoint_every == 0 || step == total || out_of_time)) {
+      net::saveCheckpoint(last, config, model, &optimizer, progress(step));
     }
     if (out_of_time) {
       summary.stopped_by_budget = true;
-      spdlog::warn("train.max_minutes = {} reached at step {}; resume with --resume", t.max_minutes,
-                   step);
+      if (leader)
+        spdlog::warn("train.max_minutes = {} reached at step {}; resume with --resume",
+                     t.max_minutes, step);
       break;
     }
   }
-  bar.finish();
-  net::saveCheckpoint(out / "model.pt", config, model, nullptr, step / steps_per_epoch, step);
+  if (bar) bar->finish();
+  if (leader) net::saveCheckpoint(out / "model.pt", config, model, nullptr, progress(step));
   summary.steps = step;
   summary.epochs_completed = step / steps_per_epoch;
   return summary;

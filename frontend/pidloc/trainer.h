@@ -3,13 +3,14 @@
 //
 // Determinism: weights are initialised from train.seed; epoch e visits the training frames in
 // an order shuffled by (seed, e); the initial-pose noise of the k-th visit of epoch e is drawn
-// from (seed, e, k). A resumed run therefore sees exactly the batches the uninterrupted run
-// would have seen (data loading is single-threaded).
+// from (seed, e, k), whichever rank makes that visit. A resumed run therefore sees exactly the
+// batches the uninterrupted run would have seen (data loading is single-threaded).
 
 #include <filesystem>
 #include <functional>
 #include <string>
 
+#include "frontend/pidloc/launch_environment.h"
 #include "frontend/pidloc/localization_metrics.h"
 #include "frontend/pidloc/localizer.h"
 #include "frontend/pidloc/pidloc_config.h"
@@ -21,6 +22,7 @@ struct TrainSummary {
   double last_loss = 0.0;
   double samples_per_second = 0.0;
   bool stopped_by_budget = false;
+  int world_size = 1;                // processes in the job; samples_per_second counts them all
   std::size_t skipped_frames = 0;    // frames that could not be a sample (named in the log)
   std::filesystem::path checkpoint;  // <out>/last.pt
 };
@@ -30,7 +32,14 @@ struct TrainSummary {
 // <train.out>/model.pt, the loss curve to <train.out>/train_log.csv. With `resume`, continues from
 // <train.out>/last.pt, which must come from the same configuration (fingerprint). Shows a progress
 // bar on stderr.
-TrainSummary trainPidloc(const PidlocConfig& config, bool resume);
+//
+// Data-parallel when `launch` has more than one rank (internal/data_parallel.h): each rank
+// trains on train.batch_size samples of a global batch of WORLD_SIZE x train.batch_size, the
+// samples one process with that global batch would draw, so the weights follow the same path up
+// to rounding. Only rank 0 writes (checkpoints, the log, the progress bar). A checkpoint counts
+// the samples seen, so --resume continues at any world size.
+TrainSummary trainPidloc(const PidlocConfig& config, bool resume,
+                         const LaunchEnvironment& launch = {});
 
 // Runs the localizer on every frame of `root`/<split>_files.txt with the split's perturbations,
 // with tiles cut as `tiles` says (data.tiles: around-start | ground-truth; empty: the model's).

@@ -13,6 +13,6 @@ pidloc_add_test(test_pidloc
   LIBS pidloc::pidloc pidloc::io pidloc::sim ${TORCH_LIBRARIES})
 
 # Runs the real build/bin/pidloc, so the program must be built first.
-pidloc_add_test(test_pidloc_cli SOURCES pidloc_cli_test.cpp
+pidloc_add_test(test_pidloc_cli SOURCES pidloc_cli_test.cpp data_parallel_test.cpp
   LIBS pidloc::pidloc pidloc::io nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
 add_dependencies(test_pidloc_cli pidloc)

@@ -1,5 +1,7 @@
 #pragma once
 // A tiny cross-view KITTI layout on disk, written with frontend/io's writers.
+#include <fmt/format.h>
+
 #include <filesystem>
 
 #include "frontend/io/cross_view.h"
@@ -14,10 +16,10 @@
 namespace pidloc::testing {
 namespace fs = std::filesystem;
 
-// A two-frame cross-view layout: 64x32 camera, 64x64 tile, velodyne = IMU frame; both frames in
-// train_files.txt, the first in test2_files.txt with a perturbation. Both frames sit at the map
-// origin; the drive's GeoTIFF (satellite/<drive>.tif, 0.5 m per pixel, 100 m square around the
-// origin) is what the around-start protocol cuts its tiles from.
+// A cross-view layout of `frames` frames (two unless asked): 64x32 camera, 64x64 tile, velodyne =
+// IMU frame; every frame in train_files.txt, the first in test2_files.txt with a perturbation. Both
+// frames sit at the map origin; the drive's GeoTIFF (satellite/<drive>.tif, 0.5 m per pixel, 100 m
+// square around the origin) is what the around-start protocol cuts its tiles from.
 struct MiniLayout {
   ScratchDir scratch;
   fs::path root;
@@ -27,7 +29,7 @@ struct MiniLayout {
   fs::path mapPath() const { return root / "satellite" / (entry.drive + ".tif"); }
 
   explicit MiniLayout(const std::string& name, cv::Size image_size = {64, 32},
-                      std::vector<Eigen::Vector3f> velo_points = {}) {
+                      std::vector<Eigen::Vector3f> velo_points = {}, int frames = 2) {
     root = scratch / ("frames_" + name);  // not there yet: the writers make it
     const fs::path date = root / "raw_data" / entry.date, drive = date / entry.drive;
     CamToCamCalibration cam;
@@ -42,8 +44,8 @@ struct MiniLayout {
     writeRigidCalibration(date / "calib_imu_to_velo.txt", RigidCalibration{});
     const bool given = !velo_points.empty();
     std::vector<SplitEntry> train;
-    for (int k = 0; k < 2; ++k) {
-      const std::string frame = k == 0 ? "0000000000" : "0000000001";
+    for (int k = 0; k < frames; ++k) {
+      const std::string frame = fmt::format("{:010d}", k);
       writeImage(drive / "image_02" / "data" / (frame + ".png"),
                  randomImage(image_size.width, image_size.height, 1 + 10 * k));
       writeImage(root / "satmap" / entry.date / entry.drive / (frame + ".png"),

@@ -15,8 +15,9 @@ struct ProgramResult {
   std::string output;  // stdout and stderr together
 };
 
-inline ProgramResult runPidloc(const std::string& arguments) {
-  const std::string command = std::string(PIDLOC_BINARY_DIR) + "/bin/pidloc " + arguments + " 2>&1";
+// Any shell command line (a script that starts pidloc, say).
+inline ProgramResult runCommand(const std::string& command_line) {
+  const std::string command = command_line + " 2>&1";
   ProgramResult result;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return {-1, "popen failed"};
@@ -27,6 +28,10 @@ inline ProgramResult runPidloc(const std::string& arguments) {
   const int status = pclose(pipe);
   result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+inline ProgramResult runPidloc(const std::string& arguments) {
+  return runCommand(std::string(PIDLOC_BINARY_DIR) + "/bin/pidloc " + arguments);
 }
 
 }  // namespace pidloc::testing

@@ -48,6 +48,8 @@ CheckpointInfo readInfo(torch::serialize::InputArchive& archive,
   info.config_text = readText(archive, path, "config");
   info.epoch = readInt(archive, "epoch");
   info.step = readInt(archive, "step");
+  info.samples = readInt(archive, "samples");
+  info.world_size = std::max(1, int(readInt(archive, "world_size")));
   torch::serialize::InputArchive opt;
   info.has_optimizer = archive.try_read("optimizer", opt);
   return info;
@@ -56,13 +58,15 @@ CheckpointInfo readInfo(torch::serialize::InputArchive& archive,
 }  // namespace
 
 void saveCheckpoint(const std::filesystem::path& path, const PidlocConfig& config, PidlocNet& net,
-                    torch::optim::Optimizer* optimizer, long long epoch, long long step) {
+                    torch::optim::Optimizer* optimizer, const TrainingProgress& progress) {
   torch::serialize::OutputArchive archive;
   archive.write("format", c10::IValue(std::string(kCheckpointFormat)));
   archive.write("fingerprint", c10::IValue(config.fingerprint()));
   archive.write("config", c10::IValue(config.source_text));
-  archive.write("epoch", c10::IValue(int64_t(epoch)));
-  archive.write("step", c10::IValue(int64_t(step)));
+  archive.write("epoch", c10::IValue(int64_t(progress.epoch)));
+  archive.write("step", c10::IValue(int64_t(progress.step)));
+  archive.write("samples", c10::IValue(int64_t(progress.samples)));
+  archive.write("world_size", c10::IValue(int64_t(progress.world_size)));
   torch::serialize::OutputArchive model;
   net->save(model);
   archive.write("model", model);

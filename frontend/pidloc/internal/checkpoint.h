@@ -23,7 +23,7 @@ constexpr const char* kCheckpointFormat = "pidloc-checkpoint-1";
 
 // Writes atomically (temporary file, then rename). `optimizer` may be null.
 void saveCheckpoint(const std::filesystem::path& path, const PidlocConfig& config, PidlocNet& net,
-                    torch::optim::Optimizer* optimizer, long long epoch, long long step);
+                    torch::optim::Optimizer* optimizer, const TrainingProgress& progress);
 // Loads weights (and optimizer state when given and present) into `net`, after checking the
 // format and that the fingerprint equals config.fingerprint().
 CheckpointInfo loadCheckpoint(const std::filesystem::path& path, const PidlocConfig& config,
