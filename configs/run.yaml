@@ -9,6 +9,17 @@ localization:                   # PIDLoc as an absolute pose factor
   max_nodata_fraction: 0.05     # tiles with more black (no-data) pixels give no fix
   floor_sigma_xy_m: 0.1         # m, added to every fix's sigma in x and y (map registration error)
   floor_sigma_yaw_deg: 0.1      # deg, likewise for yaw
+                                # A fix echoes the pose it starts from: its error is about
+                                # s x the prediction's (pipeline/fix_error_model.h). The factor
+                                # scales the fix's innovation by 1 / (1 - s) and its covariance
+                                # by covariance_inflation / (1 - s)^2. bench/fix_error_model.py
+                                # fits them on calibration data; for the shipped tracker it gave
+                                # 0.52, 0.56 and 3.7, which made 4 of 5 held-out drives worse
+                                # than these defaults (the fix as the network gives it; README).
+  echo_slope_xy: 0.0            # s for x and y, in [0, 0.95]; 0 = the fix is independent
+  echo_slope_yaw: 0.0           # s for yaw
+  covariance_inflation: 1.0     # kappa tau >= 1: the residuals' scale times their correlation
+                                # time in fixes (1 = independent fixes with honest sigmas)
 
 initial_fix:                    # the one coarse fix at the start (no GNSS after it)
   error_x_m: 1.5                # m, error applied to the first true pose, east

@@ -2,6 +2,7 @@
 pidloc_add_component(pipeline
   SOURCES
     cross_view_fusion.cpp
+    fix_error_model.cpp
     gravity_estimator.cpp
     fusion_config.cpp
     map_plot.cpp

@@ -282,8 +282,11 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
       out->gap = gap;
       out->warning = warning;
     }
-    if (out->fix->measured)
-      due.absolute = AbsoluteMeasurement{*out->fix->measured, out->fix->covariance};
+    if (out->fix->measured) {
+      out->fix->factor = config_.localization.fix_errors.factorFor(
+          *out->fix->measured, out->fix->covariance, out->fix->predicted);
+      due.absolute = out->fix->factor;
+    }
     out->pidloc_ms = millisecondsSince(started);
   }
 

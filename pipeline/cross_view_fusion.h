@@ -50,6 +50,7 @@ struct FixAttempt {
   Pose2 predicted;                // map frame: where PIDLoc started (the smoother's prediction)
   std::optional<Pose2> measured;  // PIDLoc's estimate, when it ran
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of `measured`, floors included
+  std::optional<AbsoluteMeasurement> factor;  // what the window was given (fix_error_model.h)
   AbsoluteDecision decision = AbsoluteDecision::kNone;
   double mahalanobis_squared = 0.0;  // the gate's statistic
 };

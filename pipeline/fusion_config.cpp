@@ -44,6 +44,11 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   p.max_nodata_fraction = l.number("max_nodata_fraction", p.max_nodata_fraction, 0.0, 1.0);
   p.floor_sigma_xy_m = l.number("floor_sigma_xy_m", p.floor_sigma_xy_m, 0.0, 100.0);
   p.floor_sigma_yaw_deg = l.number("floor_sigma_yaw_deg", p.floor_sigma_yaw_deg, 0.0, 90.0);
+  FixErrorModel& fe = p.fix_errors;
+  // A slope of 1 would be a fix that only repeats its prediction: no measurement at all.
+  fe.echo_slope_xy = l.number("echo_slope_xy", fe.echo_slope_xy, 0.0, 0.95);
+  fe.echo_slope_yaw = l.number("echo_slope_yaw", fe.echo_slope_yaw, 0.0, 0.95);
+  fe.covariance_inflation = l.number("covariance_inflation", fe.covariance_inflation, 1.0, 1e4);
 
   ConfigSection f = root.section("initial_fix");
   InitialFixConfig& i = c.initial_fix;

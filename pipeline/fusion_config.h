@@ -8,6 +8,7 @@
 #include "backend/sliding_window_smoother.h"
 #include "frontend/io/config_reader.h"
 #include "frontend/odometry/lidar_odometry.h"
+#include "pipeline/fix_error_model.h"
 #include "pipeline/gravity_estimator.h"
 
 namespace pidloc {
@@ -22,6 +23,11 @@ struct LocalizationConfig {
   // satellite image registered to the map with a small error of its own.
   double floor_sigma_xy_m = 0.1;
   double floor_sigma_yaw_deg = 0.1;
+  // How each fix becomes a factor: its echo of the prediction taken out and its covariance
+  // inflated for the fixes' correlation (fix_error_model.h). The default takes the network's
+  // fix as it is: the model fitted on calibration data (s 0.52 / 0.56, kappa tau 3.7; see
+  // configs/run.yaml) made 4 of 5 held-out drives worse than this default did.
+  FixErrorModel fix_errors;
 };
 
 // The one coarse fix at the start (a GNSS fix before entering the area, or a user's pin): the

@@ -228,8 +228,10 @@ nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall
 std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth) {
   std::string csv =
       "frame,time,predicted_x,predicted_y,predicted_yaw_deg,measured_x,measured_y,"
-      "measured_yaw_deg,sigma_x,sigma_y,sigma_yaw_deg,decision,mahalanobis_squared,gap";
-  if (truth) csv += ",predicted_error_m,measured_error_m,measured_yaw_error_deg";
+      "measured_yaw_deg,sigma_x,sigma_y,sigma_yaw_deg,decision,mahalanobis_squared,gap,"
+      "factor_x,factor_y,factor_yaw_deg,factor_sigma_x,factor_sigma_y,factor_sigma_yaw_deg";
+  if (truth)
+    csv += ",true_x,true_y,true_yaw_deg,predicted_error_m,measured_error_m,measured_yaw_error_deg";
   csv += "\n";
   const double deg = 180.0 / M_PI;
   for (const FusionFrame& f : frames) {
@@ -246,9 +248,19 @@ std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<P
     }
     csv += fmt::format(",{},{:.3f},{}", decisionName(x.decision), x.mahalanobis_squared,
                        gapName(f.gap));
+    // The factor the window got: the fix with its echo of the prediction taken out.
+    if (x.factor) {
+      const Eigen::Matrix3d& c = x.factor->covariance;
+      csv += fmt::format(",{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}", x.factor->pose.x,
+                         x.factor->pose.y, x.factor->pose.yaw * deg, std::sqrt(c(0, 0)),
+                         std::sqrt(c(1, 1)), std::sqrt(c(2, 2)) * deg);
+    } else {
+      csv += ",,,,,,";
+    }
     if (truth && f.index < truth->size()) {
       const Pose2 t = toPose2((*truth)[f.index]);
-      csv += fmt::format(",{:.3f}", (x.predicted.translation() - t.translation()).norm());
+      csv += fmt::format(",{:.3f},{:.3f},{:.3f},{:.3f}", t.x, t.y, t.yaw * deg,
+                         (x.predicted.translation() - t.translation()).norm());
       if (x.measured) {
         csv += fmt::format(",{:.3f},{:.3f}", (x.measured->translation() - t.translation()).norm(),
                            std::abs(wrapAngle(x.measured->yaw - t.yaw)) * deg);

@@ -33,7 +33,9 @@ FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
     RefinementSample r;
     r.start_error = Eigen::Vector2d(start->x - truth.x, start->y - truth.y);
     r.final_error = d;
-    r.start_yaw_deg = std::abs(wrapAngle(start->yaw - truth.yaw)) * 180.0 / M_PI;
+    r.start_yaw_error_deg = wrapAngle(start->yaw - truth.yaw) * 180.0 / M_PI;
+    r.final_yaw_error_deg = wrapAngle(est.yaw - truth.yaw) * 180.0 / M_PI;
+    r.start_yaw_deg = std::abs(r.start_yaw_error_deg);
     r.final_yaw_deg = e.yaw_deg;
     e.refinement = r;
   }
@@ -64,17 +66,19 @@ double recall(const std::vector<double>& errors, double limit) {
 std::string frameErrorsCsv(const std::vector<FrameError>& errors) {
   std::string csv =
       "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
-      "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m\n";
+      "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m,error_yaw_deg,"
+      "start_error_yaw_deg\n";
   for (const FrameError& e : errors) {
     csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}", e.position_m, e.lateral_m,
                        e.longitudinal_m, e.yaw_deg, e.latency_ms,
                        e.nees ? fmt::format("{:.6f}", *e.nees) : std::string());
     if (const auto& r = e.refinement) {
-      csv += fmt::format(",{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", r->start_error.norm(),
-                         r->start_yaw_deg, r->final_error.x(), r->final_error.y(),
-                         r->start_error.x(), r->start_error.y());
+      csv += fmt::format(",{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n",
+                         r->start_error.norm(), r->start_yaw_deg, r->final_error.x(),
+                         r->final_error.y(), r->start_error.x(), r->start_error.y(),
+                         r->final_yaw_error_deg, r->start_yaw_error_deg);
     } else {
-      csv += ",,,,,,\n";
+      csv += ",,,,,,,,\n";
     }
   }
   return csv;

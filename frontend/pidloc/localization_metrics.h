@@ -51,7 +51,8 @@ double median(std::vector<double> values);
 
 // One frame per line, for plots and per-frame analysis: position_m, lateral_m,
 // longitudinal_m, yaw_deg, latency_ms, nees (empty without a covariance), then with the start:
-// start_position_m, start_yaw_deg, error_x_m, error_y_m, start_error_x_m, start_error_y_m.
+// start_position_m, start_yaw_deg, error_x_m, error_y_m, start_error_x_m, start_error_y_m,
+// error_yaw_deg, start_error_yaw_deg (the last six signed: estimate or start minus truth).
 std::string frameErrorsCsv(const std::vector<FrameError>& errors);
 
 // Covariance calibration: the scalar s for which Sigma' = s Sigma gives a mean NEES equal to the

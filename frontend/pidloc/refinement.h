@@ -17,9 +17,10 @@
 namespace pidloc {
 
 struct RefinementSample {
-  Eigen::Vector2d start_error = Eigen::Vector2d::Zero();  // start - truth, metres (map axes)
-  Eigen::Vector2d final_error = Eigen::Vector2d::Zero();  // estimate - truth
-  double start_yaw_deg = 0.0, final_yaw_deg = 0.0;        // absolute, wrapped to [0, 180]
+  Eigen::Vector2d start_error = Eigen::Vector2d::Zero();        // start - truth, metres (map axes)
+  Eigen::Vector2d final_error = Eigen::Vector2d::Zero();        // estimate - truth
+  double start_yaw_deg = 0.0, final_yaw_deg = 0.0;              // absolute, wrapped to [0, 180]
+  double start_yaw_error_deg = 0.0, final_yaw_error_deg = 0.0;  // signed, in [-180, 180)
 };
 
 struct RefinementBin {

@@ -30,10 +30,11 @@ TEST(PidlocMetrics, RecallIsStrictlyBelowTheLimitAndTheCsvHasAFrameALine) {
       frameError({0, 1, 0}, {0, 0, 0}, 8, Eigen::Matrix3d::Identity(), Pose2{0, -2, 0.5})};
   EXPECT_EQ(frameErrorsCsv(errors),
             "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
-            "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m\n"
-            "5.000000,4.000000,3.000000,0.000000,12.500,,,,,,,\n"
+            "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m,error_yaw_deg,"
+            "start_error_yaw_deg\n"
+            "5.000000,4.000000,3.000000,0.000000,12.500,,,,,,,,,\n"
             "1.000000,1.000000,0.000000,0.000000,8.000,1.000000,2.000000,28.647890,0.000000,"
-            "1.000000,0.000000,-2.000000\n");
+            "1.000000,0.000000,-2.000000,0.000000,28.647890\n");
 }
 
 TEST(PidlocMetrics, JsonHasExactlyTheDesignKeys) {

@@ -2,6 +2,7 @@
 # network with a covariance head, real Ceres solves.
 pidloc_add_test(test_pipeline
   SOURCES
+    fix_error_model_test.cpp
     fusion_test.cpp
     gravity_estimator_test.cpp
     run_cli_test.cpp
