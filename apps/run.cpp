@@ -15,6 +15,8 @@
 //   ground_truth.txt / .tum        the drive's OXTS poses, when it has them
 //   fixes.csv                      every PIDLoc fix: prediction, estimate, sigmas, decision
 //   gravity.csv                    every accelerometer reading: up direction, decision, error
+//   graph.g2o                      the drive's pose graph (keyframes, odometry, start prior,
+//                                  accepted fixes) in g2o's standard types (backend/g2o_writer.h)
 //   metrics.json                   fused / online / odometry (traj-eval keys + ape_horizontal_m),
 //                                  fixes, fix_refinement and fix_error_correlation, gravity,
 //                                  height, gaps, timings
@@ -33,6 +35,7 @@
 #include <optional>
 
 #include "apps/subcommands.h"
+#include "backend/g2o_writer.h"
 #include "eval/error_statistics.h"
 #include "eval/trajectory_evaluation.h"
 #include "eval/trajectory_plots.h"
@@ -233,6 +236,7 @@ void runRun(const RunOptions& options) {
           {"error_y_m", config.initial_fix.error_y_m},
           {"error_yaw_deg", config.initial_fix.error_yaw_deg}}}};
     writeFileAtomically(staging / "metrics.json", metrics.dump(2) + "\n");
+    writeG2o(fusion.smoother().driveGraph(), (staging / "graph.g2o").string());
 
     std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes;
     for (const FusionFrame& f : results) {

@@ -4,6 +4,7 @@ pidloc_add_component(backend
     pose_propagation.cpp
     pose_graph.cpp
     batch_optimizer.cpp
+    g2o_reader.cpp
     g2o_writer.cpp
     sliding_window_smoother.cpp
   PUBLIC_DEPS pidloc::factors)

@@ -28,12 +28,26 @@ void writeUpperTriangle(std::ostream& out, const Eigen::Matrix<double, N, N>& in
 
 // Information for g2o's (R_m^T dt, q_vec) error from pidloc's covariance of (dt, theta).
 Matrix6d g2oInformation(const Pose3& measured, const Matrix6d& covariance) {
-  Matrix6d a_inverse = Matrix6d::Zero();  // A^-1 = diag(R_m, 2 I)
-  a_inverse.block<3, 3>(0, 0) = measured.linear();
-  a_inverse.block<3, 3>(3, 3) = 2.0 * Eigen::Matrix3d::Identity();
+  Matrix6d b = Matrix6d::Zero();  // B = diag(R_m, 2 I)
+  b.block<3, 3>(0, 0) = measured.linear();
+  b.block<3, 3>(3, 3) = 2.0 * Eigen::Matrix3d::Identity();
   const Matrix6d information = covariance.inverse();
-  Matrix6d out = a_inverse.transpose() * information * a_inverse;
+  Matrix6d out = b.transpose() * information * b;
   return 0.5 * (out + out.transpose());
+}
+
+// The x-y-yaw fix as a 6-DoF prior: zero information on z, qx and qy (see g2o_writer.h).
+Matrix6d g2oInformation(const Pose2& measured, const Eigen::Matrix3d& covariance) {
+  Eigen::Matrix3d b = Eigen::Matrix3d::Zero();  // B3 = diag(R2(yaw_m), 2)
+  b.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(measured.yaw).toRotationMatrix();
+  b(2, 2) = 2.0;
+  const Eigen::Matrix3d information = b.transpose() * covariance.inverse() * b;
+  Matrix6d out = Matrix6d::Zero();
+  const int axes[3] = {0, 1, 5};  // x, y, qz of g2o's error
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      out(axes[i], axes[j]) = 0.5 * (information(i, j) + information(j, i));
+  return out;
 }
 
 }  // namespace
@@ -53,7 +67,8 @@ std::string toG2oString(const PoseGraph& graph) {
     writeUpperTriangle<6>(out, g2oInformation(e.measured, e.covariance));
     out << '\n';
   }
-  if (!graph.priors.empty()) out << "PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1\n";
+  if (!graph.priors.empty() || !graph.absolutes.empty())
+    out << "PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1\n";
   for (const PriorEdge& e : graph.priors) {
     out << "EDGE_SE3_PRIOR " << e.key << " 0 ";
     writePose(out, e.measured);
@@ -61,10 +76,14 @@ std::string toG2oString(const PoseGraph& graph) {
     out << '\n';
   }
   for (const AbsoluteEdge& e : graph.absolutes) {
-    out << "EDGE_PIDLOC_XYYAW " << e.key << ' ' << e.measured.x << ' ' << e.measured.y << ' '
-        << e.measured.yaw;
-    const Eigen::Matrix3d information = e.covariance.inverse();
-    writeUpperTriangle<3>(out, Eigen::Matrix3d(0.5 * (information + information.transpose())));
+    // z is unobserved by the fix: the vertex's own height keeps g2o's (zero-weight) error at 0.
+    Pose3 measured = Pose3::Identity();
+    measured.linear() = Eigen::AngleAxisd(e.measured.yaw, Eigen::Vector3d::UnitZ()).matrix();
+    measured.translation() =
+        Eigen::Vector3d(e.measured.x, e.measured.y, graph.poses.at(e.key).translation().z());
+    out << "EDGE_SE3_PRIOR " << e.key << " 0 ";
+    writePose(out, measured);
+    writeUpperTriangle<6>(out, g2oInformation(e.measured, e.covariance));
     out << '\n';
   }
   return out.str();

@@ -321,6 +321,17 @@ void SlidingWindowSmoother::marginalizeOldest() {
   std::unique_ptr<MarginalizationPrior> prior =
       MarginalizationPrior::create(blocks, residuals, {oldest.x.data()});
   history_[oldest.key] = poseFromParameters(oldest.x.data());
+  marginalized_.poses[oldest.key] = history_[oldest.key];
+  if (oldest.prior) {
+    marginalized_.priors.push_back(
+        {oldest.key, oldest.prior->measured(), oldest.prior->noiseModel().gaussian().covariance()});
+  }
+  for (const auto& a : oldest.absolutes)
+    marginalized_.absolutes.push_back({oldest.key, a.factor->measured(), a.covariance});
+  if (second.odometry) {
+    marginalized_.relatives.push_back(
+        {oldest.key, second.key, second.odometry->measured(), second.odometry_covariance});
+  }
   second.odometry.reset();  // now inside the prior
   marginal_prior_ = std::move(prior);
   window_.erase(window_.begin());
@@ -372,23 +383,35 @@ std::map<Key, Pose3> SlidingWindowSmoother::trajectory() const {
   return out;
 }
 
-PoseGraph SlidingWindowSmoother::windowGraph() const {
-  PoseGraph graph;
+// The window's keyframes, their priors and fixes, and the odometry edges between them (the edge
+// into the first keyframe left with the keyframe before it).
+void SlidingWindowSmoother::appendWindow(PoseGraph* graph) const {
   const Keyframe* previous = nullptr;
   for (const auto& [key, kf] : window_) {
-    graph.poses[key] = poseFromParameters(kf.x.data());
+    graph->poses[key] = poseFromParameters(kf.x.data());
     if (kf.prior) {
-      graph.priors.push_back(
+      graph->priors.push_back(
           {key, kf.prior->measured(), kf.prior->noiseModel().gaussian().covariance()});
     }
     if (kf.odometry && previous) {
-      graph.relatives.push_back(
+      graph->relatives.push_back(
           {previous->key, key, kf.odometry->measured(), kf.odometry_covariance});
     }
     for (const auto& a : kf.absolutes)
-      graph.absolutes.push_back({key, a.factor->measured(), a.covariance});
+      graph->absolutes.push_back({key, a.factor->measured(), a.covariance});
     previous = &kf;
   }
+}
+
+PoseGraph SlidingWindowSmoother::driveGraph() const {
+  PoseGraph graph = marginalized_;
+  appendWindow(&graph);
+  return graph;
+}
+
+PoseGraph SlidingWindowSmoother::windowGraph() const {
+  PoseGraph graph;
+  appendWindow(&graph);
   // A full-rank prior on one pose is exactly a Gaussian prior edge: its minimum
   // x0 [+] (-J^-1 r0) with information J^T J.
   if (marginal_prior_ && marginal_prior_->keptBlocks().size() == 1 &&

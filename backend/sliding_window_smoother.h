@@ -141,6 +141,12 @@ class SlidingWindowSmoother {
   // The window as a pose graph (marginalization prior as a 6-DoF prior edge). PoseGraph has no
   // gravity or height edge (nor has g2o a standard one): those factors are left out.
   PoseGraph windowGraph() const;
+  // The whole drive as a pose graph: every keyframe since initialize() at its estimate (as it
+  // left the window, or its current one), the initial prior, every odometry edge between
+  // consecutive keyframes and every accepted fix, with no marginalization: the batch problem
+  // over the same factors (`pidloc run` writes it as graph.g2o). Gravity and height are left out
+  // as in windowGraph().
+  PoseGraph driveGraph() const;
 
  private:
   struct AbsoluteEntry {
@@ -192,6 +198,7 @@ class SlidingWindowSmoother {
   AbsoluteEntry makeAbsolute(const AbsoluteMeasurement& absolute) const;
   void optimize();
   void marginalizeOldest();
+  void appendWindow(PoseGraph* graph) const;
   Matrix6d windowMarginal(Key key) const;
   const Keyframe& keyframe(Key key) const;
 
@@ -199,6 +206,7 @@ class SlidingWindowSmoother {
   std::unique_ptr<PoseManifold> manifold_;
   std::map<Key, Keyframe> window_;
   std::unique_ptr<MarginalizationPrior> marginal_prior_;
+  PoseGraph marginalized_;  // the factors of the keyframes that left the window (driveGraph())
   std::map<Key, Pose3> history_;
   Key last_key_ = 0;
   PoseWithCovariance since_keyframe_;  // odometry chained since the newest keyframe

@@ -109,9 +109,18 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume, const LaunchEn
   long long step = 0;
   if (resume) {
     const CheckpointInfo info = net::loadCheckpoint(last, config, model, &optimizer, device);
-    // The samples seen carry over between world sizes; checkpoints from before data-parallel
-    // training count steps of train.batch_size on one process.
-    const long long samples = info.samples > 0 ? info.samples : info.step * t.batch_size;
+    // The samples seen carry over between world sizes. Checkpoints from before data-parallel
+    // training count steps of one process, with the batch of the configuration they hold.
+    long long samples = info.samples;
+    if (samples == 0) {
+      int then_batch = t.batch_size;
+      try {
+        then_batch = parsePidlocConfig(info.config_text, last.string()).train.batch_size;
+      } catch (const DataError&) {
+        // A configuration this version no longer reads: assume today's batch.
+      }
+      samples = info.step * then_batch;
+    }
     step = samples / global_batch;
     if (leader)
       spdlog::info("resuming from {} after {} samples ({} rank(s) then, {} now): step {}, epoch {}",

@@ -54,10 +54,17 @@ TEST(G2oWriter, WritesVerticesEdgesAndPriorsInG2oConventions) {
   EXPECT_NE(text.find("PARAMS_SE3OFFSET 0"), std::string::npos);
   const auto prior = tokens(text, "EDGE_SE3_PRIOR");
   ASSERT_EQ(prior.size(), 1u + 2u + 7u + 21u);
-  const auto fix = tokens(text, "EDGE_PIDLOC_XYYAW");
-  ASSERT_EQ(fix.size(), 1u + 1u + 3u + 6u);
-  EXPECT_NEAR(std::stod(fix[5]), 1.0 / 2.25, 1e-12);
-  EXPECT_NEAR(std::stod(fix[10]), 2500.0, 1e-9);
+  // The fix is the second EDGE_SE3_PRIOR: at (1.1, 0.1) with the vertex's height, rotated by
+  // its yaw only, and information on x, y and qz alone (qz: 4x, half the yaw angle).
+  const std::string rest = text.substr(text.find("EDGE_SE3_PRIOR") + 1);
+  const auto fix = tokens(rest.substr(rest.find('\n') + 1), "EDGE_SE3_PRIOR");
+  ASSERT_EQ(fix.size(), 1u + 2u + 7u + 21u);
+  EXPECT_EQ(fix[1], "1");
+  EXPECT_NEAR(std::stod(fix[3]), 1.1, 1e-12);
+  EXPECT_NEAR(std::stod(fix[8]), std::sin(0.05), 1e-12);     // qz of Rz(0.1)
+  EXPECT_NEAR(std::stod(fix[10]), 1.0 / 2.25, 1e-12);        // I(0,0)
+  EXPECT_EQ(std::stod(fix[10 + 11]), 0.0);                   // I(2,2): no height information
+  EXPECT_NEAR(std::stod(fix[10 + 20]), 4.0 * 2500.0, 1e-6);  // I(5,5)
 }
 
 TEST(G2oWriter, WritesAtomicallyAndReportsFailures) {

@@ -229,5 +229,36 @@ TEST(SlidingWindowSmoother, ExportsItsWindowAsAPoseGraph) {
   EXPECT_NO_THROW(toG2oString(g));
 }
 
+// The whole drive, not only the window: every keyframe at the estimate it left the window with,
+// the initial prior, an odometry edge between each pair of consecutive keyframes, every fix.
+TEST(SlidingWindowSmoother, ExportsTheWholeDriveWithoutMarginalization) {
+  SmootherConfig config;
+  config.window_size = 4;
+  SlidingWindowSmoother s(config);
+  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
+  Pose3 truth = Pose3::Identity();
+  for (Key k = 1; k <= 12; ++k) {
+    truth = truth * step(1.0, 0.05);
+    const Pose2 t = toPose2(truth);
+    s.addFrame(k, step(1.0, 0.05), odometryCovariance(),
+               k % 3 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + 0.3, t.y, t.yaw))
+                          : std::nullopt);
+  }
+  const PoseGraph g = s.driveGraph();
+  ASSERT_EQ(g.poses.size(), 13u);
+  ASSERT_EQ(g.relatives.size(), 12u);
+  for (std::size_t i = 0; i < g.relatives.size(); ++i) {
+    EXPECT_EQ(g.relatives[i].from, Key(i));
+    EXPECT_EQ(g.relatives[i].to, Key(i + 1));
+    EXPECT_TRUE(g.relatives[i].measured.isApprox(step(1.0, 0.05), 1e-12));
+  }
+  ASSERT_EQ(g.priors.size(), 1u);  // the initial one: no marginalization prior
+  EXPECT_EQ(g.priors[0].key, 0);
+  EXPECT_EQ(g.absolutes.size(), 4u);
+  for (const auto& [key, pose] : s.trajectory())
+    EXPECT_TRUE(g.poses.at(key).isApprox(pose, 1e-12)) << key;
+  EXPECT_NO_THROW(validatePoseGraph(g));
+}
+
 }  // namespace
 }  // namespace pidloc

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "backend/g2o_reader.h"
 #include "frontend/io/text.h"
 #include "frontend/io/trajectory.h"
 #include "tests/pipeline/pipeline_test_support.h"
@@ -34,7 +35,7 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   for (const char* name :
        {"fused.txt", "fused.tum", "online.txt", "online.tum", "odometry.txt", "odometry.tum",
         "ground_truth.txt", "ground_truth.tum", "fixes.csv", "gravity.csv", "metrics.json",
-        "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
+        "graph.g2o", "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
   }
   for (const auto& e : fs::directory_iterator(dir.path())) {
@@ -65,6 +66,11 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
     EXPECT_NEAR(m[run]["ape_trans_m"]["rmse"].get<double>(), std::sqrt(full / 40), 1e-3) << run;
   }
   EXPECT_GE(m["fix_error_correlation"]["integrated_time"].get<double>(), 1.0);
+  // The drive's graph in g2o's standard types: one chain of keyframes, every accepted fix.
+  const PoseGraph graph = readG2o((out / "graph.g2o").string());
+  EXPECT_EQ(graph.relatives.size() + 1, graph.poses.size());
+  EXPECT_EQ(int(graph.absolutes.size()), m["fixes"]["accepted"].get<int>());
+  EXPECT_EQ(graph.priors.size(), 1u);
   // Every measured fix is in the refinement figures.
   EXPECT_EQ(m["fix_refinement"]["samples"].get<int>(),
             m["fixes"]["attempted"].get<int>() - m["fixes"]["skipped"].get<int>());
