@@ -1,12 +1,9 @@
 #include "backend/sliding_window_smoother.h"
 
-#include <ceres/crs_matrix.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -15,6 +12,8 @@
 
 #include "backend/solve.h"
 #include "factors/chi_square.h"
+#include "factors/innovation_gate.h"
+#include "factors/marginal_covariance.h"
 
 namespace pidloc {
 namespace {
@@ -86,16 +85,12 @@ SlidingWindowSmoother::Gated SlidingWindowSmoother::gate(const Factor& factor,
                                                          const Pose3& predicted,
                                                          const Matrix6d& predicted_covariance,
                                                          int max_streak, int* consecutive) const {
-  typename Factor::Jacobian h;
-  const auto e = factor.error(predicted, &h);
-  const auto s =
-      (h * predicted_covariance * h.transpose() + factor.noiseModel().gaussian().covariance())
-          .eval();
+  const Innovation innovation = innovationOf(factor, predicted, predicted_covariance);
   Gated gated;
-  gated.mahalanobis_squared = e.dot(s.ldlt().solve(e));
+  gated.mahalanobis_squared = innovation.mahalanobis_squared;
   gated.decision = AbsoluteDecision::kAccepted;
   if (config_.gate_confidence <= 0.0) return gated;
-  const ChiSquareGate chi2(int(e.size()), config_.gate_confidence);
+  const ChiSquareGate chi2(innovation.dof, config_.gate_confidence);
   if (chi2.accepts(gated.mahalanobis_squared)) {
     *consecutive = 0;
   } else if (*consecutive >= max_streak) {
@@ -239,38 +234,6 @@ std::vector<double*> buildProblem(Window& window, const PoseManifold* manifold,
   return blocks;
 }
 
-// Marginal covariance of block `index` from the Gauss-Newton Hessian J^T J at the current point
-// (robust losses applied): a sparse LDL^T of the block-tridiagonal window costs O(N).
-Matrix6d marginalFromProblem(ceres::Problem* problem, const std::vector<double*>& blocks,
-                             size_t index) {
-  ceres::Problem::EvaluateOptions options;
-  options.parameter_blocks = blocks;
-  options.apply_loss_function = true;
-  ceres::CRSMatrix crs;
-  problem->Evaluate(options, nullptr, nullptr, nullptr, &crs);
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(crs.values.size());
-  for (int row = 0; row < crs.num_rows; ++row) {
-    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) {
-      triplets.emplace_back(row, crs.cols[k], crs.values[k]);
-    }
-  }
-  Eigen::SparseMatrix<double> j(crs.num_rows, crs.num_cols);
-  j.setFromTriplets(triplets.begin(), triplets.end());
-  const Eigen::SparseMatrix<double> h = j.transpose() * j;
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(crs.num_cols, kPoseTangentSize);
-  rhs.middleRows(index * kPoseTangentSize, kPoseTangentSize).setIdentity();
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(h);
-  Eigen::MatrixXd solution;
-  if (ldlt.info() == Eigen::Success) {
-    solution = ldlt.solve(rhs);
-  } else {  // unobservable direction: pseudo-inverse through the dense Hessian
-    solution = Eigen::MatrixXd(h).completeOrthogonalDecomposition().solve(rhs);
-  }
-  Matrix6d covariance = solution.middleRows(index * kPoseTangentSize, kPoseTangentSize);
-  return 0.5 * (covariance + covariance.transpose());
-}
-
 }  // namespace
 
 void SlidingWindowSmoother::optimize() {
@@ -278,7 +241,7 @@ void SlidingWindowSmoother::optimize() {
   const std::vector<double*> blocks =
       buildProblem(window_, manifold_.get(), marginal_prior_.get(), &problem);
   solveQuietly(&problem, config_.linear_solver, config_.max_iterations, config_.num_threads);
-  newest_covariance_ = marginalFromProblem(&problem, blocks, blocks.size() - 1);
+  newest_covariance_ = poseMarginalCovariance(&problem, blocks, blocks.size() - 1);
 }
 
 Matrix6d SlidingWindowSmoother::windowMarginal(Key key) const {
@@ -286,7 +249,7 @@ Matrix6d SlidingWindowSmoother::windowMarginal(Key key) const {
   const std::vector<double*> blocks =
       buildProblem(window_, manifold_.get(), marginal_prior_.get(), &problem);
   const auto it = window_.find(key);
-  return marginalFromProblem(&problem, blocks, std::distance(window_.begin(), it));
+  return poseMarginalCovariance(&problem, blocks, std::distance(window_.begin(), it));
 }
 
 void SlidingWindowSmoother::marginalizeOldest() {

@@ -12,6 +12,7 @@ pidloc_add_component(factors
     relative_pose_factor.cpp
     prior_factor.cpp
     marginalization_prior.cpp
+    marginal_covariance.cpp
   PUBLIC_DEPS pidloc::geometry Ceres::ceres)
 
 # Optional: the same factor inside GTSAM. Built only where GTSAM is installed.

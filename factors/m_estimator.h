@@ -1,6 +1,11 @@
 #pragma once
-// Robust m-estimators with gtsam::noiseModel::mEstimator's definitions and defaults, and their
+// Robust m-estimators with gtsam::noiseModel::mEstimator's definitions, and their
 // ceres::LossFunction equivalents.
+//
+// Every threshold k is in whitened units (sigmas of the factor's own noise model). The defaults
+// are the constants that keep 95 % of the least-squares efficiency on Gaussian errors: Huber
+// 1.345, Cauchy 2.3849, Tukey 4.6851. GTSAM's Cauchy default is 0.1, which down-weights an error
+// of one sigma by 100x: a fusion with it behaves as if the fixes were not there.
 //
 // With r the whitened error norm, GTSAM's cost is rho(r); Ceres' is 0.5 * rho_c(s) with s = r^2.
 // Huber(k), Cauchy(k) and Tukey(k) in Ceres (HuberLoss(k), CauchyLoss(k), TukeyLoss(k)) satisfy
@@ -18,7 +23,7 @@ class MEstimator {
 
   static MEstimator none() { return MEstimator(Kind::kNone, 0.0); }
   static MEstimator huber(double k = 1.345) { return MEstimator(Kind::kHuber, k); }
-  static MEstimator cauchy(double k = 0.1) { return MEstimator(Kind::kCauchy, k); }
+  static MEstimator cauchy(double k = 2.3849) { return MEstimator(Kind::kCauchy, k); }
   static MEstimator tukey(double k = 4.6851) { return MEstimator(Kind::kTukey, k); }
 
   Kind kind() const { return kind_; }

@@ -4,8 +4,8 @@
 //   Error error(const Pose3& x, Jacobian* H) const;   // unwhitened e(x), H = de/dd
 // in pidloc's tangent x [+] d = (p + d_p, R Exp(d_theta)). Ceres gets the whitened residual
 // r = S e and the ambient Jacobian S H (dd/dx) (pose_manifold.h). The robust part of the noise
-// model is not applied here: a Ceres problem takes noiseModel().makeCeresLoss() beside the
-// factor.
+// model is Ceres' loss beside the factor: add factors with addFactor() (add_factor.h), which
+// passes it.
 
 #include <ceres/sized_cost_function.h>
 

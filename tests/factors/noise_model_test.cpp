@@ -55,7 +55,7 @@ TEST(MEstimator, LossesMatchGtsamAndCeres) {
   }
   EXPECT_EQ(MEstimator::none().makeCeresLoss(), nullptr);
   EXPECT_DOUBLE_EQ(MEstimator::huber().threshold(), 1.345);
-  EXPECT_DOUBLE_EQ(MEstimator::cauchy().threshold(), 0.1);
+  EXPECT_DOUBLE_EQ(MEstimator::cauchy().threshold(), 2.3849);
   EXPECT_DOUBLE_EQ(MEstimator::tukey().threshold(), 4.6851);
   EXPECT_THROW(MEstimator::huber(-1.0), std::invalid_argument);
 }

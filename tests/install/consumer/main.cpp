@@ -1,6 +1,7 @@
 // Fuses one absolute (x, y, yaw) fix into a pose with Ceres, using only the installed factors.
 #include <ceres/ceres.h>
 #include <factors/absolute_pose_factor.h>
+#include <factors/add_factor.h>
 #include <factors/pose_manifold.h>
 #include <factors/prior_factor.h>
 
@@ -14,9 +15,10 @@ int main() {
   ceres::Problem problem;
   problem.AddParameterBlock(x, pidloc::kPoseAmbientSize, new pidloc::PoseManifold);
   const pidloc::Pose2 fix{3.0, -2.0, 0.5};
-  problem.AddResidualBlock(new pidloc::AbsolutePoseFactor(
-                               fix, Eigen::Vector3d(0.25, 0.25, 0.01).asDiagonal().toDenseMatrix()),
-                           nullptr, x);
+  pidloc::addFactor(&problem,
+                    std::make_unique<pidloc::AbsolutePoseFactor>(
+                        fix, Eigen::Vector3d(0.25, 0.25, 0.01).asDiagonal().toDenseMatrix()),
+                    x);
   ceres::Solver::Options options;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
