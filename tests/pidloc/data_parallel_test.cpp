@@ -242,7 +242,7 @@ TEST(DataParallelTraining, ALostRankEndsTheRunNamedAndTheCheckpointResumes) {
                 signal == SIGKILL ? "SIGKILL" : "SIGSTOP", status, took,
                 said.substr(std::min(said.size(), said.rfind("[error]"))).c_str());
     EXPECT_NE(status, 0) << said;
-    EXPECT_LT(took, timeout_s + 5.0) << said;  // the timeout, and a grace period to name the rank
+    EXPECT_LT(took, timeout_s + 1.0) << said;  // within the timeout, and the survivor's exit
     EXPECT_NE(said.find("lost rank 1"), std::string::npos) << said;
 
     const CheckpointInfo before = readCheckpointInfo(out / "last.pt");

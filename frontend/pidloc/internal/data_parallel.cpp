@@ -46,7 +46,11 @@ std::string describe(const std::exception& e) {
 
 DataParallelGroup::DataParallelGroup(const LaunchEnvironment& launch, const torch::Device& device,
                                      std::chrono::milliseconds timeout)
-    : launch_(launch), timeout_(timeout) {
+    : launch_(launch),
+      // A lost rank is named after a grace period for the survivors to report; the collective's
+      // own timeout leaves room for it, so the run ends within `timeout` in all.
+      grace_(std::min<std::chrono::milliseconds>(timeout / 4, std::chrono::seconds(3))),
+      timeout_(timeout - grace_) {
   c10d::TCPStoreOptions store_options;
   store_options.port = std::uint16_t(launch.master_port);
   store_options.isServer = launch.rank == 0;
@@ -58,7 +62,7 @@ DataParallelGroup::DataParallelGroup(const LaunchEnvironment& launch, const torc
     if (device.is_cuda()) {
 #if defined(PIDLOC_WITH_NCCL)
       auto options = c10d::ProcessGroupNCCL::Options::create();
-      options->timeout = timeout;
+      options->timeout = timeout_;
       group_ = c10::make_intrusive<c10d::ProcessGroupNCCL>(store_, launch.rank, launch.world_size,
                                                            options);
 #else
@@ -67,7 +71,7 @@ DataParallelGroup::DataParallelGroup(const LaunchEnvironment& launch, const torc
           "without CUDA, or nccl.h was not found); train on cpu with Gloo");
 #endif
     } else {
-      auto options = c10d::ProcessGroupGloo::Options::create(timeout);
+      auto options = c10d::ProcessGroupGloo::Options::create(timeout_);
       options->devices.push_back(glooDevice(launch));
       options->threads = 1;  // one collective at a time: the training loop waits for each
       group_ = c10::make_intrusive<c10d::ProcessGroupGloo>(store_, launch.rank, launch.world_size,
@@ -166,8 +170,7 @@ void DataParallelGroup::failCollective(const std::string& during, const std::str
   std::vector<int> lost;
   try {
     store_->set("failed/" + std::to_string(rank()), bytes(during));
-    const auto deadline = std::chrono::steady_clock::now() +
-                          std::min<std::chrono::milliseconds>(timeout_, std::chrono::seconds(3));
+    const auto deadline = std::chrono::steady_clock::now() + grace_;
     do {
       lost.clear();
       for (int r = 0; r < size(); ++r)

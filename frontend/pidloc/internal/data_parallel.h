@@ -33,7 +33,7 @@ class DataParallelGroup {
   // Joins the job: rank 0 hosts a TCPStore at MASTER_ADDR:MASTER_PORT and every rank connects to
   // it, then the process group forms over it: Gloo when `device` is the CPU, NCCL on CUDA. Waits
   // up to `timeout` for every rank to arrive; afterwards a collective that does not complete
-  // within `timeout` fails.
+  // fails, and the error naming the lost rank comes within `timeout` of the last progress.
   DataParallelGroup(const LaunchEnvironment& launch, const torch::Device& device,
                     std::chrono::milliseconds timeout);
   ~DataParallelGroup();
@@ -61,7 +61,8 @@ class DataParallelGroup {
   [[noreturn]] void failCollective(const std::string& during, const std::string& cause);
 
   LaunchEnvironment launch_;
-  std::chrono::milliseconds timeout_;
+  std::chrono::milliseconds grace_;    // for the survivors to report a failure (failCollective)
+  std::chrono::milliseconds timeout_;  // of one collective: the configured timeout less grace_
   c10::intrusive_ptr<c10d::Store> store_;
   c10::intrusive_ptr<c10d::ProcessGroup> group_;
 };
