@@ -1,11 +1,16 @@
 #include "backend/sliding_window_smoother.h"
 
+#include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "backend/g2o_writer.h"
+#include "factors/add_factor.h"
+#include "factors/pose_manifold.h"
 
 namespace pidloc {
 namespace {
@@ -154,16 +159,43 @@ TEST(SlidingWindowSmoother, HeightMeasurementsHoldZOnASlope) {
   EXPECT_LT(std::abs(held.currentPose().translation().z() - truth), 0.3);
 }
 
-TEST(SlidingWindowSmoother, ReportsSensibleMarginalCovariance) {
-  SlidingWindowSmoother s = started();
+// The smoother's marginal covariance against Ceres' own Covariance of the same problem: the
+// window's graph (its odometry, fixes and marginalization prior) at the smoother's estimate.
+TEST(SlidingWindowSmoother, MarginalCovarianceEqualsCeresCovarianceOfTheWindowsGraph) {
+  SmootherConfig config;
+  config.window_size = 10;  // 30 frames: the oldest 20 are marginalized into the prior
+  SlidingWindowSmoother s = started(config);
+  Pose3 truth = Pose3::Identity();
   for (Key k = 1; k <= 30; ++k) {
-    s.addFrame(k, step(1.0, 0.0), odometryCovariance(),
-               k % 10 == 0 ? std::optional<AbsoluteMeasurement>(fix(k, 0.0, 0.0)) : std::nullopt);
+    truth = truth * step(1.0, 0.02);
+    const Pose2 t = toPose2(truth);
+    s.addFrame(k, step(1.0, 0.02), odometryCovariance(),
+               k % 5 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + 0.2, t.y - 0.1, t.yaw))
+                          : std::nullopt);
   }
-  const Matrix6d p = s.marginalCovariance(30);
-  EXPECT_TRUE(p.isApprox(p.transpose()));
-  EXPECT_GT(p.ldlt().vectorD().minCoeff(), 0.0);
-  EXPECT_TRUE(p.isApprox(s.currentCovariance(), 1e-9));
+  const PoseGraph g = s.windowGraph();
+  std::map<Key, std::array<double, kPoseAmbientSize>> x;
+  ceres::Problem problem;
+  for (const auto& [key, pose] : g.poses) {
+    poseToParameters(pose, x[key].data());
+    problem.AddParameterBlock(x[key].data(), kPoseAmbientSize, new PoseManifold);
+  }
+  for (const RelativeEdge& e : g.relatives)
+    addFactor(&problem, std::make_unique<RelativePoseFactor>(e.measured, e.covariance),
+              x[e.from].data(), x[e.to].data());
+  for (const PriorEdge& e : g.priors)
+    addFactor(&problem, std::make_unique<PriorFactor>(e.measured, e.covariance), x[e.key].data());
+  for (const AbsoluteEdge& e : g.absolutes)
+    addFactor(&problem, std::make_unique<AbsolutePoseFactor>(e.measured, e.covariance),
+              x[e.key].data());
+  ceres::Covariance covariance{ceres::Covariance::Options()};
+  const std::vector<std::pair<const double*, const double*>> wanted{{x[30].data(), x[30].data()}};
+  ASSERT_TRUE(covariance.Compute(wanted, &problem));
+  Matrix6d theirs;
+  covariance.GetCovarianceBlockInTangentSpace(x[30].data(), x[30].data(), theirs.data());
+  const Matrix6d ours = s.marginalCovariance(30);
+  EXPECT_LT((ours - theirs).norm(), 1e-3 * theirs.norm()) << ours << "\n\n" << theirs;
+  EXPECT_TRUE(ours.isApprox(s.currentCovariance(), 1e-9));  // the newest frame is a keyframe
 }
 
 TEST(SlidingWindowSmoother, RejectsBadConfig) {
@@ -240,9 +272,9 @@ TEST(SlidingWindowSmoother, ExportsTheWholeDriveWithoutMarginalization) {
   for (Key k = 1; k <= 12; ++k) {
     truth = truth * step(1.0, 0.05);
     const Pose2 t = toPose2(truth);
-    s.addFrame(k, step(1.0, 0.05), odometryCovariance(),
-               k % 3 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + 0.3, t.y, t.yaw))
-                          : std::nullopt);
+    s.addFrame(
+        k, step(1.0, 0.05), odometryCovariance(),
+        k % 3 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + 0.3, t.y, t.yaw)) : std::nullopt);
   }
   const PoseGraph g = s.driveGraph();
   ASSERT_EQ(g.poses.size(), 13u);
