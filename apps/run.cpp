@@ -48,6 +48,7 @@
 #include "frontend/io/trajectory.h"
 #include "pipeline/cross_view_fusion.h"
 #include "pipeline/map_plot.h"
+#include "pipeline/run_evaluation.h"
 #include "pipeline/run_report.h"
 
 namespace pidloc::apps {
@@ -71,13 +72,6 @@ fs::path defaultMap(const fs::path& drive) {
 fs::path defaultDem(const fs::path& drive) {  // <root>/satellite/<drive>_dem.tif
   const fs::path map = defaultMap(drive);
   return map.parent_path() / (map.stem().string() + "_dem.tif");
-}
-
-Trajectory withStamps(const std::vector<Pose3>& poses, const std::vector<double>& stamps) {
-  Trajectory t;
-  t.poses = poses;
-  t.stamps.assign(stamps.begin(), stamps.begin() + long(poses.size()));
-  return t;
 }
 
 std::vector<Eigen::Vector2d> planar(const std::vector<Pose3>& poses) {
@@ -180,46 +174,20 @@ void runRun(const RunOptions& options) {
     writeFileAtomically(staging / "fixes.csv", fixesCsv(results, &truth));
     writeFileAtomically(staging / "gravity.csv", gravityCsv(results, &truth));
 
-    // Absolute figures in the map frame, no alignment: the point of the run is where the car is.
-    const Trajectory truth_t = withStamps(truth, stamps);
-    const eval::TrajectoryEvaluation fused_eval =
-        eval::evaluateTrajectory(truth_t, withStamps(fused, stamps));
-    const eval::TrajectoryEvaluation online_eval =
-        eval::evaluateTrajectory(truth_t, withStamps(online, stamps));
-    const eval::TrajectoryEvaluation odometry_eval =
-        eval::evaluateTrajectory(truth_t, withStamps(odometry, stamps));
-    // The satellite view fixes east, north and heading, gravity roll and pitch, and a DEM (when
-    // the run has one) height: the horizontal error is the figure of the cross-view
-    // localization and the headline; the 3-D one is in the traj-eval keys.
-    auto horizontal = [&](const std::vector<Pose3>& estimate, nlohmann::json* block) {
-      std::vector<double> errors;
-      for (std::size_t i = 0; i < estimate.size(); ++i) {
-        errors.push_back((estimate[i].translation() - truth[i].translation()).head<2>().norm());
-      }
-      const eval::ErrorStatistics e = eval::summarizeErrors(errors);
-      (*block)["ape_horizontal_m"] = {
-          {"rmse", e.rmse}, {"mean", e.mean}, {"median", e.median}, {"max", e.max}};
-      return std::pair{e.rmse, errors};
-    };
-    nlohmann::json fused_json = eval::evaluationToJson(fused_eval);
-    nlohmann::json online_json = eval::evaluationToJson(online_eval);
-    nlohmann::json odometry_json = eval::evaluationToJson(odometry_eval);
-    const auto [fused_rmse, fused_errors] = horizontal(fused, &fused_json);
-    const auto [online_rmse, online_errors] = horizontal(online, &online_json);
-    const auto [odometry_rmse, odometry_errors] = horizontal(odometry, &odometry_json);
+    const EstimateEvaluation fused_eval = evaluateEstimate(fused, truth, stamps);
+    const EstimateEvaluation online_eval = evaluateEstimate(online, truth, stamps);
+    const EstimateEvaluation odometry_eval = evaluateEstimate(odometry, truth, stamps);
     nlohmann::json metrics = {
         {"sequence", fs::absolute(options.sequence).string()},
         {"map", fs::absolute(map_path).string()},
         {"dem", dem ? nlohmann::json(fs::absolute(dem_path).string()) : nlohmann::json(nullptr)},
         {"model", fs::absolute(model_path).string()},
         {"frames", frames},
-        {"fused", fused_json},
-        {"online", online_json},
-        {"odometry", odometry_json},
-        {"odometry_to_fused_horizontal_rmse_ratio",
-         fused_rmse > 0 ? nlohmann::json(odometry_rmse / fused_rmse) : nlohmann::json(nullptr)},
-        {"odometry_to_online_horizontal_rmse_ratio",
-         online_rmse > 0 ? nlohmann::json(odometry_rmse / online_rmse) : nlohmann::json(nullptr)},
+        {"fused", fused_eval.json},
+        {"online", online_eval.json},
+        {"odometry", odometry_eval.json},
+        {"odometry_to_fused_horizontal_rmse_ratio", improvementRatio(odometry_eval, fused_eval)},
+        {"odometry_to_online_horizontal_rmse_ratio", improvementRatio(odometry_eval, online_eval)},
         {"fixes", fixesToJson(results)},
         {"fix_refinement", fixRefinementToJson(results, truth)},
         {"fix_error_correlation", fixErrorCorrelationToJson(results, truth)},
@@ -255,44 +223,32 @@ void runRun(const RunOptions& options) {
     const std::vector<double> distance = eval::travelledDistances(truth);
     eval::writeErrorOverDistancePlot(
         staging / "plots" / "ape_over_distance.png",
-        {{"LiDAR odometry", distance, odometry_errors},
-         {"online (causal)", distance, online_errors},
-         {"fused", distance, fused_errors}},
+        {{"LiDAR odometry", distance, odometry_eval.horizontal_m},
+         {"online (causal)", distance, online_eval.horizontal_m},
+         {"fused", distance, fused_eval.horizontal_m}},
         "horizontal position error, " + sequence->path().filename().string(), "horizontal APE (m)");
-    auto heightErrors = [&](const std::vector<Pose3>& estimate) {
-      std::vector<double> metres;
-      for (std::size_t i = 0; i < estimate.size(); ++i)
-        metres.push_back(std::abs(estimate[i].translation().z() - truth[i].translation().z()));
-      return metres;
-    };
     eval::writeErrorOverDistancePlot(
         staging / "plots" / "height_over_distance.png",
-        {{"LiDAR odometry", distance, heightErrors(odometry)},
+        {{"LiDAR odometry", distance, odometry_eval.height_m},
          {dem ? "fused (with the DEM)" : "fused (no DEM: odometry's height)", distance,
-          heightErrors(fused)}},
+          fused_eval.height_m}},
         "height error, " + sequence->path().filename().string(), "|z error| (m)");
     // Roll and pitch together: the angle between the estimated and the true up direction.
-    auto tiltErrors = [&](const std::vector<Pose3>& estimate) {
-      std::vector<double> degrees;
-      for (std::size_t i = 0; i < estimate.size(); ++i) {
-        degrees.push_back(
-            angleBetween(upInBody(estimate[i].linear()), upInBody(truth[i].linear())) * 180.0 /
-            M_PI);
-      }
-      return degrees;
-    };
     eval::writeErrorOverDistancePlot(
         staging / "plots" / "tilt_over_distance.png",
-        {{"LiDAR odometry", distance, tiltErrors(odometry)},
-         {"fused (with gravity)", distance, tiltErrors(fused)}},
+        {{"LiDAR odometry", distance, odometry_eval.tilt_deg},
+         {"fused (with gravity)", distance, fused_eval.tilt_deg}},
         "roll and pitch: angle to the true up direction, " + sequence->path().filename().string(),
         "tilt error (deg)");
     summary = fmt::format(
         "run: {} frames in {:.1f} s ({:.1f} Hz); fixes {} accepted of {} attempted\n"
         "  horizontal ATE RMSE fused {:.3f} m, odometry only {:.3f} m (ratio {:.1f})\n"
         "  results in {} (metrics.json, fused.txt, plots/trajectory_map.png)\n",
-        frames, wall, wall > 0 ? frames / wall : 0.0, accepted, attempted, fused_rmse,
-        odometry_rmse, fused_rmse > 0 ? odometry_rmse / fused_rmse : 0.0, out.string());
+        frames, wall, wall > 0 ? frames / wall : 0.0, accepted, attempted,
+        fused_eval.horizontal_rmse, odometry_eval.horizontal_rmse,
+        fused_eval.horizontal_rmse > 0 ? odometry_eval.horizontal_rmse / fused_eval.horizontal_rmse
+                                       : 0.0,
+        out.string());
   });
   std::fputs(summary.c_str(), stdout);
 }

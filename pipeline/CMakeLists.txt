@@ -6,7 +6,8 @@ pidloc_add_component(pipeline
     gravity_estimator.cpp
     fusion_config.cpp
     map_plot.cpp
+    run_evaluation.cpp
     run_report.cpp
-  PUBLIC_DEPS pidloc::backend pidloc::odometry pidloc::pidloc pidloc::io
+  PUBLIC_DEPS pidloc::backend pidloc::odometry pidloc::pidloc pidloc::eval pidloc::io
     nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt)
