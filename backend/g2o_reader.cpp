@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "backend/g2o_error_frame.h"
+
 namespace pidloc {
 namespace {
 
@@ -61,11 +63,10 @@ class LineReader {
 };
 
 // pidloc's covariance from the information of g2o's error, e = B e_g2o: Sigma = B I^-1 B^T.
-Matrix6d covarianceFrom(const Pose3& measured, const Matrix6d& information) {
-  Matrix6d b = Matrix6d::Zero();
-  b.block<3, 3>(0, 0) = measured.linear();
-  b.block<3, 3>(3, 3) = 2.0 * Eigen::Matrix3d::Identity();
-  const Matrix6d c = b * information.inverse() * b.transpose();
+template <int N>
+Eigen::Matrix<double, N, N> covarianceFrom(const Eigen::Matrix<double, N, N>& b,
+                                           const Eigen::Matrix<double, N, N>& information) {
+  const Eigen::Matrix<double, N, N> c = b * information.inverse() * b.transpose();
   return 0.5 * (c + c.transpose());
 }
 
@@ -89,7 +90,7 @@ PoseGraph parseG2o(const std::string& text, const std::string& source) {
       e.from = in.key("from");
       e.to = in.key("to");
       e.measured = in.pose();
-      e.covariance = covarianceFrom(e.measured, in.information());
+      e.covariance = covarianceFrom<6>(pidlocFromG2oError(e.measured.linear()), in.information());
       graph.relatives.push_back(e);
     } else if (tag == "PARAMS_SE3OFFSET") {
       const int id = int(in.key("parameter"));
@@ -112,17 +113,14 @@ PoseGraph parseG2o(const std::string& text, const std::string& source) {
         const double yaw = std::atan2(measured.linear()(1, 0), measured.linear()(0, 0));
         e.measured = Pose2{measured.translation().x(), measured.translation().y(), yaw};
         Eigen::Matrix3d info3;
-        const int axes[3] = {0, 1, 5};
         for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) info3(i, j) = information(axes[i], axes[j]);
-        Eigen::Matrix3d b = Eigen::Matrix3d::Zero();
-        b.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(yaw).toRotationMatrix();
-        b(2, 2) = 2.0;
-        const Eigen::Matrix3d c = b * info3.inverse() * b.transpose();
-        e.covariance = 0.5 * (c + c.transpose());
+          for (int j = 0; j < 3; ++j)
+            info3(i, j) = information(kPlanarG2oAxes[i], kPlanarG2oAxes[j]);
+        e.covariance = covarianceFrom<3>(planarPidlocFromG2oError(yaw), info3);
         graph.absolutes.push_back(e);
       } else {
-        graph.priors.push_back({k, measured, covarianceFrom(measured, information)});
+        graph.priors.push_back(
+            {k, measured, covarianceFrom<6>(pidlocFromG2oError(measured.linear()), information)});
       }
     } else {
       in.fail("VERTEX_SE3:QUAT, EDGE_SE3:QUAT, PARAMS_SE3OFFSET or EDGE_SE3_PRIOR, found '" + tag +

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "backend/g2o_error_frame.h"
+
 namespace pidloc {
 namespace {
 
@@ -28,25 +30,19 @@ void writeUpperTriangle(std::ostream& out, const Eigen::Matrix<double, N, N>& in
 
 // Information for g2o's (R_m^T dt, q_vec) error from pidloc's covariance of (dt, theta).
 Matrix6d g2oInformation(const Pose3& measured, const Matrix6d& covariance) {
-  Matrix6d b = Matrix6d::Zero();  // B = diag(R_m, 2 I)
-  b.block<3, 3>(0, 0) = measured.linear();
-  b.block<3, 3>(3, 3) = 2.0 * Eigen::Matrix3d::Identity();
-  const Matrix6d information = covariance.inverse();
-  Matrix6d out = b.transpose() * information * b;
+  const Matrix6d b = pidlocFromG2oError(measured.linear());
+  const Matrix6d out = b.transpose() * covariance.inverse() * b;
   return 0.5 * (out + out.transpose());
 }
 
 // The x-y-yaw fix as a 6-DoF prior: zero information on z, qx and qy (see g2o_writer.h).
 Matrix6d g2oInformation(const Pose2& measured, const Eigen::Matrix3d& covariance) {
-  Eigen::Matrix3d b = Eigen::Matrix3d::Zero();  // B3 = diag(R2(yaw_m), 2)
-  b.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(measured.yaw).toRotationMatrix();
-  b(2, 2) = 2.0;
+  const Eigen::Matrix3d b = planarPidlocFromG2oError(measured.yaw);
   const Eigen::Matrix3d information = b.transpose() * covariance.inverse() * b;
   Matrix6d out = Matrix6d::Zero();
-  const int axes[3] = {0, 1, 5};  // x, y, qz of g2o's error
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      out(axes[i], axes[j]) = 0.5 * (information(i, j) + information(j, i));
+      out(kPlanarG2oAxes[i], kPlanarG2oAxes[j]) = 0.5 * (information(i, j) + information(j, i));
   return out;
 }
 

@@ -284,13 +284,7 @@ void SlidingWindowSmoother::marginalizeOldest() {
   std::unique_ptr<MarginalizationPrior> prior =
       MarginalizationPrior::create(blocks, residuals, {oldest.x.data()});
   history_[oldest.key] = poseFromParameters(oldest.x.data());
-  marginalized_.poses[oldest.key] = history_[oldest.key];
-  if (oldest.prior) {
-    marginalized_.priors.push_back(
-        {oldest.key, oldest.prior->measured(), oldest.prior->noiseModel().gaussian().covariance()});
-  }
-  for (const auto& a : oldest.absolutes)
-    marginalized_.absolutes.push_back({oldest.key, a.factor->measured(), a.covariance});
+  appendKeyframe(oldest, nullptr, &marginalized_);  // its incoming edge left with its predecessor
   if (second.odometry) {
     marginalized_.relatives.push_back(
         {oldest.key, second.key, second.odometry->measured(), second.odometry_covariance});
@@ -346,23 +340,29 @@ std::map<Key, Pose3> SlidingWindowSmoother::trajectory() const {
   return out;
 }
 
-// The window's keyframes, their priors and fixes, and the odometry edges between them (the edge
-// into the first keyframe left with the keyframe before it).
+// A keyframe's pose, its prior and fixes, and its odometry edge from `previous` (when given).
+void SlidingWindowSmoother::appendKeyframe(const Keyframe& kf, const Keyframe* previous,
+                                           PoseGraph* graph) const {
+  graph->poses[kf.key] = poseFromParameters(kf.x.data());
+  if (kf.prior) {
+    graph->priors.push_back(
+        {kf.key, kf.prior->measured(), kf.prior->noiseModel().gaussian().covariance()});
+  }
+  if (kf.odometry && previous) {
+    graph->relatives.push_back(
+        {previous->key, kf.key, kf.odometry->measured(), kf.odometry_covariance});
+  }
+  for (const auto& a : kf.absolutes)
+    graph->absolutes.push_back({kf.key, a.factor->measured(), a.covariance});
+}
+
+// The window's keyframes and the odometry edges between them (the edge into the first keyframe
+// left with the keyframe before it).
 void SlidingWindowSmoother::appendWindow(PoseGraph* graph) const {
   const Keyframe* previous = nullptr;
-  for (const auto& [key, kf] : window_) {
-    graph->poses[key] = poseFromParameters(kf.x.data());
-    if (kf.prior) {
-      graph->priors.push_back(
-          {key, kf.prior->measured(), kf.prior->noiseModel().gaussian().covariance()});
-    }
-    if (kf.odometry && previous) {
-      graph->relatives.push_back(
-          {previous->key, key, kf.odometry->measured(), kf.odometry_covariance});
-    }
-    for (const auto& a : kf.absolutes)
-      graph->absolutes.push_back({key, a.factor->measured(), a.covariance});
-    previous = &kf;
+  for (const auto& entry : window_) {
+    appendKeyframe(entry.second, previous, graph);
+    previous = &entry.second;
   }
 }
 

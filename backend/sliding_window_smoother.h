@@ -198,6 +198,7 @@ class SlidingWindowSmoother {
   AbsoluteEntry makeAbsolute(const AbsoluteMeasurement& absolute) const;
   void optimize();
   void marginalizeOldest();
+  void appendKeyframe(const Keyframe& kf, const Keyframe* previous, PoseGraph* graph) const;
   void appendWindow(PoseGraph* graph) const;
   Matrix6d windowMarginal(Key key) const;
   const Keyframe& keyframe(Key key) const;

@@ -20,10 +20,10 @@ trials=${4:-3}
 root=$(cd "$(dirname "$0")/.." && pwd)
 pidloc=$(cd "$build" && pwd)/bin/pidloc
 work=$(mktemp -d /tmp/pidloc_throughput.XXXXXX)
-trap 'rm -rf "$work"' EXIT
-
-# The first 200 training frames as a split of their own, beside the layout's others.
+# The first 200 training frames as a split of their own, beside the layout's others; removed
+# with the work folder however the script ends.
 split=throughput200
+trap 'rm -rf "$work" "$data/${split}_files.txt"' EXIT
 head -n 200 "$data/train_files.txt" > "$data/${split}_files.txt"
 
 minutes=$(python3 -c "print($seconds / 60.0)")
@@ -64,4 +64,3 @@ m1, m2 = statistics.median(one), statistics.median(two)
 print(f"median samples/s: 1 process x 2 threads {m1:.2f}, 2 processes x 1 thread {m2:.2f}; "
       f"ratio {m2 / m1:.2f}")
 EOF
-rm -f "$data/${split}_files.txt"

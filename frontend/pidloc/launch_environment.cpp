@@ -34,8 +34,8 @@ LaunchEnvironment parseLaunchEnvironment(const std::function<const char*(const c
   env.world_size = int(integerVariable(lookup, "WORLD_SIZE", 1, 1 << 20));
   if (!env.distributed()) return env;
   env.rank = int(integerVariable(lookup, "RANK", 0, env.world_size - 1));
-  // torchrun always sets LOCAL_RANK; a hand-written launcher may not, and on one machine per
-  // process the rank is the only sensible default.
+  // torchrun always sets LOCAL_RANK; a hand-written launcher with one process per machine may
+  // not, and there 0 (the machine's only process, on its first GPU) is the right default.
   env.local_rank =
       lookup("LOCAL_RANK") ? int(integerVariable(lookup, "LOCAL_RANK", 0, 1 << 20)) : 0;
   const char* addr = lookup("MASTER_ADDR");

@@ -227,13 +227,13 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume, const LaunchEn
     loss_sum += summary.last_loss;
     ++loss_count;
     summary.samples_per_second = double(samples) / std::max(elapsed, 1e-9);
-    if (leader && (step % t.log_every == 0 || step == total)) {
-      bar->setStatus(fmt::format("loss {:.3f} {:.2f} samples/s", loss_sum / loss_count,
-                                 summary.samples_per_second));
-      log << step << ',' << epoch << ',' << loss_sum / loss_count << ','
-          << summary.samples_per_second << ',' << elapsed << std::endl;
-    }
     if (step % t.log_every == 0 || step == total) {
+      if (leader) {
+        bar->setStatus(fmt::format("loss {:.3f} {:.2f} samples/s", loss_sum / loss_count,
+                                   summary.samples_per_second));
+        log << step << ',' << epoch << ',' << loss_sum / loss_count << ','
+            << summary.samples_per_second << ',' << elapsed << std::endl;
+      }
       loss_sum = 0.0;
       loss_count = 0;
     }
