@@ -14,5 +14,7 @@ target_link_libraries(pidloc PRIVATE pidloc::io pidloc::eval pidloc::odometry pi
 target_compile_definitions(pidloc PRIVATE
   PIDLOC_DEFAULT_TRAJECTORY="${PIDLOC_SHARED_DATA}/kitti_odometry_gt/poses/00.txt"
   # The PIDLoc tracker `pidloc run` uses when neither --model nor localization.model names one.
-  PIDLOC_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_track.pt")
+  PIDLOC_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_track.pt"
+  # The wide single-frame model that searches while the tracker has lost lock.
+  PIDLOC_DEFAULT_RELOCALIZATION_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_pid.pt")
 install(TARGETS pidloc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

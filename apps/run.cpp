@@ -113,6 +113,12 @@ void runRun(const RunOptions& options) {
   if (model_path.empty()) model_path = PIDLOC_DEFAULT_MODEL;
   config.localization.model = model_path.string();
   const PidlocLocalizer localizer = PidlocLocalizer::load(model_path);
+  std::optional<PidlocLocalizer> wide;
+  if (config.relocalization.enabled) {
+    if (config.relocalization.model.empty())
+      config.relocalization.model = PIDLOC_DEFAULT_RELOCALIZATION_MODEL;
+    wide = PidlocLocalizer::load(config.relocalization.model);
+  }
   setPidlocThreads(config.localization.threads);
 
   // Ground truth: the OXTS (IMU = vehicle) poses in the satellite map's frame.
@@ -126,7 +132,8 @@ void runRun(const RunOptions& options) {
   const Pose3 initial = initialFixPose(truth.front(), config.initial_fix);
   std::optional<Vector6d> twist;
   if (config.initial_fix.use_velocity) twist = twistOf(sequence->oxts()->front());
-  CrossViewFusion fusion(config, *sequence, map, localizer, initial, twist, dem ? &*dem : nullptr);
+  CrossViewFusion fusion(config, *sequence, map, localizer, initial, twist, dem ? &*dem : nullptr,
+                         wide ? &*wide : nullptr);
   std::vector<FusionFrame> results;
   std::optional<ProgressBar> bar;
   if (!options.quiet) bar.emplace("run", frames, "frames");
@@ -136,6 +143,11 @@ void runRun(const RunOptions& options) {
     results.push_back(fusion.step());
     const FusionFrame& f = results.back();
     if (!f.warning.empty()) spdlog::warn("{}", f.warning);
+    for (const LockEvent& event : f.lock_events) {
+      spdlog::info("frame {}: {} ({})", f.index,
+                   event.kind == LockEvent::Kind::kLost ? "lock lost" : "relocalized",
+                   event.reason);
+    }
     if (f.fix) {
       ++attempted;
       accepted += f.fix->decision == AbsoluteDecision::kAccepted;
@@ -173,6 +185,8 @@ void runRun(const RunOptions& options) {
     }
     writeFileAtomically(staging / "fixes.csv", fixesCsv(results, &truth));
     writeFileAtomically(staging / "gravity.csv", gravityCsv(results, &truth));
+    writeFileAtomically(staging / "searches.csv",
+                        searchesCsv(results, &truth, config.relocalization.passes));
 
     const EstimateEvaluation fused_eval = evaluateEstimate(fused, truth, stamps);
     const EstimateEvaluation online_eval = evaluateEstimate(online, truth, stamps);
@@ -195,6 +209,8 @@ void runRun(const RunOptions& options) {
          {{"echo_slope_xy", config.localization.fix_errors.echo_slope_xy},
           {"echo_slope_yaw", config.localization.fix_errors.echo_slope_yaw},
           {"covariance_inflation", config.localization.fix_errors.covariance_inflation}}},
+        {"online_consistency", onlineConsistencyToJson(results, truth)},
+        {"relocalization", relocalizationToJson(results, truth, config.relocalization)},
         {"gaps", gapsToJson(results)},
         {"gravity", gravityToJson(results, &truth)},
         {"height", heightToJson(results, &truth, config.elevation.body_height_m)},
@@ -206,8 +222,14 @@ void runRun(const RunOptions& options) {
     writeFileAtomically(staging / "metrics.json", metrics.dump(2) + "\n");
     writeG2o(fusion.smoother().driveGraph(), (staging / "graph.g2o").string());
 
-    std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes;
+    std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, losses, recoveries;
     for (const FusionFrame& f : results) {
+      if (f.search && !f.search->passes.empty())
+        searches.push_back(f.search->passes.back().translation());
+      for (const LockEvent& event : f.lock_events) {
+        (event.kind == LockEvent::Kind::kLost ? losses : recoveries)
+            .push_back(f.online_pose.translation().head<2>());
+      }
       if (!f.fix || !f.fix->measured) continue;
       (f.fix->decision == AbsoluteDecision::kAccepted ? accepted_fixes : rejected_fixes)
           .push_back(f.fix->measured->translation());
@@ -218,7 +240,10 @@ void runRun(const RunOptions& options) {
          {"LiDAR odometry", planar(odometry), cv::Scalar(60, 60, 230), 2},
          {"fused (odometry + PIDLoc)", planar(fused), cv::Scalar(250, 180, 40), 2}},
         {{"PIDLoc fix, accepted", accepted_fixes, cv::Scalar(0, 255, 255)},
-         {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)}},
+         {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)},
+         {"relocalization search", searches, cv::Scalar(255, 255, 255)},
+         {"lock lost", losses, cv::Scalar(0, 0, 255)},
+         {"relocalized", recoveries, cv::Scalar(0, 160, 0)}},
         sequence->path().filename().string());
     const std::vector<double> distance = eval::travelledDistances(truth);
     eval::writeErrorOverDistancePlot(

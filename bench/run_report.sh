@@ -1,19 +1,25 @@
 #!/usr/bin/env bash
-# The figures of issue 7 from `pidloc run` on simulated drives: fused and odometry-only ATE RMSE
-# and their ratio, fixes, per-stage timings and frames per second, for each drive given; and,
-# on the first drive, the same run with the satellite map blanked over GAP_LENGTH metres from
-# GAP_START metres (bench/blank_map_stretch), with the error before, inside and after the gap.
+# The figures of issues 7 and 14 from `pidloc run` on simulated drives, as one set of tables:
+#  - every drive from the configured start: odometry-only, fused (smoothed) and online (causal)
+#    horizontal ATE RMSE, whether fusion is never worse, the online x-y-yaw NEES, losses of lock
+#    and relocalizations, frames per second; the median and worst fused ATE and the NEES over
+#    all frames;
+#  - the first KIDNAPPED drives again from a kidnapped start (15 m and 8 deg off, sigma said
+#    20 m / 10 deg): where it was relocalized and when the online error is back below 1.5 m;
+#  - the last drive with the satellite map blanked over GAP_LENGTH metres from GAP_START
+#    (bench/blank_map_stretch): the error before, at the end of the gap and how far after it
+#    the error is back below 1.5 m;
+#  - per run, the longest PIDLoc stall (the relocalization searches included).
+# Each drive's one-line summary (gravity, height, fixes, timings) comes first.
 #
 # Usage: bench/run_report.sh BUILD_DIR DRIVE... (KITTI raw drives with <root>/satellite/<drive>.tif)
 #   MODEL=... (default: the shipped tracker)  CONFIG=... (default: configs/run.yaml)
-#   GAP_START=400 GAP_LENGTH=300 (metres; GAP_LENGTH=0 skips the gap run)  OUT=... (kept runs)
-#   RATE_FRAMES=500: also time the first drive's first RATE_FRAMES frames with PIDLoc at every
+#   KIDNAPPED=3 (drives run from a kidnapped start; 0 skips)
+#   GAP_START=300 GAP_LENGTH=1200 (metres along the last drive; GAP_LENGTH=0 skips the gap run)
+#   RATE_FRAMES=0: also time the first drive's first RATE_FRAMES frames with PIDLoc at every
 #   keyframe (localization.interval_m = smoother.keyframe_distance_m = 1 m), on 1 and on 2
-#   LibTorch threads (RATE_FRAMES=0 skips it)
-# Example (the note's figures):
-#   build/bin/pidloc simulate --out /tmp/k00 --frames 2000 --seed 21 \
-#     --trajectory ../shared/data/kitti_odometry_gt/poses/00.txt
-#   bench/run_report.sh build /tmp/k00/raw_data/2026_01_01/2026_01_01_drive_0001_sync
+#   LibTorch threads   OUT=... (kept runs)
+# Example (the README's table): the held-out drives of README "Held-out drives".
 set -euo pipefail
 build=$1
 shift
@@ -25,8 +31,10 @@ model_args=()
 [ -n "${MODEL:-}" ] && model_args=(--model "$MODEL")
 out=${OUT:-$(mktemp -d)}
 mkdir -p "$out"
-gap_start=${GAP_START:-400}
-gap_length=${GAP_LENGTH:-300}
+gap_start=${GAP_START:-300}
+gap_length=${GAP_LENGTH:-1200}
+kidnapped=${KIDNAPPED:-3}
+tables=$root/bench/run_report.py
 
 summary() {  # metrics.json -> one line
   python3 - "$1" <<'PY'
@@ -60,45 +68,52 @@ print(f"  per frame (median ms): odometry {t['odometry_ms']['median']:.1f}, "
 PY
 }
 
-for drive in "$@"; do
-  name=$(basename "$(dirname "$(dirname "$(dirname "$drive")")")")_$(basename "$drive")
-  echo "== $drive"
-  "$pidloc" run --quiet --config "$config" "${model_args[@]}" --sequence "$drive" \
+drive_name() { basename "$(dirname "$(dirname "$(dirname "$1")")")"; }
+run_drive() {  # NAME CONFIG DRIVE [pidloc run options]: one run into $out/NAME, its summary
+  local name=$1 run_config=$2 drive=$3
+  shift 3
+  "$pidloc" run --quiet --config "$run_config" "${model_args[@]}" --sequence "$drive" "$@" \
     --out "$out/$name" > "$out/$name.log" 2>&1 || { cat "$out/$name.log"; exit 1; }
   summary "$out/$name/metrics.json"
+}
+runs=() kidnapped_runs=()
+for drive in "$@"; do
+  name=$(drive_name "$drive")
+  echo "== $drive"
+  run_drive "$name" "$config" "$drive"
+  runs+=("$out/$name")
 done
 
+python3 "$tables" override "$config" "$out/kidnapped.yaml" initial_fix.error_x_m=12 \
+  initial_fix.error_y_m=-9 initial_fix.error_yaw_deg=8 initial_fix.sigma_xy_m=20 \
+  initial_fix.sigma_yaw_deg=10
+i=0
+for drive in "$@"; do
+  [ "$i" -lt "$kidnapped" ] || break
+  i=$((i + 1))
+  name=$(drive_name "$drive")_kidnapped
+  echo "== $drive from a kidnapped start (15 m and 8 deg off)"
+  run_drive "$name" "$out/kidnapped.yaml" "$drive"
+  kidnapped_runs+=("$out/$name")
+done
+
+gap_args=()
 if [ "$gap_length" != 0 ]; then
-  drive=$1
+  drive=${!#}
   data=$(dirname "$(dirname "$(dirname "$drive")")")
   tif="$data/satellite/$(basename "$drive").tif"
-  "$build/bench/blank_map_stretch" "$drive" "$tif" "$out/gap.tif" "$gap_start" "$gap_length"
+  name=$(drive_name "$drive")_gap
+  "$build/bench/blank_map_stretch" "$drive" "$tif" "$out/$name.tif" "$gap_start" "$gap_length"
   echo "== $drive with the map blanked from $gap_start m for $gap_length m"
-  "$pidloc" run --quiet --config "$config" "${model_args[@]}" --sequence "$drive" \
-    --map "$out/gap.tif" --out "$out/gap_run" > "$out/gap_run.log" 2>&1 || { cat "$out/gap_run.log"; exit 1; }
-  summary "$out/gap_run/metrics.json"
-  python3 - "$out/gap_run" "$gap_start" "$gap_length" <<'PY'
-import json, math, sys
-run, start, length = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-def positions(path):
-    return [(float(l.split()[3]), float(l.split()[7])) for l in open(path) if l.strip()]
-truth, fused = positions(f"{run}/ground_truth.txt"), positions(f"{run}/fused.txt")
-s, d = [0.0], 0.0
-for a, b in zip(truth, truth[1:]):
-    d += math.dist(a, b); s.append(d)
-err = [math.dist(a, b) for a, b in zip(truth, fused)]  # horizontal (east, north)
-def stats(lo, hi):
-    e = sorted(x for x, t in zip(err, s) if lo <= t < hi)
-    return (f"{e[len(e) // 2]:.2f} m median, {e[-1]:.2f} m max over {len(e)} frames") if e else "no frames"
-# Tiles are 100 m wide: fixes stop about 50 m before the blanked path and resume 50 m after.
-print(f"  error before the gap (0..{start:.0f} m): {stats(0, start)}")
-print(f"  inside the gap ({start:.0f}..{start + length:.0f} m): {stats(start, start + length)}")
-print(f"  after it ({start + length:.0f}..{start + length + 100:.0f} m): {stats(start + length, start + length + 100)}")
-print(f"  then ({start + length + 100:.0f} m..end): {stats(start + length + 100, 1e12)}")
-print("  gaps reported:", json.dumps(json.load(open(f"{run}/metrics.json"))["gaps"]))
-PY
+  run_drive "$name" "$config" "$drive" --map "$out/$name.tif"
+  gap_args=(--gap "$out/$name" "$gap_start" "$gap_length")
 fi
-rate_frames=${RATE_FRAMES:-500}
+
+echo
+python3 "$tables" tables --drives "${runs[@]}" --kidnapped "${kidnapped_runs[@]}" "${gap_args[@]}" \
+  --rate "${runs[@]}" "${kidnapped_runs[@]}" ${gap_args[1]:+"${gap_args[1]}"}
+
+rate_frames=${RATE_FRAMES:-0}
 if [ "$rate_frames" != 0 ]; then
   for threads in 1 2; do
     printf 'localization:\n  interval_m: 1.0\n  threads: %d\nsmoother:\n  keyframe_distance_m: 1.0\n' \

@@ -15,11 +15,13 @@ localization:                   # PIDLoc as an absolute pose factor
                                 # by covariance_inflation / (1 - s)^2. bench/fix_error_model.py
                                 # fits them on calibration data; for the shipped tracker it gave
                                 # 0.52, 0.56 and 3.7, which made 4 of 5 held-out drives worse
-                                # than these defaults (the fix as the network gives it; README).
+                                # than leaving the echo in (README).
   echo_slope_xy: 0.0            # s for x and y, in [0, 0.95]; 0 = the fix is independent
   echo_slope_yaw: 0.0           # s for yaw
-  covariance_inflation: 1.0     # kappa tau >= 1: the residuals' scale times their correlation
-                                # time in fixes (1 = independent fixes with honest sigmas)
+  covariance_inflation: 2.4     # kappa tau >= 1: the residuals' scale times their correlation
+                                # time in fixes (1 = independent fixes with honest sigmas).
+                                # 2.4 puts the online x-y-yaw NEES of the two calibration
+                                # drives at 3.0 (5.9 with 1)
 
 initial_fix:                    # the one coarse fix at the start (no GNSS after it)
   error_x_m: 1.5                # m, error applied to the first true pose, east
@@ -43,6 +45,22 @@ elevation:                      # z from a terrain model: run --dem, or <root>/s
   interval_m: 10.0              # metres travelled between height measurements
   body_height_m: 0.92           # m, the vehicle (IMU) above the road: KITTI's OXTS unit
   sigma_m: 0.3                  # m, 1 sigma: the DEM's error, road camber, the car's lean
+
+relocalization:                 # when the tracker loses lock (pipeline/relocalization.h)
+  enabled: true                 # search with the wide model while lost; false: the tracker alone
+  model: ""                     # the +-20 m single-frame model; "" = models/pidloc_cpu_pid.pt
+  capture_sigma_xy_m: 2.5       # m; lost when the prediction's horizontal 1 sigma exceeds this
+                                # (the tracker is trained on starts within +-5 m, i.e. 2 sigma)
+  capture_sigma_yaw_deg: 2.5    # deg; ... or its yaw 1 sigma exceeds this (trained on +-5 deg)
+  lost_after_rejections: 3      # ... or this many fixes in a row failed the gate
+  passes: 2                     # wide-model refinements per search, each from the last's output
+  search_sigma_cross_m: 2.0     # m; 1 sigma of a search as a fix in the window: across the
+                                # predicted heading (the wide model is good across the road) ...
+  search_sigma_along_m: 10.0    # m; ... along it (it is poor, and can be biased, along the road)
+  search_sigma_yaw_deg: 4.0     # deg; ... and heading
+  agree_searches: 3             # searches in a row that must pass the window's gate (agree through
+                                # the odometry with those before), with the window back in the
+                                # capture range, before the tracker's fixes take over again
 
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
   window_size: 40               # keyframes optimized together; older ones are marginalized

@@ -6,6 +6,7 @@ pidloc_add_component(pipeline
     gravity_estimator.cpp
     fusion_config.cpp
     map_plot.cpp
+    relocalization.cpp
     run_evaluation.cpp
     run_report.cpp
   PUBLIC_DEPS pidloc::backend pidloc::odometry pidloc::pidloc pidloc::eval pidloc::io

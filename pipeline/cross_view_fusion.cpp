@@ -83,7 +83,7 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
                                  const SatelliteMap& map, const PidlocLocalizer& localizer,
                                  const Pose3& initial_pose,
                                  const std::optional<Vector6d>& initial_twist,
-                                 const ElevationMap* elevation)
+                                 const ElevationMap* elevation, const PidlocLocalizer* wide)
     : config_(config),
       sequence_(sequence),
       map_(map),
@@ -91,7 +91,8 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
       initial_pose_(initial_pose),
       odometry_(config.odometry),
       smoother_(config.smoother),
-      gravity_(config.gravity) {
+      gravity_(config.gravity),
+      lock_(config.relocalization) {
   if (!sequence.vehicleFromLidar()) {
     throw DataError(sequence.path().string(), "",
                     "a KITTI raw drive (calib_imu_to_velo.txt gives the vehicle frame PIDLoc "
@@ -112,6 +113,18 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
                     "a model without one");
   }
   if (sequence.size() == 0) throw DataError(sequence.path().string(), "", "at least one scan");
+  wide_ = config.relocalization.enabled ? wide : nullptr;
+  if (wide_) {
+    const PidlocDataConfig& w = wide_->config().data;
+    if (w.tile_size != data.tile_size ||
+        std::abs(w.tile_metres_per_pixel / data.tile_metres_per_pixel - 1.0) > 0.01) {
+      throw DataError(
+          config.relocalization.model, "data",
+          fmt::format("the tracker's tiles ({} px at {:.5f} m per pixel)", data.tile_size,
+                      data.tile_metres_per_pixel),
+          fmt::format("{} px at {:.5f} m per pixel", w.tile_size, w.tile_metres_per_pixel));
+    }
+  }
   elevation_ = config.elevation.enabled ? elevation : nullptr;
   if (elevation_ && map.origin()) {
     const GeodeticPoint a = elevation_->origin();
@@ -165,11 +178,11 @@ std::optional<PointCloud> CrossViewFusion::nextScan(std::string* error) {
 }
 
 FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<PointCloud>& scan,
-                                       const Pose3& predicted, GapKind* gap,
-                                       std::string* warning) const {
+                                       const Pose2& start, const PidlocLocalizer& model,
+                                       GapKind* gap, std::string* warning) const {
   FixAttempt fix;
-  fix.predicted = toPose2(predicted);
-  const PidlocDataConfig& data = localizer_.config().data;
+  fix.predicted = start;
+  const PidlocDataConfig& data = model.config().data;
   const Eigen::Vector2d centre = fix.predicted.translation();
   auto skip = [&](GapKind kind, const std::string& why) {
     *gap = kind;
@@ -210,11 +223,12 @@ FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<Po
   } catch (const DataError& e) {
     return skip(GapKind::kView, e.what());  // too few LiDAR points in the camera's view
   }
-  // The tile is centred on the prediction: PIDLoc starts at (0, 0, predicted yaw) in its frame.
+  // The tile is centred on the start: PIDLoc starts at (0, 0, start yaw) in its frame.
   input.initial = Pose2{0.0, 0.0, fix.predicted.yaw};
   input.ground_truth = input.initial;
-  const PidlocResult result = localizer_.localize(input);
+  const PidlocResult result = model.localize(input);
   fix.measured = Pose2{centre.x() + result.pose.x, centre.y() + result.pose.y, result.pose.yaw};
+  if (!result.covariance) return fix;  // the wide model has no covariance head
   const double floor_yaw = config_.localization.floor_sigma_yaw_deg * kDegree;
   // The network computes in float: symmetrize before the factor checks it.
   fix.covariance = 0.5 * (*result.covariance + result.covariance->transpose());
@@ -270,22 +284,39 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
   DueMeasurements due;
   const double travelled = next_ == 0 ? 0.0 : odometry.motion.translation().norm();
 
-  // PIDLoc at the first frame and then every interval_m metres, from the predicted pose.
+  // PIDLoc at the first frame and then every interval_m metres, from the predicted pose: the
+  // tracker while it has lock, else a relocalization search with the wide model.
   distance_since_fix_ += travelled;
   if (next_ == 0 || distance_since_fix_ >= config_.localization.interval_m) {
     distance_since_fix_ = 0.0;
     const auto started = std::chrono::steady_clock::now();
+    const Matrix6d predicted_covariance =
+        next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
+    if (wide_ && !lost_) {
+      if (const auto why = lock_.beyondCapture(predicted_covariance)) loseLock(*why, out);
+    }
     GapKind gap = GapKind::kNone;
     std::string warning;
-    out->fix = attemptFix(next_, odometry.scan, predicted, &gap, &warning);
+    if (lost_) {
+      out->search = search(next_, odometry.scan, predicted, &gap, &warning);
+      if (!out->search->passes.empty()) {
+        // The search enters the window as a wide fix: the searches, the start prior and the
+        // odometry together are the estimate the next search starts from.
+        due.absolute =
+            AbsoluteMeasurement{out->search->passes.back(),
+                                searchCovariance(config_.relocalization, out->search->start.yaw)};
+      }
+    } else {
+      out->fix = attemptFix(next_, odometry.scan, toPose2(predicted), localizer_, &gap, &warning);
+      if (out->fix->measured) {
+        out->fix->factor = config_.localization.fix_errors.factorFor(
+            *out->fix->measured, out->fix->covariance, out->fix->predicted);
+        due.absolute = out->fix->factor;
+      }
+    }
     if (out->gap == GapKind::kNone) {
       out->gap = gap;
       out->warning = warning;
-    }
-    if (out->fix->measured) {
-      out->fix->factor = config_.localization.fix_errors.factorFor(
-          *out->fix->measured, out->fix->covariance, out->fix->predicted);
-      due.absolute = out->fix->factor;
     }
     out->pidloc_ms = millisecondsSince(started);
   }
@@ -338,11 +369,56 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   if (out->fix) {
     out->fix->decision = update.absolute;
     out->fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
+    const bool gated = update.absolute == AbsoluteDecision::kAccepted ||
+                       update.absolute == AbsoluteDecision::kRejectedByGate;
+    if (wide_ && gated) {
+      if (const auto why = lock_.afterFix(update.absolute == AbsoluteDecision::kAccepted)) {
+        loseLock(*why, out);
+      }
+    }
   }
+  if (out->search) {
+    out->search->decision = update.absolute;
+    searches_agreeing_ =
+        update.absolute == AbsoluteDecision::kAccepted ? searches_agreeing_ + 1 : 0;
+    if (searches_agreeing_ >= config_.relocalization.agree_searches &&
+        !lock_.beyondCapture(smoother_.currentCovariance())) {
+      lost_ = false;
+      lock_.reset();
+      out->lock_events.push_back(
+          {LockEvent::Kind::kRecovered,
+           fmt::format("{} searches in a row passed the gate and the window is inside the "
+                       "capture range",
+                       searches_agreeing_)});
+    }
+  }
+  out->lost = lost_;
   out->gravity_decision = update.gravity;
   out->height_decision = update.height;
   out->keyframe = update.keyframe;
   out->online_pose = smoother_.currentPose();
+  out->online_covariance = smoother_.currentCovariance();
+}
+
+SearchAttempt CrossViewFusion::search(std::size_t frame, const std::optional<PointCloud>& scan,
+                                      const Pose3& predicted, GapKind* gap,
+                                      std::string* warning) const {
+  SearchAttempt attempt;
+  attempt.start = toPose2(predicted);
+  Pose2 current = attempt.start;
+  for (int pass = 0; pass < config_.relocalization.passes; ++pass) {
+    const FixAttempt fix = attemptFix(frame, scan, current, *wide_, gap, warning);
+    if (!fix.measured) return attempt;  // a gap: the search waits for the next fix
+    current = *fix.measured;
+    attempt.passes.push_back(current);
+  }
+  return attempt;
+}
+
+void CrossViewFusion::loseLock(const std::string& reason, FusionFrame* out) {
+  lost_ = true;
+  searches_agreeing_ = 0;
+  out->lock_events.push_back({LockEvent::Kind::kLost, reason});
 }
 
 void CrossViewFusion::keepAnchor(const Pose3& motion, bool keyframe) {

@@ -23,6 +23,12 @@
 // plane at the predicted position enters the window as a HeightFactor (the vehicle
 // body_height_m above it).
 //
+// Relocalization (pipeline/relocalization.h): when the prediction is beyond the tracker's
+// capture range or its fixes keep failing the gate, the tracker's fixes stop; the wide
+// single-frame model searches at every fix, each search a wide fix in the window, until the
+// searches pass the window's gate (agree through the odometry) and the window is back inside
+// the capture range. Every loss and recovery is a LockEvent of its frame.
+//
 // Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
 // constant-velocity prediction with failed_sigma_*), a missing image, a tile outside the map or
 // over no-data pixels, or a frame with no LiDAR point in view skips that fix. Each is reported
@@ -42,6 +48,7 @@
 #include "frontend/pidloc/localizer.h"
 #include "pipeline/fusion_config.h"
 #include "pipeline/gravity_estimator.h"
+#include "pipeline/relocalization.h"
 
 namespace pidloc {
 
@@ -55,6 +62,19 @@ struct FixAttempt {
   double mahalanobis_squared = 0.0;  // the gate's statistic
 };
 
+// One relocalization search: the wide model's passes from `start` (map frame).
+struct SearchAttempt {
+  Pose2 start;
+  std::vector<Pose2> passes;  // each pass's output; fewer than configured when one failed
+  AbsoluteDecision decision = AbsoluteDecision::kNone;  // of the last pass's output as a wide fix
+};
+
+struct LockEvent {
+  enum class Kind { kNone, kLost, kRecovered };
+  Kind kind = Kind::kNone;
+  std::string reason;  // why lock was lost, or how it was found again
+};
+
 enum class GapKind { kNone, kScan, kImage, kMap, kView };
 const char* gapName(GapKind kind);  // "", "scan", "image", "map", "view"
 
@@ -63,9 +83,13 @@ struct FusionFrame {
   double time = 0.0;
   Pose3 odometry_pose = Pose3::Identity();  // odometry alone, anchored at the initial fix
   Pose3 online_pose = Pose3::Identity();    // the smoother's estimate once this frame was added
+  Matrix6d online_covariance = Matrix6d::Zero();  // its covariance (lie.h tangent)
   bool keyframe = false;
   unsigned odometry_flags = 0;
-  std::optional<FixAttempt> fix;
+  std::optional<FixAttempt> fix;          // the tracker's, while it has lock
+  std::optional<SearchAttempt> search;    // the wide model's, while it has not
+  std::vector<LockEvent> lock_events;     // lock lost and/or found at this frame
+  bool lost = false;                      // no lock after this frame
   std::optional<GravityReading> gravity;  // when this frame closed an accelerometer window
   AbsoluteDecision gravity_decision = AbsoluteDecision::kNone;  // the smoother's, if it got one
   bool height_attempted = false;        // a DEM height was due at this frame
@@ -95,13 +119,16 @@ class CrossViewFusion {
   // otherwise. The references must outlive the fusion.
   // `elevation`, when given, is the terrain model for the height factor (same origin as the
   // map, else DataError); it must outlive the fusion too.
+  // `wide`, when given and config.relocalization.enabled, is the single-frame model that
+  // searches while the tracker has no lock (same data configuration as `localizer`, else
+  // DataError); it must outlive the fusion. Without it the tracker's fixes never stop.
   // `initial_twist`, when given, is the vehicle's velocity at the start in its own frame
   // (v_forward, v_left, v_up in m/s, then the angular rates in rad/s), as the INS behind the
   // start fix measures it; it seeds the odometry's constant-velocity model.
   CrossViewFusion(const FusionConfig& config, const Sequence& sequence, const SatelliteMap& map,
                   const PidlocLocalizer& localizer, const Pose3& initial_pose,
                   const std::optional<Vector6d>& initial_twist = std::nullopt,
-                  const ElevationMap* elevation = nullptr);
+                  const ElevationMap* elevation = nullptr, const PidlocLocalizer* wide = nullptr);
   ~CrossViewFusion();
 
   bool done() const { return next_ >= sequence_.size(); }
@@ -131,8 +158,13 @@ class CrossViewFusion {
   void keepAnchor(const Pose3& motion, bool keyframe);
 
   std::optional<PointCloud> nextScan(std::string* error);
+  // `model` refines `start` against the tile cut around it.
   FixAttempt attemptFix(std::size_t frame, const std::optional<PointCloud>& scan,
-                        const Pose3& predicted, GapKind* gap, std::string* warning) const;
+                        const Pose2& start, const PidlocLocalizer& model, GapKind* gap,
+                        std::string* warning) const;
+  SearchAttempt search(std::size_t frame, const std::optional<PointCloud>& scan,
+                       const Pose3& predicted, GapKind* gap, std::string* warning) const;
+  void loseLock(const std::string& reason, FusionFrame* out);
 
   FusionConfig config_;
   const Sequence& sequence_;
@@ -148,6 +180,10 @@ class CrossViewFusion {
   double distance_since_fix_ = 0.0;
   double distance_since_height_ = 0.0;
   GravityEstimator gravity_;
+  const PidlocLocalizer* wide_ = nullptr;  // relocalization on when set
+  LockMonitor lock_;
+  bool lost_ = false;
+  int searches_agreeing_ = 0;  // searches in a row that passed the window's gate
   // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.
   std::vector<std::pair<Key, Pose3>> anchors_;
   Pose3 since_keyframe_ = Pose3::Identity();

@@ -74,6 +74,20 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   e.interval_m = h.number("interval_m", e.interval_m, 0.0, 1e6);
   e.body_height_m = h.number("body_height_m", e.body_height_m, -10.0, 10.0);
   e.sigma_m = h.number("sigma_m", e.sigma_m, 1e-3, 100.0);
+
+  ConfigSection r = root.section("relocalization");
+  RelocalizationConfig& q = c.relocalization;
+  q.enabled = r.flag("enabled", q.enabled);
+  q.model = r.text("model", q.model);
+  q.capture_sigma_xy_m = r.number("capture_sigma_xy_m", q.capture_sigma_xy_m, 1e-3, 1e4);
+  q.capture_sigma_yaw_deg = r.number("capture_sigma_yaw_deg", q.capture_sigma_yaw_deg, 1e-3, 180.0);
+  q.lost_after_rejections =
+      int(r.integer("lost_after_rejections", q.lost_after_rejections, 1, 1000000));
+  q.passes = int(r.integer("passes", q.passes, 1, 10));
+  q.search_sigma_cross_m = r.number("search_sigma_cross_m", q.search_sigma_cross_m, 1e-3, 1e4);
+  q.search_sigma_along_m = r.number("search_sigma_along_m", q.search_sigma_along_m, 1e-3, 1e4);
+  q.search_sigma_yaw_deg = r.number("search_sigma_yaw_deg", q.search_sigma_yaw_deg, 1e-3, 180.0);
+  q.agree_searches = int(r.integer("agree_searches", q.agree_searches, 1, 100));
   return c;
 }
 

@@ -10,6 +10,7 @@
 #include "frontend/odometry/lidar_odometry.h"
 #include "pipeline/fix_error_model.h"
 #include "pipeline/gravity_estimator.h"
+#include "pipeline/relocalization.h"
 
 namespace pidloc {
 
@@ -24,10 +25,16 @@ struct LocalizationConfig {
   double floor_sigma_xy_m = 0.1;
   double floor_sigma_yaw_deg = 0.1;
   // How each fix becomes a factor: its echo of the prediction taken out and its covariance
-  // inflated for the fixes' correlation (fix_error_model.h). The default takes the network's
-  // fix as it is: the model fitted on calibration data (s 0.52 / 0.56, kappa tau 3.7; see
-  // configs/run.yaml) made 4 of 5 held-out drives worse than this default did.
-  FixErrorModel fix_errors;
+  // inflated for the fixes' correlation (fix_error_model.h). The echo is left in: the slopes
+  // fitted on calibration data (s 0.52 / 0.56, with kappa tau 3.7) made 4 of 5 held-out drives
+  // worse. The covariance is inflated by 2.4, which brings the online estimate's x-y-yaw NEES
+  // on the two calibration drives (KITTI 05 / 06, seeds 501 / 502) from 5.9 to 3.0: fixes
+  // correlated over several neighbours, counted as independent, made the window overconfident.
+  FixErrorModel fix_errors = [] {
+    FixErrorModel m;
+    m.covariance_inflation = 2.4;
+    return m;
+  }();
 };
 
 // The one coarse fix at the start (a GNSS fix before entering the area, or a user's pin): the
@@ -69,9 +76,11 @@ struct FusionConfig {
   InitialFixConfig initial_fix;
   GravityConfig gravity;  // roll and pitch from the accelerometers (OXTS ax, ay, az)
   ElevationConfig elevation;
+  RelocalizationConfig relocalization;  // when the tracker loses lock (pipeline/relocalization.h)
 };
 
-// Reads sections odometry, smoother, localization, initial_fix, gravity and elevation; the caller
+// Reads sections odometry, smoother, localization, initial_fix, gravity, elevation and
+// relocalization; the caller
 // calls ConfigFile::finish() so that unknown keys are errors.
 FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults = {});
 

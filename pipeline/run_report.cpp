@@ -7,6 +7,7 @@
 #include <numeric>
 #include <utility>
 
+#include "eval/trajectory_metrics.h"
 #include "frontend/pidloc/localization_metrics.h"
 #include "frontend/pidloc/refinement.h"
 
@@ -223,6 +224,114 @@ nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall
           {"backend_ms", statistics(backend)},
           {"wall_s", wall_seconds},
           {"frames_per_second", wall_seconds > 0 ? double(frames.size()) / wall_seconds : 0.0}};
+}
+
+nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
+                                    const std::vector<Pose3>& truth,
+                                    const RelocalizationConfig& config) {
+  const std::vector<double> distance = eval::travelledDistances(truth);
+  nlohmann::json losses = nlohmann::json::array(), recoveries = nlohmann::json::array();
+  std::size_t searches = 0, searches_since_loss = 0, frames_lost = 0;
+  double lost_at_m = 0.0;
+  for (const FusionFrame& f : frames) {
+    if (f.index >= truth.size()) break;
+    if (f.search && int(f.search->passes.size()) == config.passes) {
+      ++searches;
+      ++searches_since_loss;
+    }
+    frames_lost += f.lost;
+    const double error =
+        (f.online_pose.translation() - truth[f.index].translation()).head<2>().norm();
+    for (const LockEvent& event : f.lock_events) {
+      nlohmann::json entry = {{"frame", f.index},
+                              {"distance_m", distance[f.index]},
+                              {"reason", event.reason},
+                              {"error_m", error}};
+      if (event.kind == LockEvent::Kind::kLost) {
+        lost_at_m = distance[f.index];
+        searches_since_loss = f.search && int(f.search->passes.size()) == config.passes;
+        losses.push_back(entry);
+      } else {
+        entry["lost_for_m"] = distance[f.index] - lost_at_m;
+        entry["searches"] = searches_since_loss;
+        recoveries.push_back(entry);
+      }
+    }
+  }
+  return {{"enabled", config.enabled},
+          {"searches", searches},
+          {"frames_lost", frames_lost},
+          {"losses", losses},
+          {"recoveries", recoveries}};
+}
+
+nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
+                                       const std::vector<Pose3>& truth) {
+  constexpr double kChiSquare3At95 = 7.814727903;
+  std::vector<double> nees;
+  for (const FusionFrame& f : frames) {
+    if (f.index >= truth.size()) break;
+    const Pose2 estimate = toPose2(f.online_pose), t = toPose2(truth[f.index]);
+    const Eigen::Vector3d e(estimate.x - t.x, estimate.y - t.y, wrapAngle(estimate.yaw - t.yaw));
+    // x, y and the rotation about z of lie.h's tangent; for a nearly level vehicle that rotation
+    // is the map's yaw.
+    const int axes[] = {0, 1, 5};
+    Eigen::Matrix3d P;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) P(r, c) = f.online_covariance(axes[r], axes[c]);
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(0.5 * (P + P.transpose()));
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) continue;
+    nees.push_back(e.dot(ldlt.solve(e)));
+  }
+  if (nees.empty()) {
+    return {
+        {"frames", 0}, {"nees_mean", nullptr}, {"nees_median", nullptr}, {"coverage_95", nullptr}};
+  }
+  const double mean = std::accumulate(nees.begin(), nees.end(), 0.0) / double(nees.size());
+  const double inside = double(
+      std::count_if(nees.begin(), nees.end(), [&](double x) { return x <= kChiSquare3At95; }));
+  std::vector<double> sorted = nees;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  return {{"frames", nees.size()},
+          {"nees_mean", mean},
+          {"nees_median", sorted[sorted.size() / 2]},
+          {"coverage_95", inside / double(nees.size())}};
+}
+
+std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,
+                        int passes) {
+  const double deg = 180.0 / M_PI;
+  std::string csv = "frame,time,start_x,start_y,start_yaw_deg";
+  for (int p = 1; p <= passes; ++p) csv += fmt::format(",pass{0}_x,pass{0}_y,pass{0}_yaw_deg", p);
+  csv += ",decision,gap";
+  if (truth) csv += ",start_error_m,start_yaw_error_deg,found_error_m,found_yaw_error_deg";
+  csv += "\n";
+  for (const FusionFrame& f : frames) {
+    if (!f.search) continue;
+    const SearchAttempt& s = *f.search;
+    csv += fmt::format("{},{:.6f},{:.3f},{:.3f},{:.3f}", f.index, f.time, s.start.x, s.start.y,
+                       s.start.yaw * deg);
+    for (int p = 0; p < passes; ++p) {
+      if (p < int(s.passes.size())) {
+        csv += fmt::format(",{:.3f},{:.3f},{:.3f}", s.passes[p].x, s.passes[p].y,
+                           s.passes[p].yaw * deg);
+      } else {
+        csv += ",,,";
+      }
+    }
+    csv += fmt::format(",{},{}", decisionName(s.decision), gapName(f.gap));
+    if (truth && f.index < truth->size()) {
+      const Pose2 t = toPose2((*truth)[f.index]);
+      auto errors = [&](const Pose2& p) {
+        return fmt::format(",{:.3f},{:.3f}", (p.translation() - t.translation()).norm(),
+                           std::abs(wrapAngle(p.yaw - t.yaw)) * deg);
+      };
+      csv += errors(s.start);
+      csv += s.passes.empty() ? std::string(",,") : errors(s.passes.back());
+    }
+    csv += "\n";
+  }
+  return csv;
 }
 
 std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth) {

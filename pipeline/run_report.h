@@ -44,6 +44,25 @@ ErrorCorrelation errorCorrelation(const std::vector<Eigen::Vector2d>& errors, in
 nlohmann::json fixErrorCorrelationToJson(const std::vector<FusionFrame>& frames,
                                          const std::vector<Pose3>& truth, int max_lag = 20);
 
+// Losses of lock and relocalizations (pipeline/relocalization.h): {enabled, searches,
+// frames_lost, losses: [{frame, distance_m, reason, error_m}], recoveries: [{frame, distance_m,
+// reason, lost_for_m, searches, error_m}]}: distance_m is travelled from the start (by the
+// truth), error_m the online estimate's horizontal error against `truth` after the frame.
+nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
+                                    const std::vector<Pose3>& truth,
+                                    const RelocalizationConfig& config);
+// Whether the online estimate's covariance is honest: for every frame the normalized estimation
+// error squared of (x, y, yaw) against `truth`, e^T P^-1 e with P the x, y, yaw block of the
+// online covariance (chi-square with 3 degrees of freedom when honest: mean 3, 95 % below 7.81).
+// {frames, nees_mean, nees_median, coverage_95}.
+nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
+                                       const std::vector<Pose3>& truth);
+// One line per relocalization search: frame, time, start, each pass's output (pass1_x, ...,
+// up to `passes`), whether it completed the agreement; with `truth` the start's and the last
+// pass's errors.
+std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,
+                        int passes);
+
 // One line per fix attempt: frame, time, predicted, measured and its sigmas, decision, gate
 // statistic, gap; with `truth` (vehicle poses in the map frame) also the errors of both.
 std::string fixesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth);

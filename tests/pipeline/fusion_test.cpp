@@ -82,6 +82,18 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(read.gravity.window_s, defaults.gravity.window_s);
   EXPECT_EQ(read.gravity.sigma_deg, defaults.gravity.sigma_deg);
   EXPECT_EQ(read.gravity.max_magnitude_error, defaults.gravity.max_magnitude_error);
+  const RelocalizationConfig& r = read.relocalization;
+  const RelocalizationConfig& d = defaults.relocalization;
+  EXPECT_EQ(r.enabled, d.enabled);
+  EXPECT_EQ(r.model, d.model);
+  EXPECT_EQ(r.capture_sigma_xy_m, d.capture_sigma_xy_m);
+  EXPECT_EQ(r.capture_sigma_yaw_deg, d.capture_sigma_yaw_deg);
+  EXPECT_EQ(r.lost_after_rejections, d.lost_after_rejections);
+  EXPECT_EQ(r.passes, d.passes);
+  EXPECT_EQ(r.search_sigma_cross_m, d.search_sigma_cross_m);
+  EXPECT_EQ(r.search_sigma_along_m, d.search_sigma_along_m);
+  EXPECT_EQ(r.search_sigma_yaw_deg, d.search_sigma_yaw_deg);
+  EXPECT_EQ(r.agree_searches, d.agree_searches);
 }
 
 TEST(FusionConfig, UnknownKeysAndBadValuesAreErrors) {

@@ -34,8 +34,8 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* name :
        {"fused.txt", "fused.tum", "online.txt", "online.tum", "odometry.txt", "odometry.tum",
-        "ground_truth.txt", "ground_truth.tum", "fixes.csv", "gravity.csv", "metrics.json",
-        "graph.g2o", "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
+        "ground_truth.txt", "ground_truth.tum", "fixes.csv", "gravity.csv", "searches.csv",
+        "metrics.json", "graph.g2o", "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
   }
   for (const auto& e : fs::directory_iterator(dir.path())) {
@@ -66,6 +66,13 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
     EXPECT_NEAR(m[run]["ape_trans_m"]["rmse"].get<double>(), std::sqrt(full / 40), 1e-3) << run;
   }
   EXPECT_GE(m["fix_error_correlation"]["integrated_time"].get<double>(), 1.0);
+  // The default start (sigma 2 m / 2 deg) is inside the tracker's capture range: lock is never
+  // lost, and there is no search.
+  EXPECT_TRUE(m["relocalization"]["enabled"].get<bool>());
+  EXPECT_EQ(m["relocalization"]["losses"].size(), 0u) << m["relocalization"].dump();
+  EXPECT_EQ(m["relocalization"]["searches"], 0);
+  EXPECT_EQ(m["online_consistency"]["frames"], 40);
+  EXPECT_GT(m["online_consistency"]["nees_mean"].get<double>(), 0.0);
   // The drive's graph in g2o's standard types: one chain of keyframes, every accepted fix.
   const PoseGraph graph = readG2o((out / "graph.g2o").string());
   EXPECT_EQ(graph.relatives.size() + 1, graph.poses.size());

@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""The tables of bench/run_report.sh, from `pidloc run` output folders.
+
+  run_report.py override CONFIG OUT section.key=value ...   a copy of CONFIG with keys replaced
+  run_report.py tables --drives RUN... [--kidnapped RUN...] [--gap RUN START_M LENGTH_M]
+                       [--rate RUN...]
+
+Every figure is the horizontal (east, north) error against the run's ground truth.
+"""
+import argparse
+import json
+import math
+import statistics
+import sys
+
+
+def positions(path):
+    return [(float(l.split()[3]), float(l.split()[7])) for l in open(path) if l.strip()]
+
+
+def errors(run, estimate):
+    truth = positions(f"{run}/ground_truth.txt")
+    est = positions(f"{run}/{estimate}.txt")
+    travelled, d = [0.0], 0.0
+    for a, b in zip(truth, truth[1:]):
+        d += math.dist(a, b)
+        travelled.append(d)
+    return [math.dist(a, b) for a, b in zip(truth, est)], travelled
+
+
+def name(run):
+    return run.rstrip("/").split("/")[-1]
+
+
+def first_within(err, travelled, limit, since=0.0):
+    """Distance travelled (from `since`) after which the error stays below `limit` for 50 m."""
+    for i, (e, s) in enumerate(zip(err, travelled)):
+        if s < since or e > limit:
+            continue
+        j = i
+        while j < len(err) and travelled[j] - s < 50.0 and err[j] <= limit:
+            j += 1
+        if j == len(err) or travelled[j] - s >= 50.0:
+            return s - since
+    return math.inf
+
+
+def at(err, travelled, distance):
+    for e, s in zip(err, travelled):
+        if s >= distance:
+            return e
+    return math.nan
+
+
+def drives_table(runs):
+    print("| drive | frames | odometry | fused | online | fused ≤ odo | online ≤ odo | "
+          "online NEES | cov. 95 % | losses / recoveries | frames/s |")
+    print("| --- | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | :---: | ---: |")
+    fused_all, nees_sum, nees_frames, ok = [], 0.0, 0, True
+    for run in runs:
+        m = json.load(open(f"{run}/metrics.json"))
+        f, o, n = (m[k]["ape_horizontal_m"]["rmse"] for k in ("fused", "online", "odometry"))
+        c = m["online_consistency"]
+        r = m["relocalization"]
+        fused_all.append(f)
+        nees_sum += c["nees_mean"] * c["frames"]
+        nees_frames += c["frames"]
+        ok = ok and f <= n and o <= n
+        print(f"| {name(run)} | {m['frames']} | {n:.2f} m | {f:.2f} m | {o:.2f} m | "
+              f"{'yes' if f <= n else '**no**'} | {'yes' if o <= n else '**no**'} | "
+              f"{c['nees_mean']:.2f} | {c['coverage_95']:.2f} | "
+              f"{len(r['losses'])} / {len(r['recoveries'])} | "
+              f"{m['timings']['frames_per_second']:.0f} |")
+    print(f"\nfused ≤ odometry (smoothed and online) on every drive: {'yes' if ok else 'NO'}; "
+          f"fused median {statistics.median(fused_all):.2f} m, worst {max(fused_all):.2f} m; "
+          f"online x-y-yaw NEES over all {nees_frames} frames {nees_sum / nees_frames:.2f}")
+
+
+def kidnapped_table(runs):
+    print("\n| kidnapped start | start error (x-y, yaw) | recovered at | online < 1.5 m (for 50 m) from | "
+          "online at 300 m | fused at 300 m | online median after 300 m |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for run in runs:
+        m = json.load(open(f"{run}/metrics.json"))
+        err, s = errors(run, "online")
+        fused, _ = errors(run, "fused")
+        rec = m["relocalization"]["recoveries"]
+        after = [e for e, d in zip(err, s) if d >= 300.0]
+        start = m["initial_fix"]
+        print(f"| {name(run)} | {math.hypot(start['error_x_m'], start['error_y_m']):.1f} m, "
+              f"{abs(start['error_yaw_deg']):.0f}° | "
+              f"{'%.0f m' % rec[0]['distance_m'] if rec else 'never'} | "
+              f"{first_within(err, s, 1.5):.0f} m | {at(err, s, 300.0):.2f} m | "
+              f"{at(fused, s, 300.0):.2f} m | "
+              f"{statistics.median(after) if after else math.nan:.2f} m |")
+
+
+def gap_table(run, start, length):
+    m = json.load(open(f"{run}/metrics.json"))
+    err, s = errors(run, "online")
+    end = start + length
+    before = [e for e, d in zip(err, s) if d < start]
+    print(f"\n| map gap | before it (median) | at its end | online < 1.5 m (for 50 m) after "
+          f"its end | median 200 m on | losses / recoveries |")
+    print("| --- | ---: | ---: | ---: | ---: | :---: |")
+    later = [e for e, d in zip(err, s) if end + 200.0 <= d]
+    r = m["relocalization"]
+    print(f"| {name(run)}: {start:.0f}–{end:.0f} m | {statistics.median(before):.2f} m | "
+          f"{at(err, s, end):.2f} m | {first_within(err, s, 1.5, end):.0f} m | "
+          f"{statistics.median(later) if later else math.nan:.2f} m | "
+          f"{len(r['losses'])} / {len(r['recoveries'])} |")
+
+
+def rate_table(runs):
+    print("\n| rate run | frames/s | PIDLoc per fix (median) | longest PIDLoc stall |")
+    print("| --- | ---: | ---: | ---: |")
+    for run in runs:
+        t = json.load(open(f"{run}/metrics.json"))["timings"]
+        print(f"| {name(run)} | {t['frames_per_second']:.1f} | {t['pidloc_ms']['median']:.0f} ms | "
+              f"{t['pidloc_ms']['max']:.0f} ms |")
+
+
+def override(config, out, assignments):
+    import yaml  # python3-yaml; only this subcommand needs it
+
+    data = yaml.safe_load(open(config)) or {}
+    for a in assignments:
+        key, value = a.split("=", 1)
+        *sections, leaf = key.split(".")
+        node = data
+        for s in sections:
+            node = node.setdefault(s, {})
+        node[leaf] = yaml.safe_load(value)
+    with open(out, "w") as f:
+        yaml.safe_dump(data, f)
+
+
+def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "override":
+        override(sys.argv[2], sys.argv[3], sys.argv[4:])
+        return
+    p = argparse.ArgumentParser()
+    p.add_argument("command", choices=["tables"])
+    p.add_argument("--drives", nargs="+", required=True)
+    p.add_argument("--kidnapped", nargs="*", default=[])
+    p.add_argument("--gap", nargs=3)
+    p.add_argument("--rate", nargs="*", default=[])
+    a = p.parse_args()
+    drives_table(a.drives)
+    if a.kidnapped:
+        kidnapped_table(a.kidnapped)
+    if a.gap:
+        gap_table(a.gap[0], float(a.gap[1]), float(a.gap[2]))
+    if a.rate:
+        rate_table(a.rate)
+
+
+if __name__ == "__main__":
+    main()

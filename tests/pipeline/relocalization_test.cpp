@@ -1,0 +1,152 @@
+// Relocalization (pipeline/relocalization.h): when lock counts as lost, the shape of a search's
+// covariance, and the fusion loop with the shipped tracker and wide model from a kidnapped start.
+#include "pipeline/relocalization.h"
+
+#include <gtest/gtest.h>
+
+#include "frontend/io/geodesy.h"
+#include "pipeline/cross_view_fusion.h"
+#include "pipeline/run_report.h"
+#include "tests/pipeline/pipeline_test_support.h"
+
+namespace pidloc {
+namespace {
+constexpr double kDegree = M_PI / 180.0;
+using testing::pipelineData;
+
+Matrix6d covarianceOf(double sigma_x, double sigma_y, double sigma_yaw_deg) {
+  Vector6d sigma;
+  sigma << sigma_x, sigma_y, 0.1, 0.01, 0.01, sigma_yaw_deg * kDegree;
+  return sigma.cwiseAbs2().asDiagonal();
+}
+
+TEST(LockMonitor, LostWhenThePredictionIsBeyondTheCaptureRange) {
+  const RelocalizationConfig config;  // 2.5 m, 2.5 deg
+  const LockMonitor lock(config);
+  EXPECT_FALSE(lock.beyondCapture(covarianceOf(2.0, 2.0, 2.0)));
+  const auto wide = lock.beyondCapture(covarianceOf(1.0, 3.0, 1.0));
+  ASSERT_TRUE(wide);
+  EXPECT_NE(wide->find("3.0 m"), std::string::npos) << *wide;
+  const auto turned = lock.beyondCapture(covarianceOf(1.0, 1.0, 3.0));
+  ASSERT_TRUE(turned);
+  EXPECT_NE(turned->find("yaw"), std::string::npos) << *turned;
+
+  // The largest spread counts, whatever its direction: 2.2 m along x and y each, fully
+  // correlated, is 3.1 m along the diagonal.
+  Matrix6d diagonal = covarianceOf(2.2, 2.2, 1.0);
+  diagonal(0, 1) = diagonal(1, 0) = 2.2 * 2.2;
+  EXPECT_TRUE(lock.beyondCapture(diagonal));
+}
+
+TEST(LockMonitor, LostAfterEnoughFixesInARowFailTheGate) {
+  RelocalizationConfig config;
+  config.lost_after_rejections = 3;
+  LockMonitor lock(config);
+  EXPECT_FALSE(lock.afterFix(false));
+  EXPECT_FALSE(lock.afterFix(false));
+  EXPECT_FALSE(lock.afterFix(true));  // an accepted fix ends the streak
+  EXPECT_FALSE(lock.afterFix(false));
+  EXPECT_FALSE(lock.afterFix(false));
+  const auto lost = lock.afterFix(false);
+  ASSERT_TRUE(lost);
+  EXPECT_NE(lost->find("3 fixes in a row"), std::string::npos) << *lost;
+  lock.reset();
+  EXPECT_FALSE(lock.afterFix(false));
+}
+
+TEST(SearchCovariance, IsNarrowAcrossTheHeadingAndWideAlongIt) {
+  RelocalizationConfig config;
+  config.search_sigma_cross_m = 2.0;
+  config.search_sigma_along_m = 10.0;
+  config.search_sigma_yaw_deg = 4.0;
+  const Eigen::Matrix3d north = searchCovariance(config, M_PI / 2);  // heading north
+  EXPECT_NEAR(north(0, 0), 4.0, 1e-9);                               // across: east
+  EXPECT_NEAR(north(1, 1), 100.0, 1e-9);                             // along: north
+  EXPECT_NEAR(north(0, 1), 0.0, 1e-9);
+  EXPECT_NEAR(north(2, 2), std::pow(4.0 * kDegree, 2), 1e-12);
+  const Eigen::Matrix3d diagonal = searchCovariance(config, M_PI / 4);
+  const Eigen::Vector2d along(std::sqrt(0.5), std::sqrt(0.5)),
+      across(-std::sqrt(0.5), std::sqrt(0.5));
+  EXPECT_NEAR(along.dot(diagonal.topLeftCorner<2, 2>() * along), 100.0, 1e-9);
+  EXPECT_NEAR(across.dot(diagonal.topLeftCorner<2, 2>() * across), 4.0, 1e-9);
+}
+
+struct KidnappedRun {
+  std::vector<FusionFrame> frames;
+  std::vector<Pose3> truth;
+};
+
+// The fixture drive with the shipped tracker and wide model, from a start 15 m and 8 deg off
+// that says so (sigma 20 m / 10 deg), a fix every 2 m.
+KidnappedRun runKidnapped(bool relocalization) {
+  const auto sequence = Sequence::open(pipelineData().drive);
+  const SatelliteMap map = SatelliteMap::open(pipelineData().map);
+  const PidlocLocalizer tracker =
+      PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_track.pt");
+  const PidlocLocalizer wide = PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_pid.pt");
+  FusionConfig config;
+  config.localization.interval_m = 2.0;
+  config.initial_fix.error_x_m = 12.0;
+  config.initial_fix.error_y_m = -9.0;
+  config.initial_fix.error_yaw_deg = 8.0;
+  config.initial_fix.sigma_xy_m = 20.0;
+  config.initial_fix.sigma_yaw_deg = 10.0;
+  config.relocalization.enabled = relocalization;
+  const LocalEnuFrame enu(*map.origin());
+  KidnappedRun run;
+  for (const OxtsPacket& packet : *sequence->oxts()) run.truth.push_back(enu.poseOf(packet));
+  CrossViewFusion fusion(config, *sequence, map, tracker,
+                         initialFixPose(run.truth.front(), config.initial_fix),
+                         twistOf(sequence->oxts()->front()), nullptr, &wide);
+  while (!fusion.done()) run.frames.push_back(fusion.step());
+  return run;
+}
+
+TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
+  const KidnappedRun run = runKidnapped(true);
+  ASSERT_FALSE(run.frames.empty());
+  const FusionFrame& first = run.frames.front();
+  ASSERT_EQ(first.lock_events.size(), 1u);
+  EXPECT_EQ(first.lock_events[0].kind, LockEvent::Kind::kLost);
+  EXPECT_NE(first.lock_events[0].reason.find("capture range"), std::string::npos);
+
+  // While lost there are searches and no tracker fixes; each search is two passes whose output
+  // went to the window's gate; once found, the tracker's fixes come back.
+  bool lost = false;
+  std::size_t searches = 0, recoveries = 0;
+  for (const FusionFrame& f : run.frames) {
+    for (const LockEvent& e : f.lock_events) {
+      if (e.kind == LockEvent::Kind::kRecovered) ++recoveries;
+    }
+    if (f.search) {
+      EXPECT_FALSE(f.fix) << "frame " << f.index;
+      if (f.search->passes.size() == 2u) {
+        ++searches;
+        EXPECT_NE(f.search->decision, AbsoluteDecision::kNone) << "frame " << f.index;
+      } else {  // a pass with no fix (its tile off the map, say) ends the search there
+        EXPECT_NE(f.gap, GapKind::kNone) << "frame " << f.index;
+        EXPECT_EQ(f.search->decision, AbsoluteDecision::kNone) << "frame " << f.index;
+      }
+    }
+    if (f.fix) {
+      EXPECT_FALSE(lost) << "a tracker fix while lost, frame " << f.index;
+    }
+    lost = f.lost;
+  }
+  EXPECT_GE(searches, 3u);
+  const nlohmann::json report = relocalizationToJson(run.frames, run.truth, {});
+  EXPECT_EQ(report["losses"].size(), 1u);
+  EXPECT_EQ(report["recoveries"].size(), recoveries);
+  EXPECT_EQ(report["searches"], searches);
+
+  // Relocalization off: the tracker's fixes from the first frame on, and nothing else.
+  const KidnappedRun tracker_only = runKidnapped(false);
+  for (const FusionFrame& f : tracker_only.frames) {
+    EXPECT_FALSE(f.search);
+    EXPECT_TRUE(f.lock_events.empty());
+  }
+  EXPECT_TRUE(tracker_only.frames.front().fix);
+}
+
+}  // namespace
+}  // namespace pidloc
