@@ -25,6 +25,18 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 include(cmake/PidlocComponent.cmake)
 
+# Every header is spelled <pidloc/FOLDER/...>, inside the tree as once installed (Ceres'
+# <ceres/...>, KISS-ICP's <kiss_icp/core/...>), so a user's own geometry/pose.h cannot shadow
+# ours. In the build tree, include/pidloc/FOLDER links to each source folder: one link per
+# folder rather than one to the source root, which would put the build folder inside itself.
+set(PIDLOC_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${PIDLOC_BUILD_INCLUDE_DIR}/pidloc)
+foreach(dir geometry factors gtsam backend frontend eval sim pipeline)
+  if(NOT EXISTS ${PIDLOC_BUILD_INCLUDE_DIR}/pidloc/${dir})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${PIDLOC_BUILD_INCLUDE_DIR}/pidloc/${dir} SYMBOLIC)
+  endif()
+endforeach()
+
 # The only dependencies of the geometry and factors components: another project can take
 # pidloc::factors without LibTorch, PCL, OpenCV or GDAL.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -70,6 +82,11 @@ if(PIDLOC_BUILD_BENCHMARKS)
     add_subdirectory(bench)
   endif()
 endif()
+
+# The GTSAM adapters: headers only (gtsam/absolute_pose_factor.h needs GTSAM, tangent.h only
+# geometry), installed with the factors as <pidloc/gtsam/...>.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/gtsam/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pidloc/gtsam
+  FILES_MATCHING PATTERN "*.h")
 
 # Installable package: find_package(pidloc [COMPONENTS geometry factors ...]).
 configure_package_config_file(cmake/pidlocConfig.cmake.in

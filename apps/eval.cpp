@@ -9,12 +9,12 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/subcommands.h"
-#include "eval/plot_canvas.h"
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/image.h"
-#include "frontend/pidloc/localizer.h"
-#include "frontend/pidloc/trainer.h"
+#include "pidloc/eval/plot_canvas.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/frontend/pidloc/trainer.h"
 
 namespace pidloc::apps {
 namespace {

@@ -7,7 +7,7 @@
 #include <iostream>
 
 #include "apps/subcommands.h"
-#include "frontend/io/process_memory.h"
+#include "pidloc/frontend/io/process_memory.h"
 
 int main(int argc, char** argv) {
   // LibTorch re-faults its freed tensors every step otherwise (frontend/io/process_memory.h).

@@ -6,12 +6,12 @@
 #include <optional>
 
 #include "apps/subcommands.h"
-#include "frontend/io/config_reader.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/progress_bar.h"
-#include "frontend/io/trajectory.h"
-#include "sim/procedural_route.h"
-#include "sim/simulator.h"
+#include "pidloc/frontend/io/config_reader.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/progress_bar.h"
+#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/sim/procedural_route.h"
+#include "pidloc/sim/simulator.h"
 
 namespace pidloc::apps {
 namespace {

@@ -9,12 +9,12 @@
 #include <filesystem>
 
 #include "apps/subcommands.h"
-#include "eval/plot_canvas.h"
-#include "frontend/io/image.h"
-#include "frontend/io/text.h"
-#include "frontend/pidloc/launch_environment.h"
-#include "frontend/pidloc/pidloc_config.h"
-#include "frontend/pidloc/trainer.h"
+#include "pidloc/eval/plot_canvas.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/text.h"
+#include "pidloc/frontend/pidloc/launch_environment.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
+#include "pidloc/frontend/pidloc/trainer.h"
 
 namespace pidloc::apps {
 namespace {

@@ -23,12 +23,12 @@
 #include <vector>
 
 #include "apps/subcommands.h"
-#include "eval/batch_list.h"
-#include "eval/trajectory_evaluation.h"
-#include "eval/trajectory_plots.h"
-#include "eval/trajectory_report.h"
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/trajectory.h"
+#include "pidloc/eval/batch_list.h"
+#include "pidloc/eval/trajectory_evaluation.h"
+#include "pidloc/eval/trajectory_plots.h"
+#include "pidloc/eval/trajectory_report.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 namespace pidloc::apps {
 namespace {

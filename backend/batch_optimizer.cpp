@@ -1,4 +1,4 @@
-#include "backend/batch_optimizer.h"
+#include "pidloc/backend/batch_optimizer.h"
 
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -6,11 +6,11 @@
 #include <array>
 #include <memory>
 
-#include "backend/solve.h"
-#include "factors/absolute_pose_factor.h"
-#include "factors/chi_square.h"
-#include "factors/prior_factor.h"
-#include "factors/relative_pose_factor.h"
+#include "pidloc/backend/solve.h"
+#include "pidloc/factors/absolute_pose_factor.h"
+#include "pidloc/factors/chi_square.h"
+#include "pidloc/factors/prior_factor.h"
+#include "pidloc/factors/relative_pose_factor.h"
 
 namespace pidloc {
 namespace {

@@ -9,8 +9,8 @@
 
 #include <ceres/types.h>
 
-#include "backend/pose_graph.h"
-#include "factors/m_estimator.h"
+#include "pidloc/backend/pose_graph.h"
+#include "pidloc/factors/m_estimator.h"
 
 namespace pidloc {
 

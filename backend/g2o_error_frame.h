@@ -5,7 +5,7 @@
 
 #include <Eigen/Geometry>
 
-#include "geometry/lie.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "backend/g2o_reader.h"
+#include "pidloc/backend/g2o_reader.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "backend/g2o_error_frame.h"
+#include "pidloc/backend/g2o_error_frame.h"
 
 namespace pidloc {
 namespace {

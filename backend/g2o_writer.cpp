@@ -1,4 +1,4 @@
-#include "backend/g2o_writer.h"
+#include "pidloc/backend/g2o_writer.h"
 
 #include <unistd.h>
 
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "backend/g2o_error_frame.h"
+#include "pidloc/backend/g2o_error_frame.h"
 
 namespace pidloc {
 namespace {

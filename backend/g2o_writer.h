@@ -24,7 +24,7 @@
 
 #include <string>
 
-#include "backend/pose_graph.h"
+#include "pidloc/backend/pose_graph.h"
 
 namespace pidloc {
 

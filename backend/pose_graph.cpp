@@ -1,10 +1,10 @@
-#include "backend/pose_graph.h"
+#include "pidloc/backend/pose_graph.h"
 
 #include <stdexcept>
 #include <string>
 
-#include "factors/gaussian_noise.h"
-#include "factors/pose_manifold.h"
+#include "pidloc/factors/gaussian_noise.h"
+#include "pidloc/factors/pose_manifold.h"
 
 namespace pidloc {
 namespace {

@@ -7,8 +7,8 @@
 #include <map>
 #include <vector>
 
-#include "geometry/lie.h"
-#include "geometry/pose.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

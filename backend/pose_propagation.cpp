@@ -1,4 +1,4 @@
-#include "backend/pose_propagation.h"
+#include "pidloc/backend/pose_propagation.h"
 
 namespace pidloc {
 

@@ -8,7 +8,7 @@
 //   Sigma_c = D_a Sigma_a D_a^T + D_b Sigma_b D_b^T   for independent a and b.
 // Used to chain odometry between keyframes and to predict a pose's covariance for gating.
 
-#include "geometry/lie.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "backend/sliding_window_smoother.h"
+#include "pidloc/backend/sliding_window_smoother.h"
 
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -10,10 +10,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "backend/solve.h"
-#include "factors/chi_square.h"
-#include "factors/innovation_gate.h"
-#include "factors/marginal_covariance.h"
+#include "pidloc/backend/solve.h"
+#include "pidloc/factors/chi_square.h"
+#include "pidloc/factors/innovation_gate.h"
+#include "pidloc/factors/marginal_covariance.h"
 
 namespace pidloc {
 namespace {

@@ -36,15 +36,15 @@
 #include <utility>
 #include <vector>
 
-#include "backend/pose_graph.h"
-#include "backend/pose_propagation.h"
-#include "factors/absolute_pose_factor.h"
-#include "factors/gravity_factor.h"
-#include "factors/height_factor.h"
-#include "factors/m_estimator.h"
-#include "factors/marginalization_prior.h"
-#include "factors/prior_factor.h"
-#include "factors/relative_pose_factor.h"
+#include "pidloc/backend/pose_graph.h"
+#include "pidloc/backend/pose_propagation.h"
+#include "pidloc/factors/absolute_pose_factor.h"
+#include "pidloc/factors/gravity_factor.h"
+#include "pidloc/factors/height_factor.h"
+#include "pidloc/factors/m_estimator.h"
+#include "pidloc/factors/marginalization_prior.h"
+#include "pidloc/factors/prior_factor.h"
+#include "pidloc/factors/relative_pose_factor.h"
 
 namespace pidloc {
 

@@ -9,9 +9,9 @@
 #include <exception>
 #include <opencv2/imgproc.hpp>
 
-#include "frontend/io/geodesy.h"
-#include "frontend/io/satellite_map.h"
-#include "frontend/io/sequence.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/sequence.h"
 
 int main(int argc, char** argv) {
   if (argc < 6) {

@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "backend/batch_optimizer.h"
+#include "pidloc/backend/batch_optimizer.h"
 #include "support/fusion_simulation.h"
 
 using namespace pidloc;

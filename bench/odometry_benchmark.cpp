@@ -18,11 +18,11 @@
 #include <random>
 #include <vector>
 
-#include "frontend/io/point_cloud.h"
-#include "frontend/odometry/deskew.h"
-#include "frontend/odometry/lidar_odometry.h"
-#include "frontend/odometry/preprocessing.h"
-#include "frontend/odometry/voxel_hash_map.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/odometry/deskew.h"
+#include "pidloc/frontend/odometry/lidar_odometry.h"
+#include "pidloc/frontend/odometry/preprocessing.h"
+#include "pidloc/frontend/odometry/voxel_hash_map.h"
 
 namespace {
 using pidloc::PointCloud;

@@ -9,10 +9,10 @@
 
 #include <random>
 
-#include "frontend/io/process_memory.h"
-#include "frontend/pidloc/frame_loader.h"
-#include "frontend/pidloc/internal/network.h"
-#include "frontend/pidloc/localizer.h"
+#include "pidloc/frontend/io/process_memory.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/internal/network.h"
+#include "pidloc/frontend/pidloc/localizer.h"
 
 namespace {
 using namespace pidloc;

@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "backend/sliding_window_smoother.h"
+#include "pidloc/backend/sliding_window_smoother.h"
 
 namespace {
 

@@ -6,9 +6,10 @@ function(pidloc_add_component name)
   add_library(pidloc_${name} ${ARG_SOURCES})
   add_library(pidloc::${name} ALIAS pidloc_${name})
   set_target_properties(pidloc_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME pidloc_${name})
+  # <pidloc/FOLDER/...>: the build tree's include/pidloc links, or the installed include/pidloc.
   target_include_directories(pidloc_${name} PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/pidloc>)
+    $<BUILD_INTERFACE:${PIDLOC_BUILD_INCLUDE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(pidloc_${name} PUBLIC cxx_std_17)
   target_compile_options(pidloc_${name} PRIVATE -Wall -Wextra)
   target_link_libraries(pidloc_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
@@ -18,6 +19,9 @@ function(pidloc_add_component name)
   install(EXPORT pidloc-${name}-targets NAMESPACE pidloc::
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pidloc)
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  # Headers under internal/ (the network, which pulls LibTorch in) and examples/ stay private.
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pidloc/${rel}
-    FILES_MATCHING PATTERN "*.h")
+    FILES_MATCHING PATTERN "*.h"
+    PATTERN "internal" EXCLUDE
+    PATTERN "examples" EXCLUDE)
 endfunction()

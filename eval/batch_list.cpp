@@ -1,9 +1,9 @@
-#include "eval/batch_list.h"
+#include "pidloc/eval/batch_list.h"
 
 #include <set>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc::eval {
 

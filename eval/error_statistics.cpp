@@ -1,4 +1,4 @@
-#include "eval/error_statistics.h"
+#include "pidloc/eval/error_statistics.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "eval/kitti_odometry_metrics.h"
+#include "pidloc/eval/kitti_odometry_metrics.h"
 
-#include "eval/trajectory_metrics.h"
+#include "pidloc/eval/trajectory_metrics.h"
 
 namespace pidloc::eval {
 

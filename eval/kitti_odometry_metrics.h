@@ -16,7 +16,7 @@
 #include <optional>
 #include <vector>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::eval {
 

@@ -1,4 +1,4 @@
-#include "eval/plot_canvas.h"
+#include "pidloc/eval/plot_canvas.h"
 
 #include <algorithm>
 #include <cmath>

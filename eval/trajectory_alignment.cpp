@@ -1,4 +1,4 @@
-#include "eval/trajectory_alignment.h"
+#include "pidloc/eval/trajectory_alignment.h"
 
 #include <Eigen/SVD>
 #include <stdexcept>

@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "frontend/io/trajectory.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 namespace pidloc::eval {
 

@@ -1,4 +1,4 @@
-#include "eval/trajectory_evaluation.h"
+#include "pidloc/eval/trajectory_evaluation.h"
 
 #include <stdexcept>
 

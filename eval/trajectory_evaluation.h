@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "eval/kitti_odometry_metrics.h"
-#include "eval/trajectory_association.h"
-#include "eval/trajectory_metrics.h"
+#include "pidloc/eval/kitti_odometry_metrics.h"
+#include "pidloc/eval/trajectory_association.h"
+#include "pidloc/eval/trajectory_metrics.h"
 
 namespace pidloc::eval {
 

@@ -1,4 +1,4 @@
-#include "eval/trajectory_metrics.h"
+#include "pidloc/eval/trajectory_metrics.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -8,8 +8,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "eval/error_statistics.h"
-#include "eval/trajectory_alignment.h"
+#include "pidloc/eval/error_statistics.h"
+#include "pidloc/eval/trajectory_alignment.h"
 
 namespace pidloc::eval {
 

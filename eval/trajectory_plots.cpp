@@ -1,12 +1,12 @@
-#include "eval/trajectory_plots.h"
+#include "pidloc/eval/trajectory_plots.h"
 
 #include <algorithm>
 #include <array>
 #include <limits>
 #include <stdexcept>
 
-#include "eval/plot_canvas.h"
-#include "frontend/io/image.h"
+#include "pidloc/eval/plot_canvas.h"
+#include "pidloc/frontend/io/image.h"
 
 namespace pidloc::eval {
 namespace {

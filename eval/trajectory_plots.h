@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::eval {
 

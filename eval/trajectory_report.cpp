@@ -1,4 +1,4 @@
-#include "eval/trajectory_report.h"
+#include "pidloc/eval/trajectory_report.h"
 
 #include <fmt/format.h>
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "eval/trajectory_evaluation.h"
+#include "pidloc/eval/trajectory_evaluation.h"
 
 namespace pidloc::eval {
 

@@ -14,12 +14,3 @@ pidloc_add_component(factors
     marginalization_prior.cpp
     marginal_covariance.cpp
   PUBLIC_DEPS pidloc::geometry Ceres::ceres)
-
-# Optional: the same factor inside GTSAM. Built only where GTSAM is installed.
-find_package(GTSAM QUIET)
-if(GTSAM_FOUND)
-  add_executable(gtsam_factor_example examples/gtsam_factor_example.cpp)
-  target_link_libraries(gtsam_factor_example PRIVATE pidloc::factors gtsam)
-else()
-  message(STATUS "pidloc: GTSAM not found, skipping factors/examples/gtsam_factor_example")
-endif()

@@ -1,4 +1,4 @@
-#include "factors/absolute_pose_factor.h"
+#include "pidloc/factors/absolute_pose_factor.h"
 
 #include <cmath>
 #include <stdexcept>

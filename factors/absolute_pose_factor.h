@@ -17,7 +17,7 @@
 // Two interfaces: ceres::CostFunction (whitened residual, ambient Jacobian via pose_manifold.h)
 // and GTSAM's evaluateError (unwhitened error, H = de/dd in the tangent above).
 
-#include "factors/unary_pose_factor.h"
+#include "pidloc/factors/unary_pose_factor.h"
 
 namespace pidloc {
 

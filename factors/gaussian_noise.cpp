@@ -1,4 +1,4 @@
-#include "factors/gaussian_noise.h"
+#include "pidloc/factors/gaussian_noise.h"
 
 #include <Eigen/Eigenvalues>
 #include <sstream>

@@ -1,9 +1,9 @@
-#include "factors/gravity_factor.h"
+#include "pidloc/factors/gravity_factor.h"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "geometry/lie.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc {
 namespace {

@@ -21,7 +21,7 @@
 // Two interfaces, as AbsolutePoseFactor: ceres::CostFunction (whitened residual, ambient
 // Jacobian) and GTSAM's evaluateError (unwhitened error, H = de/dd).
 
-#include "factors/unary_pose_factor.h"
+#include "pidloc/factors/unary_pose_factor.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "factors/height_factor.h"
+#include "pidloc/factors/height_factor.h"
 
 #include <cmath>
 #include <stdexcept>

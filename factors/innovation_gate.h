@@ -11,8 +11,8 @@
 // accepts() compares d^2 with that distribution's `confidence` quantile (0.999: 1 consistent
 // measurement in 1000 is rejected; for an x-y-yaw fix the threshold is 16.27).
 
-#include "factors/chi_square.h"
-#include "geometry/lie.h"
+#include "pidloc/factors/chi_square.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc {
 

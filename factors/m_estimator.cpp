@@ -1,4 +1,4 @@
-#include "factors/m_estimator.h"
+#include "pidloc/factors/m_estimator.h"
 
 #include <cmath>
 #include <stdexcept>

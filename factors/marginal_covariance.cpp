@@ -1,4 +1,4 @@
-#include "factors/marginal_covariance.h"
+#include "pidloc/factors/marginal_covariance.h"
 
 #include <ceres/crs_matrix.h>
 
@@ -6,7 +6,7 @@
 #include <Eigen/SparseCore>
 #include <stdexcept>
 
-#include "factors/pose_manifold.h"
+#include "pidloc/factors/pose_manifold.h"
 
 namespace pidloc {
 

@@ -15,7 +15,7 @@
 
 #include <vector>
 
-#include "geometry/lie.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc {
 

@@ -1,11 +1,11 @@
-#include "factors/marginalization_prior.h"
+#include "pidloc/factors/marginalization_prior.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <map>
 #include <stdexcept>
 
-#include "factors/pose_manifold.h"
+#include "pidloc/factors/pose_manifold.h"
 
 namespace pidloc {
 namespace {

@@ -1,11 +1,11 @@
-#include "factors/pose_manifold.h"
+#include "pidloc/factors/pose_manifold.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "factors/gaussian_noise.h"
+#include "pidloc/factors/gaussian_noise.h"
 
 namespace pidloc {
 namespace {

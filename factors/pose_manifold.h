@@ -17,8 +17,8 @@
 
 #include <Eigen/Core>
 
-#include "geometry/lie.h"
-#include "geometry/pose.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "factors/prior_factor.h"
+#include "pidloc/factors/prior_factor.h"
 
 namespace pidloc {
 

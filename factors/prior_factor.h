@@ -9,7 +9,7 @@
 // Residual: r = S e, S^T S = Sigma^-1.
 // Jacobian: de/dd_p = [I; 0],  de/dd_theta = [0; Jr^-1(e_theta)].
 
-#include "factors/unary_pose_factor.h"
+#include "pidloc/factors/unary_pose_factor.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "factors/relative_pose_factor.h"
+#include "pidloc/factors/relative_pose_factor.h"
 
 #include <stdexcept>
 #include <string>

@@ -18,8 +18,8 @@
 
 #include <ceres/sized_cost_function.h>
 
-#include "factors/pose_manifold.h"
-#include "factors/robust_noise.h"
+#include "pidloc/factors/pose_manifold.h"
+#include "pidloc/factors/robust_noise.h"
 
 namespace pidloc {
 

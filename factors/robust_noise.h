@@ -3,8 +3,8 @@
 // m-estimator. A RobustNoise with MEstimator::none() is the plain Gaussian model, which lets
 // every factor hold one noise type.
 
-#include "factors/gaussian_noise.h"
-#include "factors/m_estimator.h"
+#include "pidloc/factors/gaussian_noise.h"
+#include "pidloc/factors/m_estimator.h"
 
 namespace pidloc {
 

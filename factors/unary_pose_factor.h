@@ -9,9 +9,9 @@
 
 #include <ceres/sized_cost_function.h>
 
-#include "factors/pose_manifold.h"
-#include "factors/robust_noise.h"
-#include "geometry/pose.h"
+#include "pidloc/factors/pose_manifold.h"
+#include "pidloc/factors/robust_noise.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -3,11 +3,11 @@
 #include <cstdint>
 #include <string_view>
 
-#include "frontend/io/cross_view.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/timestamps.h"
-#include "frontend/io/trajectory.h"
+#include "pidloc/frontend/io/cross_view.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/timestamps.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 namespace {
 template <typename F>

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 #include <Eigen/SVD>
 #include <cmath>

@@ -1,12 +1,12 @@
-#include "pipeline/cross_view_fusion.h"
+#include "pidloc/pipeline/cross_view_fusion.h"
 
 #include <fmt/format.h>
 
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
-#include "frontend/io/data_error.h"
-#include "geometry/lie.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc {
 namespace {
@@ -299,7 +299,7 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
     std::string warning;
     if (lost_) {
       out->search = search(next_, odometry.scan, predicted, &gap, &warning);
-      if (!out->search->passes.empty()) {
+      if (int(out->search->passes.size()) == config_.relocalization.passes) {
         // The search enters the window as a wide fix: the searches, the start prior and the
         // odometry together are the estimate the next search starts from.
         due.absolute =
@@ -408,7 +408,7 @@ SearchAttempt CrossViewFusion::search(std::size_t frame, const std::optional<Poi
   Pose2 current = attempt.start;
   for (int pass = 0; pass < config_.relocalization.passes; ++pass) {
     const FixAttempt fix = attemptFix(frame, scan, current, *wide_, gap, warning);
-    if (!fix.measured) return attempt;  // a gap: the search waits for the next fix
+    if (!fix.measured) return attempt;  // a gap: no result, the search waits for the next fix
     current = *fix.measured;
     attempt.passes.push_back(current);
   }

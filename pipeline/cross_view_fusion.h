@@ -40,15 +40,15 @@
 #include <string>
 #include <vector>
 
-#include "backend/sliding_window_smoother.h"
-#include "frontend/io/elevation_map.h"
-#include "frontend/io/satellite_map.h"
-#include "frontend/io/sequence.h"
-#include "frontend/odometry/lidar_odometry.h"
-#include "frontend/pidloc/localizer.h"
-#include "pipeline/fusion_config.h"
-#include "pipeline/gravity_estimator.h"
-#include "pipeline/relocalization.h"
+#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/frontend/io/elevation_map.h"
+#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/sequence.h"
+#include "pidloc/frontend/odometry/lidar_odometry.h"
+#include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/pipeline/fusion_config.h"
+#include "pidloc/pipeline/gravity_estimator.h"
+#include "pidloc/pipeline/relocalization.h"
 
 namespace pidloc {
 

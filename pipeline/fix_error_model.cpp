@@ -1,4 +1,4 @@
-#include "pipeline/fix_error_model.h"
+#include "pidloc/pipeline/fix_error_model.h"
 
 namespace pidloc {
 

@@ -22,8 +22,8 @@
 
 #include <Eigen/Core>
 
-#include "backend/sliding_window_smoother.h"
-#include "geometry/pose.h"
+#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

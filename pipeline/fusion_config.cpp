@@ -1,6 +1,6 @@
-#include "pipeline/fusion_config.h"
+#include "pidloc/pipeline/fusion_config.h"
 
-#include "frontend/odometry/odometry_config.h"
+#include "pidloc/frontend/odometry/odometry_config.h"
 
 namespace pidloc {
 namespace {

@@ -5,12 +5,12 @@
 
 #include <string>
 
-#include "backend/sliding_window_smoother.h"
-#include "frontend/io/config_reader.h"
-#include "frontend/odometry/lidar_odometry.h"
-#include "pipeline/fix_error_model.h"
-#include "pipeline/gravity_estimator.h"
-#include "pipeline/relocalization.h"
+#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/frontend/io/config_reader.h"
+#include "pidloc/frontend/odometry/lidar_odometry.h"
+#include "pidloc/pipeline/fix_error_model.h"
+#include "pidloc/pipeline/gravity_estimator.h"
+#include "pidloc/pipeline/relocalization.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "pipeline/gravity_estimator.h"
+#include "pidloc/pipeline/gravity_estimator.h"
 
 #include <Eigen/Cholesky>
 #include <cmath>

@@ -27,7 +27,7 @@
 #include <deque>
 #include <optional>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "pipeline/map_plot.h"
+#include "pidloc/pipeline/map_plot.h"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "frontend/io/image.h"
+#include "pidloc/frontend/io/image.h"
 
 namespace pidloc {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "frontend/io/satellite_map.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "pipeline/relocalization.h"
+#include "pidloc/pipeline/relocalization.h"
 
 #include <fmt/format.h>
 

@@ -36,8 +36,8 @@
 #include <optional>
 #include <string>
 
-#include "geometry/lie.h"
-#include "geometry/pose.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

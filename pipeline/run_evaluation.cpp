@@ -1,10 +1,10 @@
-#include "pipeline/run_evaluation.h"
+#include "pidloc/pipeline/run_evaluation.h"
 
 #include <cmath>
 
-#include "eval/error_statistics.h"
-#include "eval/trajectory_evaluation.h"
-#include "eval/trajectory_report.h"
+#include "pidloc/eval/error_statistics.h"
+#include "pidloc/eval/trajectory_evaluation.h"
+#include "pidloc/eval/trajectory_report.h"
 namespace pidloc {
 
 Trajectory withStamps(const std::vector<Pose3>& poses, const std::vector<double>& stamps) {

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "frontend/io/trajectory.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

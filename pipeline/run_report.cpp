@@ -1,4 +1,4 @@
-#include "pipeline/run_report.h"
+#include "pidloc/pipeline/run_report.h"
 
 #include <fmt/format.h>
 
@@ -7,9 +7,9 @@
 #include <numeric>
 #include <utility>
 
-#include "eval/trajectory_metrics.h"
-#include "frontend/pidloc/localization_metrics.h"
-#include "frontend/pidloc/refinement.h"
+#include "pidloc/eval/trajectory_metrics.h"
+#include "pidloc/frontend/pidloc/localization_metrics.h"
+#include "pidloc/frontend/pidloc/refinement.h"
 
 namespace pidloc {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/cross_view_fusion.h"
+#include "pidloc/pipeline/cross_view_fusion.h"
 
 namespace pidloc {
 

@@ -12,8 +12,11 @@ mkdir -p "$out"
 io="$root/frontend/io"
 common_sources=("$root/geometry/pose.cpp" "$root/geometry/lie.cpp" "$io/data_error.cpp" "$io/text.cpp"
   "$io/atomic_file.cpp")
+# Headers are spelled <pidloc/FOLDER/...>, as CMake's build tree links them (CMakeLists.txt).
+mkdir -p "$out/include/pidloc"
+for dir in geometry frontend; do ln -sfn "$root/$dir" "$out/include/pidloc/$dir"; done
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-  -I"$root" -I/usr/include/eigen3)
+  -I"$out/include" -I/usr/include/eigen3)
 
 build() {  # name, extra sources...
   local name=$1; shift

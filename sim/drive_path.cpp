@@ -1,4 +1,4 @@
-#include "sim/drive_path.h"
+#include "pidloc/sim/drive_path.h"
 
 #include <fmt/format.h>
 

@@ -8,9 +8,9 @@
 
 #include <vector>
 
-#include "frontend/io/trajectory.h"
-#include "geometry/pose.h"
-#include "sim/kitti_rig.h"
+#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/geometry/pose.h"
+#include "pidloc/sim/kitti_rig.h"
 
 namespace pidloc::sim {
 

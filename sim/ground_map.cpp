@@ -1,11 +1,11 @@
-#include "sim/ground_map.h"
+#include "pidloc/sim/ground_map.h"
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "sim/random.h"
+#include "pidloc/sim/random.h"
 
 namespace pidloc::sim {
 namespace {

@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 
-#include "sim/drive_path.h"
-#include "sim/materials.h"
-#include "sim/ray_scene.h"
-#include "sim/world_style.h"
+#include "pidloc/sim/drive_path.h"
+#include "pidloc/sim/materials.h"
+#include "pidloc/sim/ray_scene.h"
+#include "pidloc/sim/world_style.h"
 
 namespace pidloc::sim {
 

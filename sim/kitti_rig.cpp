@@ -2,9 +2,9 @@
 // the values of calib_cam_to_cam.txt, calib_velo_to_cam.txt and calib_imu_to_velo.txt, so that a
 // simulated drive has KITTI's exact camera intrinsics and sensor placement. A test checks these
 // against the original files in shared/data.
-#include "sim/kitti_rig.h"
+#include "pidloc/sim/kitti_rig.h"
 
-#include "frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
 
 namespace pidloc::sim {
 namespace {

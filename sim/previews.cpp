@@ -1,4 +1,4 @@
-#include "sim/previews.h"
+#include "pidloc/sim/previews.h"
 
 #include <algorithm>
 #include <cmath>

@@ -5,9 +5,9 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "frontend/io/point_cloud.h"
-#include "frontend/io/satellite_tile.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/io/satellite_tile.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/procedural_route.h"
+#include "pidloc/sim/procedural_route.h"
 
 #include <cmath>
 #include <random>

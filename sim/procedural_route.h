@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "frontend/io/trajectory.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 namespace pidloc::sim {
 

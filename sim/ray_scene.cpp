@@ -1,4 +1,4 @@
-#include "sim/ray_scene.h"
+#include "pidloc/sim/ray_scene.h"
 
 #include <cmath>
 #include <limits>

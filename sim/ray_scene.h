@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "sim/materials.h"
+#include "pidloc/sim/materials.h"
 
 namespace pidloc::sim {
 

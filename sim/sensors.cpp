@@ -1,4 +1,4 @@
-#include "sim/sensors.h"
+#include "pidloc/sim/sensors.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "sim/random.h"
+#include "pidloc/sim/random.h"
 
 namespace pidloc::sim {
 namespace {

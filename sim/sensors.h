@@ -7,10 +7,10 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "frontend/io/point_cloud.h"
-#include "geometry/lie.h"
-#include "geometry/pose.h"
-#include "sim/world.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/geometry/pose.h"
+#include "pidloc/sim/world.h"
 
 namespace pidloc::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/simulator.h"
+#include "pidloc/sim/simulator.h"
 
 #include <fmt/format.h>
 
@@ -7,20 +7,20 @@
 #include <random>
 #include <stdexcept>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/elevation_map.h"
-#include "frontend/io/image.h"
-#include "frontend/io/kitti_calibration.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/satellite_map.h"
-#include "frontend/io/timestamps.h"
-#include "geometry/lie.h"
-#include "sim/drive_path.h"
-#include "sim/kitti_rig.h"
-#include "sim/previews.h"
-#include "sim/random.h"
-#include "sim/world.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/elevation_map.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/timestamps.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/sim/drive_path.h"
+#include "pidloc/sim/kitti_rig.h"
+#include "pidloc/sim/previews.h"
+#include "pidloc/sim/random.h"
+#include "pidloc/sim/world.h"
 
 namespace pidloc::sim {
 namespace fs = std::filesystem;

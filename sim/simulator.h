@@ -20,11 +20,11 @@
 #include <optional>
 #include <string>
 
-#include "frontend/io/cross_view.h"
-#include "frontend/io/geodesy.h"
-#include "frontend/io/trajectory.h"
-#include "sim/ground_map.h"
-#include "sim/sensors.h"
+#include "pidloc/frontend/io/cross_view.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/sim/ground_map.h"
+#include "pidloc/sim/sensors.h"
 
 namespace pidloc::sim {
 

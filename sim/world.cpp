@@ -1,11 +1,11 @@
-#include "sim/world.h"
+#include "pidloc/sim/world.h"
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "sim/random.h"
+#include "pidloc/sim/random.h"
 
 namespace pidloc::sim {
 namespace {

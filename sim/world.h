@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <memory>
 
-#include "sim/drive_path.h"
-#include "sim/ground_map.h"
-#include "sim/ray_scene.h"
-#include "sim/world_style.h"
+#include "pidloc/sim/drive_path.h"
+#include "pidloc/sim/ground_map.h"
+#include "pidloc/sim/ray_scene.h"
+#include "pidloc/sim/world_style.h"
 
 namespace pidloc::sim {
 

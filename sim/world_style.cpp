@@ -1,4 +1,4 @@
-#include "sim/world_style.h"
+#include "pidloc/sim/world_style.h"
 
 #include <random>
 

@@ -1,11 +1,11 @@
-#include "frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/atomic_file.h"
 
 #include <unistd.h>
 
 #include <atomic>
 #include <fstream>
 
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc {
 namespace fs = std::filesystem;

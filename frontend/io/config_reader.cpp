@@ -1,4 +1,4 @@
-#include "frontend/io/config_reader.h"
+#include "pidloc/frontend/io/config_reader.h"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -6,8 +6,8 @@
 #include <cmath>
 #include <functional>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc {
 

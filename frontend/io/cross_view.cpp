@@ -1,10 +1,10 @@
-#include "frontend/io/cross_view.h"
+#include "pidloc/frontend/io/cross_view.h"
 
 #include <fmt/format.h>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc {
 

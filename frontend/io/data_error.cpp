@@ -1,4 +1,4 @@
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc {
 namespace {

@@ -1,4 +1,4 @@
-#include "frontend/io/elevation_map.h"
+#include "pidloc/frontend/io/elevation_map.h"
 
 #include <fmt/format.h>
 #include <gdal_priv.h>
@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/geotiff.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/geotiff.h"
 
 namespace pidloc {
 namespace {

@@ -16,7 +16,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 
-#include "frontend/io/geodesy.h"
+#include "pidloc/frontend/io/geodesy.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "frontend/io/geodesy.h"
+#include "pidloc/frontend/io/geodesy.h"
 
 #include <GeographicLib/LocalCartesian.hpp>
 #include <cmath>

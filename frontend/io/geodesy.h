@@ -10,8 +10,8 @@
 #include <memory>
 #include <vector>
 
-#include "frontend/io/oxts.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/geometry/pose.h"
 
 namespace GeographicLib {
 class LocalCartesian;

@@ -1,4 +1,4 @@
-#include "frontend/io/geotiff.h"
+#include "pidloc/frontend/io/geotiff.h"
 
 #include <fmt/format.h>
 #include <gdal_priv.h>
@@ -8,7 +8,7 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc::geotiff {
 namespace {

@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "frontend/io/geodesy.h"
+#include "pidloc/frontend/io/geodesy.h"
 
 class GDALDataset;
 

@@ -1,11 +1,11 @@
-#include "frontend/io/image.h"
+#include "pidloc/frontend/io/image.h"
 
 #include <fmt/format.h>
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc {
 

@@ -1,7 +1,7 @@
-#include "frontend/io/key_value_file.h"
+#include "pidloc/frontend/io/key_value_file.h"
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc {
 

@@ -1,11 +1,11 @@
-#include "frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
 
 #include <fmt/format.h>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/key_value_file.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/key_value_file.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -1,15 +1,15 @@
-#include "frontend/io/kitti_sequences.h"
+#include "pidloc/frontend/io/kitti_sequences.h"
 
 #include <fmt/format.h>
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/geodesy.h"
-#include "frontend/io/kitti_calibration.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/timestamps.h"
-#include "frontend/io/trajectory.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/timestamps.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 namespace pidloc {
 namespace fs = std::filesystem;

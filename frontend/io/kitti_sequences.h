@@ -1,7 +1,7 @@
 #pragma once
 // The two KITTI layouts behind Sequence::open.
 
-#include "frontend/io/sequence.h"
+#include "pidloc/frontend/io/sequence.h"
 
 namespace pidloc {
 

@@ -1,13 +1,13 @@
-#include "frontend/io/point_cloud.h"
+#include "pidloc/frontend/io/point_cloud.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <cstring>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc {
 namespace {

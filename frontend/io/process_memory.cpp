@@ -1,4 +1,4 @@
-#include "frontend/io/process_memory.h"
+#include "pidloc/frontend/io/process_memory.h"
 
 #include <cstdlib>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "frontend/io/progress_bar.h"
+#include "pidloc/frontend/io/progress_bar.h"
 
 #include <fmt/format.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-#include "frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/satellite_map.h"
 
 #include <fmt/format.h>
 #include <gdal_priv.h>
@@ -7,9 +7,9 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/geotiff.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/geotiff.h"
 
 namespace pidloc {
 using geotiff::lastGdalError;

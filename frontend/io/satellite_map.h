@@ -15,8 +15,8 @@
 #include <opencv2/core.hpp>
 #include <optional>
 
-#include "frontend/io/geodesy.h"
-#include "frontend/io/satellite_tile.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/frontend/io/satellite_tile.h"
 
 class GDALDataset;
 

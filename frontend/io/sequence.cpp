@@ -1,12 +1,12 @@
-#include "frontend/io/sequence.h"
+#include "pidloc/frontend/io/sequence.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/image.h"
-#include "frontend/io/kitti_sequences.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/kitti_sequences.h"
 
 namespace pidloc {
 namespace fs = std::filesystem;

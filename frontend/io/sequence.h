@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "frontend/io/oxts.h"
-#include "frontend/io/point_cloud.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -1,11 +1,11 @@
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/text.h"
 
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <iterator>
 
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc {
 namespace {

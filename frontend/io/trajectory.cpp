@@ -1,12 +1,12 @@
-#include "frontend/io/trajectory.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc {
 namespace {

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -4,7 +4,7 @@
 // prediction's deviation from the ICP result, accumulated over the drive, becomes sigma, and
 // registration gates at 3 sigma with a kernel of sigma / 3.
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::odometry {
 

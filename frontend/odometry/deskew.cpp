@@ -1,10 +1,10 @@
-#include "frontend/odometry/deskew.h"
+#include "pidloc/frontend/odometry/deskew.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-#include "geometry/lie.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc::odometry {
 

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::odometry {
 

@@ -1,4 +1,4 @@
-#include "frontend/odometry/lidar_odometry.h"
+#include "pidloc/frontend/odometry/lidar_odometry.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <utility>
 
-#include "frontend/odometry/deskew.h"
-#include "frontend/odometry/preprocessing.h"
+#include "pidloc/frontend/odometry/deskew.h"
+#include "pidloc/frontend/odometry/preprocessing.h"
 
 namespace pidloc::odometry {
 namespace {

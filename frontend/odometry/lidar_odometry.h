@@ -16,12 +16,12 @@
 #include <string>
 #include <vector>
 
-#include "frontend/io/point_cloud.h"
-#include "frontend/odometry/adaptive_threshold.h"
-#include "frontend/odometry/registration.h"
-#include "frontend/odometry/voxel_hash_map.h"
-#include "geometry/lie.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/odometry/adaptive_threshold.h"
+#include "pidloc/frontend/odometry/registration.h"
+#include "pidloc/frontend/odometry/voxel_hash_map.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::odometry {
 

@@ -1,8 +1,8 @@
-#include "frontend/odometry/odometry_config.h"
+#include "pidloc/frontend/odometry/odometry_config.h"
 
 #include <stdexcept>
 
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc::odometry {
 

@@ -1,11 +1,11 @@
-#include "frontend/odometry/odometry_output.h"
+#include "pidloc/frontend/odometry/odometry_output.h"
 
 #include <cmath>
 #include <cstdio>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/text.h"
 
 namespace pidloc::odometry {
 

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "frontend/odometry/lidar_odometry.h"
+#include "pidloc/frontend/odometry/lidar_odometry.h"
 
 namespace pidloc::odometry {
 

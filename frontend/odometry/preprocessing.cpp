@@ -1,6 +1,6 @@
-#include "frontend/odometry/preprocessing.h"
+#include "pidloc/frontend/odometry/preprocessing.h"
 
-#include "frontend/odometry/voxel_grid.h"
+#include "pidloc/frontend/odometry/voxel_grid.h"
 
 namespace pidloc::odometry {
 

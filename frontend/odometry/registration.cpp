@@ -1,4 +1,4 @@
-#include "frontend/odometry/registration.h"
+#include "pidloc/frontend/odometry/registration.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>

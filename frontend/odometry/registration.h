@@ -7,9 +7,9 @@
 #include <memory>
 #include <vector>
 
-#include "frontend/odometry/voxel_hash_map.h"
-#include "geometry/lie.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/odometry/voxel_hash_map.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::odometry {
 

@@ -1,4 +1,4 @@
-#include "frontend/odometry/voxel_grid.h"
+#include "pidloc/frontend/odometry/voxel_grid.h"
 
 namespace pidloc::odometry {
 

@@ -1,4 +1,4 @@
-#include "frontend/odometry/voxel_hash_map.h"
+#include "pidloc/frontend/odometry/voxel_hash_map.h"
 
 #include <cmath>
 

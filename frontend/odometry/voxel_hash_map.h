@@ -10,8 +10,8 @@
 #include <limits>
 #include <vector>
 
-#include "frontend/odometry/voxel_grid.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/odometry/voxel_grid.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::odometry {
 

@@ -1,4 +1,4 @@
-#include "frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
 
 #include <fmt/format.h>
 
@@ -9,13 +9,13 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/geodesy.h"
-#include "frontend/io/image.h"
-#include "frontend/io/kitti_calibration.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/point_cloud.h"
-#include "frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/io/satellite_map.h"
 
 namespace pidloc {
 namespace fs = std::filesystem;

@@ -29,11 +29,11 @@
 #include <string>
 #include <vector>
 
-#include "frontend/io/cross_view.h"
-#include "frontend/io/point_cloud.h"
-#include "frontend/io/satellite_tile.h"
-#include "frontend/pidloc/pidloc_config.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/io/cross_view.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/io/satellite_tile.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

@@ -1,11 +1,11 @@
-#include "frontend/pidloc/launch_environment.h"
+#include "pidloc/frontend/pidloc/launch_environment.h"
 
 #include <fmt/format.h>
 
 #include <cerrno>
 #include <cstdlib>
 
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc {
 namespace {

@@ -1,4 +1,4 @@
-#include "frontend/pidloc/localization_metrics.h"
+#include "pidloc/frontend/pidloc/localization_metrics.h"
 
 #include <fmt/format.h>
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "frontend/pidloc/refinement.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/pidloc/refinement.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

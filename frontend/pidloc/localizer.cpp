@@ -1,7 +1,7 @@
-#include "frontend/pidloc/localizer.h"
+#include "pidloc/frontend/pidloc/localizer.h"
 
-#include "frontend/io/data_error.h"
-#include "frontend/pidloc/internal/checkpoint.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/pidloc/internal/checkpoint.h"
 
 namespace pidloc {
 

@@ -17,9 +17,9 @@
 #include <optional>
 #include <vector>
 
-#include "frontend/pidloc/frame_loader.h"
-#include "frontend/pidloc/pidloc_config.h"
-#include "geometry/pose.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc {
 

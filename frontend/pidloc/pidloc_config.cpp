@@ -1,12 +1,12 @@
-#include "frontend/pidloc/pidloc_config.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
 
 #include <fmt/format.h>
 
 #include <fstream>
 #include <sstream>
 
-#include "frontend/io/config_reader.h"
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/config_reader.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc {
 namespace {

@@ -1,10 +1,10 @@
-#include "frontend/pidloc/refinement.h"
+#include "pidloc/frontend/pidloc/refinement.h"
 
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "frontend/pidloc/localization_metrics.h"
+#include "pidloc/frontend/pidloc/localization_metrics.h"
 
 namespace pidloc {
 namespace {

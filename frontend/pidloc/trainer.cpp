@@ -1,4 +1,4 @@
-#include "frontend/pidloc/trainer.h"
+#include "pidloc/frontend/pidloc/trainer.h"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -10,11 +10,11 @@
 #include <optional>
 #include <random>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/progress_bar.h"
-#include "frontend/pidloc/frame_loader.h"
-#include "frontend/pidloc/internal/checkpoint.h"
-#include "frontend/pidloc/internal/data_parallel.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/progress_bar.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/internal/checkpoint.h"
+#include "pidloc/frontend/pidloc/internal/data_parallel.h"
 
 namespace pidloc {
 namespace {

@@ -10,10 +10,10 @@
 #include <functional>
 #include <string>
 
-#include "frontend/pidloc/launch_environment.h"
-#include "frontend/pidloc/localization_metrics.h"
-#include "frontend/pidloc/localizer.h"
-#include "frontend/pidloc/pidloc_config.h"
+#include "pidloc/frontend/pidloc/launch_environment.h"
+#include "pidloc/frontend/pidloc/localization_metrics.h"
+#include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
 
 namespace pidloc {
 

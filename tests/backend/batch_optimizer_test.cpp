@@ -1,4 +1,4 @@
-#include "backend/batch_optimizer.h"
+#include "pidloc/backend/batch_optimizer.h"
 
 #include <gtest/gtest.h>
 

@@ -7,12 +7,12 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "backend/batch_optimizer.h"
-#include "backend/g2o_reader.h"
-#include "backend/g2o_writer.h"
-#include "factors/absolute_pose_factor.h"
-#include "factors/prior_factor.h"
-#include "factors/relative_pose_factor.h"
+#include "pidloc/backend/batch_optimizer.h"
+#include "pidloc/backend/g2o_reader.h"
+#include "pidloc/backend/g2o_writer.h"
+#include "pidloc/factors/absolute_pose_factor.h"
+#include "pidloc/factors/prior_factor.h"
+#include "pidloc/factors/relative_pose_factor.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc {

@@ -1,4 +1,4 @@
-#include "backend/g2o_writer.h"
+#include "pidloc/backend/g2o_writer.h"
 
 #include <gtest/gtest.h>
 

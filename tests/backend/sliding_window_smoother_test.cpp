@@ -1,4 +1,4 @@
-#include "backend/sliding_window_smoother.h"
+#include "pidloc/backend/sliding_window_smoother.h"
 
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
@@ -8,9 +8,10 @@
 #include <map>
 #include <stdexcept>
 
-#include "backend/g2o_writer.h"
-#include "factors/add_factor.h"
-#include "factors/pose_manifold.h"
+#include "pidloc/backend/batch_optimizer.h"
+#include "pidloc/backend/g2o_writer.h"
+#include "pidloc/factors/add_factor.h"
+#include "pidloc/factors/pose_manifold.h"
 
 namespace pidloc {
 namespace {
@@ -290,6 +291,72 @@ TEST(SlidingWindowSmoother, ExportsTheWholeDriveWithoutMarginalization) {
   for (const auto& [key, pose] : s.trajectory())
     EXPECT_TRUE(g.poses.at(key).isApprox(pose, 1e-12)) << key;
   EXPECT_NO_THROW(validatePoseGraph(g));
+}
+
+// As GTSAM's testBatchFixedLagSmoother: the window's estimate against batch solves of the same
+// factors. A drive with a slow turn, noisy fixes every 4 frames and keyframes at every frame.
+SlidingWindowSmoother smootherOverNoisyDrive(int window_size, Key frames) {
+  SmootherConfig config;
+  config.window_size = window_size;
+  config.max_iterations = 50;  // converged, so that only the marginalization can differ
+  config.gate_confidence = 0.0;
+  SlidingWindowSmoother s = started(config);
+  Pose3 truth = Pose3::Identity();
+  for (Key k = 1; k <= frames; ++k) {
+    truth = truth * step(1.0, 0.03);
+    const Pose2 t = toPose2(truth);
+    const double e = 0.3 * std::sin(1.7 * double(k));  // deterministic "noise"
+    s.addFrame(k, step(1.0, 0.03), odometryCovariance(),
+               k % 4 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + e, t.y - e, t.yaw))
+                          : std::nullopt);
+  }
+  return s;
+}
+
+BatchOptions sameLossAsTheWindow() {
+  BatchOptions options;
+  options.absolute_loss = SmootherConfig{}.absolute_loss;
+  options.gate_confidence = 0.0;
+  options.max_iterations = 100;
+  return options;
+}
+
+TEST(SlidingWindowSmoother, WithoutMarginalizationItIsTheBatchSolution) {
+  const SlidingWindowSmoother s = smootherOverNoisyDrive(100, 40);  // every keyframe in the window
+  const BatchResult batch = optimizeBatch(s.driveGraph(), sameLossAsTheWindow());
+  ASSERT_TRUE(batch.usable);
+  for (const auto& [key, pose] : s.trajectory()) {
+    EXPECT_LT((pose.translation() - batch.poses.at(key).translation()).norm(), 1e-6) << key;
+  }
+}
+
+TEST(SlidingWindowSmoother, TheWindowIsTheBatchSolutionOfItsGraphWithTheMarginalizationPrior) {
+  const SlidingWindowSmoother s = smootherOverNoisyDrive(10, 40);  // 30 keyframes marginalized
+  const PoseGraph window = s.windowGraph();
+  ASSERT_EQ(window.poses.size(), 10u);
+  ASSERT_EQ(window.priors.size(), 1u);  // the marginalization prior
+  PoseGraph perturbed = window;         // start the batch away from the window's answer
+  for (auto& [key, pose] : perturbed.poses) pose = pose * step(0.5, 0.01);
+  const BatchResult batch = optimizeBatch(perturbed, sameLossAsTheWindow());
+  ASSERT_TRUE(batch.usable);
+  // Not to 1e-6: the window's marginalization prior keeps its Jacobian from when it was made
+  // (first-estimate Jacobians), the exported prior edge relinearizes; they differ to second
+  // order in how far the window moved since (0.1-0.2 mm here).
+  for (const Key key : s.windowKeys()) {
+    EXPECT_LT((s.estimate(key).translation() - batch.poses.at(key).translation()).norm(), 1e-3)
+        << key;
+  }
+  // And against the batch solve of the whole drive, which relinearizes what the window froze:
+  // the same to within the marginalization's linearization error, far below the fixes' 0.3 m.
+  // (A window that dropped its marginalization prior would be off by the drive's drift.)
+  const BatchResult full =
+      optimizeBatch(smootherOverNoisyDrive(100, 40).driveGraph(), sameLossAsTheWindow());
+  double largest = 0.0;
+  for (const Key key : s.windowKeys()) {
+    largest = std::max(largest,
+                       (s.estimate(key).translation() - full.poses.at(key).translation()).norm());
+  }
+  EXPECT_LT(largest, 1e-3) << "largest difference " << largest << " m";  // 1e-4 m here
 }
 
 }  // namespace

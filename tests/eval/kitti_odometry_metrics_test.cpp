@@ -1,4 +1,4 @@
-#include "eval/kitti_odometry_metrics.h"
+#include "pidloc/eval/kitti_odometry_metrics.h"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "geometry/pose.h"
+#include "pidloc/geometry/pose.h"
 
 namespace pidloc::eval::testing {
 

@@ -1,10 +1,10 @@
-#include "eval/trajectory_alignment.h"
+#include "pidloc/eval/trajectory_alignment.h"
 
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 
-#include "eval/trajectory_metrics.h"
+#include "pidloc/eval/trajectory_metrics.h"
 #include "synthetic_trajectories.h"
 
 namespace pidloc::eval {

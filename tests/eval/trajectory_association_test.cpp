@@ -1,4 +1,4 @@
-#include "eval/trajectory_association.h"
+#include "pidloc/eval/trajectory_association.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "eval/trajectory_evaluation.h"
+#include "pidloc/eval/trajectory_evaluation.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "eval/batch_list.h"
-#include "eval/trajectory_report.h"
-#include "frontend/io/data_error.h"
+#include "pidloc/eval/batch_list.h"
+#include "pidloc/eval/trajectory_report.h"
+#include "pidloc/frontend/io/data_error.h"
 #include "synthetic_trajectories.h"
 #include "tests/support/scratch_dir.h"
 

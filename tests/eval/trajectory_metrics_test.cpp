@@ -1,11 +1,11 @@
-#include "eval/trajectory_metrics.h"
+#include "pidloc/eval/trajectory_metrics.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 
-#include "eval/error_statistics.h"
+#include "pidloc/eval/error_statistics.h"
 #include "synthetic_trajectories.h"
 
 namespace pidloc::eval {

@@ -1,4 +1,4 @@
-#include "eval/trajectory_plots.h"
+#include "pidloc/eval/trajectory_plots.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "eval/plot_canvas.h"
+#include "pidloc/eval/plot_canvas.h"
 #include "synthetic_trajectories.h"
 #include "tests/support/scratch_dir.h"
 

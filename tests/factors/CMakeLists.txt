@@ -7,4 +7,13 @@ pidloc_add_test(test_factors
     chi_square_test.cpp
     pose_factors_test.cpp
     marginalization_prior_test.cpp
+    gtsam_tangent_test.cpp
   LIBS pidloc::factors)
+
+# The GTSAM adapter itself, wherever GTSAM is installed (4.2 or 4.3; Debian 12 has neither).
+find_package(GTSAM QUIET)
+if(GTSAM_FOUND)
+  pidloc_add_test(test_gtsam_adapter SOURCES gtsam_adapter_test.cpp LIBS pidloc::factors gtsam)
+else()
+  message(STATUS "pidloc: GTSAM not found, skipping tests/factors/gtsam_adapter_test.cpp")
+endif()

@@ -1,12 +1,12 @@
 // addFactor (factors/add_factor.h): a factor with a robust noise model is robust in the Ceres
 // problem it is added to, with no extra step. These tests fail if the loss is dropped.
-#include "factors/add_factor.h"
+#include "pidloc/factors/add_factor.h"
 
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
-#include "factors/absolute_pose_factor.h"
-#include "factors/pose_manifold.h"
+#include "pidloc/factors/absolute_pose_factor.h"
+#include "pidloc/factors/pose_manifold.h"
 
 namespace pidloc {
 namespace {

@@ -1,4 +1,4 @@
-#include "factors/chi_square.h"
+#include "pidloc/factors/chi_square.h"
 
 #include <gtest/gtest.h>
 

@@ -3,13 +3,13 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
-#include "factors/absolute_pose_factor.h"
-#include "factors/add_factor.h"
-#include "factors/innovation_gate.h"
-#include "factors/marginal_covariance.h"
-#include "factors/pose_manifold.h"
-#include "factors/prior_factor.h"
-#include "factors/relative_pose_factor.h"
+#include "pidloc/factors/absolute_pose_factor.h"
+#include "pidloc/factors/add_factor.h"
+#include "pidloc/factors/innovation_gate.h"
+#include "pidloc/factors/marginal_covariance.h"
+#include "pidloc/factors/pose_manifold.h"
+#include "pidloc/factors/prior_factor.h"
+#include "pidloc/factors/relative_pose_factor.h"
 
 namespace pidloc {
 namespace {

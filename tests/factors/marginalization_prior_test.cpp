@@ -1,4 +1,4 @@
-#include "factors/marginalization_prior.h"
+#include "pidloc/factors/marginalization_prior.h"
 
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -6,9 +6,9 @@
 
 #include <array>
 
-#include "factors/absolute_pose_factor.h"
-#include "factors/prior_factor.h"
-#include "factors/relative_pose_factor.h"
+#include "pidloc/factors/absolute_pose_factor.h"
+#include "pidloc/factors/prior_factor.h"
+#include "pidloc/factors/relative_pose_factor.h"
 #include "test_helpers.h"
 
 namespace pidloc {

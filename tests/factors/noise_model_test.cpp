@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "factors/gaussian_noise.h"
-#include "factors/robust_noise.h"
+#include "pidloc/factors/gaussian_noise.h"
+#include "pidloc/factors/robust_noise.h"
 
 namespace pidloc {
 namespace {

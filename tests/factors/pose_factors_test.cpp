@@ -10,11 +10,11 @@
 #include <limits>
 #include <stdexcept>
 
-#include "factors/absolute_pose_factor.h"
-#include "factors/gravity_factor.h"
-#include "factors/height_factor.h"
-#include "factors/prior_factor.h"
-#include "factors/relative_pose_factor.h"
+#include "pidloc/factors/absolute_pose_factor.h"
+#include "pidloc/factors/gravity_factor.h"
+#include "pidloc/factors/height_factor.h"
+#include "pidloc/factors/prior_factor.h"
+#include "pidloc/factors/relative_pose_factor.h"
 #include "test_helpers.h"
 
 namespace pidloc {

@@ -1,4 +1,4 @@
-#include "factors/pose_manifold.h"
+#include "pidloc/factors/pose_manifold.h"
 
 #include <gtest/gtest.h>
 

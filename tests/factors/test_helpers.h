@@ -6,7 +6,7 @@
 #include <functional>
 #include <random>
 
-#include "geometry/lie.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc::testing {
 

@@ -1,4 +1,4 @@
-#include "geometry/lie.h"
+#include "pidloc/geometry/lie.h"
 
 #include <gtest/gtest.h>
 

@@ -1,16 +1,42 @@
 #!/usr/bin/env bash
 # Installs pidloc from BUILD_DIR into a scratch prefix, then configures, builds and runs a
-# consumer project that uses only find_package(pidloc COMPONENTS factors).
+# consumer project that uses only find_package(pidloc COMPONENTS factors) and <pidloc/...>
+# headers, with docs/factors.md's Ceres snippet compiled in (and the README's copy of it checked
+# to be the same).
 set -euo pipefail
 build=$1
 source_dir=$(cd "$(dirname "$0")" && pwd)
+repo=$(cd "$source_dir/../.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 test -f "$work/prefix/lib/cmake/pidloc/pidlocConfig.cmake"
 test -f "$work/prefix/include/pidloc/factors/absolute_pose_factor.h"
-cmake -S "$source_dir/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
-cmake --build "$work/consumer" -j 2 > "$work/build.log"
+# The network's headers pull LibTorch in: they are not installed.
+if [ -e "$work/prefix/include/pidloc/frontend/pidloc/internal" ]; then
+  echo "install_test: frontend/pidloc/internal was installed" >&2
+  exit 1
+fi
+
+# The first C++ block of a Markdown file.
+first_cpp_block() { awk '/^```cpp$/ { inside = 1; next } /^```$/ { if (inside) exit } inside' "$1"; }
+first_cpp_block "$repo/docs/factors.md" > "$work/snippet.txt"
+test -s "$work/snippet.txt"
+if ! diff <(first_cpp_block "$repo/README.md") "$work/snippet.txt" > "$work/readme.diff"; then
+  echo "install_test: the README's factor snippet differs from docs/factors.md's:" >&2
+  cat "$work/readme.diff" >&2
+  exit 1
+fi
+cp -r "$source_dir/consumer" "$work/consumer_src"
+{
+  grep '^#include' "$work/snippet.txt"
+  echo 'void docsSnippet(const pidloc::Pose3& odometry, const pidloc::Matrix6d& odometry_covariance,'
+  echo '                 const pidloc::Pose2& fix, const Eigen::Matrix3d& fix_covariance) {'
+  grep -v '^#include' "$work/snippet.txt"
+  echo '}'
+} > "$work/consumer_src/snippet.cpp"
+cmake -S "$work/consumer_src" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
+cmake --build "$work/consumer" -j 2 > "$work/build.log" || { cat "$work/build.log" >&2; exit 1; }
 "$work/consumer/consumer"
 # An unknown component is a clear failure, not a silent success.
 mkdir -p "$work/bad"

@@ -1,5 +1,5 @@
-#include "frontend/io/kitti_calibration.h"
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/text.h"
 #include "test_support.h"
 
 namespace pidloc {

@@ -1,6 +1,6 @@
-#include "frontend/io/config_reader.h"
+#include "pidloc/frontend/io/config_reader.h"
 
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/text.h"
 #include "test_support.h"
 
 namespace pidloc {

@@ -1,4 +1,4 @@
-#include "frontend/io/cross_view.h"
+#include "pidloc/frontend/io/cross_view.h"
 
 #include "test_support.h"
 

@@ -1,4 +1,4 @@
-#include "frontend/io/image.h"
+#include "pidloc/frontend/io/image.h"
 
 #include "test_support.h"
 

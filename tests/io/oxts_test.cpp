@@ -1,7 +1,7 @@
-#include "frontend/io/oxts.h"
+#include "pidloc/frontend/io/oxts.h"
 
-#include "frontend/io/text.h"
-#include "frontend/io/timestamps.h"
+#include "pidloc/frontend/io/text.h"
+#include "pidloc/frontend/io/timestamps.h"
 #include "test_support.h"
 
 namespace pidloc {

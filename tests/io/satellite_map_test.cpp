@@ -1,4 +1,4 @@
-#include "frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/satellite_map.h"
 
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>

@@ -1,13 +1,13 @@
-#include "frontend/io/sequence.h"
+#include "pidloc/frontend/io/sequence.h"
 
 #include <fmt/format.h>
 
-#include "frontend/io/geodesy.h"
-#include "frontend/io/image.h"
-#include "frontend/io/kitti_calibration.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/text.h"
-#include "frontend/io/trajectory.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/text.h"
+#include "pidloc/frontend/io/trajectory.h"
 #include "test_support.h"
 
 namespace pidloc {

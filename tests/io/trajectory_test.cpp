@@ -1,8 +1,8 @@
-#include "frontend/io/trajectory.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 #include <fmt/format.h>
 
-#include "frontend/io/text.h"
+#include "pidloc/frontend/io/text.h"
 #include "test_support.h"
 
 namespace pidloc {

@@ -1,4 +1,4 @@
-#include "frontend/odometry/adaptive_threshold.h"
+#include "pidloc/frontend/odometry/adaptive_threshold.h"
 
 #include <gtest/gtest.h>
 

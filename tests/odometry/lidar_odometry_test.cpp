@@ -1,5 +1,5 @@
 // The whole pipeline on the six real KITTI scans and on bad input.
-#include "frontend/odometry/lidar_odometry.h"
+#include "pidloc/frontend/odometry/lidar_odometry.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <cmath>
 #include <limits>
 
-#include "frontend/io/config_reader.h"
-#include "frontend/io/data_error.h"
-#include "frontend/odometry/odometry_config.h"
+#include "pidloc/frontend/io/config_reader.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/odometry/odometry_config.h"
 #include "tests/odometry/test_support.h"
 
 namespace pidloc::odometry {

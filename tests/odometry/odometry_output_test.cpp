@@ -1,8 +1,8 @@
-#include "frontend/odometry/odometry_output.h"
+#include "pidloc/frontend/odometry/odometry_output.h"
 
 #include <gtest/gtest.h>
 
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc::odometry {

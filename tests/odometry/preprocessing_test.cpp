@@ -1,12 +1,12 @@
-#include "frontend/odometry/preprocessing.h"
+#include "pidloc/frontend/odometry/preprocessing.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "frontend/odometry/deskew.h"
-#include "geometry/lie.h"
+#include "pidloc/frontend/odometry/deskew.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc::odometry {
 namespace {

@@ -1,9 +1,9 @@
 // Registration of a real scan against a rigidly moved copy of itself.
-#include "frontend/odometry/registration.h"
+#include "pidloc/frontend/odometry/registration.h"
 
 #include <gtest/gtest.h>
 
-#include "frontend/odometry/preprocessing.h"
+#include "pidloc/frontend/odometry/preprocessing.h"
 #include "tests/odometry/test_support.h"
 
 namespace pidloc::odometry {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "frontend/io/point_cloud.h"
-#include "geometry/lie.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc::odometry::testing {
 

@@ -1,8 +1,8 @@
 // The PIDLoc configurations: validation, the shipped files, fingerprints.
 #include <gtest/gtest.h>
 
-#include "frontend/io/data_error.h"
-#include "frontend/pidloc/pidloc_config.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
 
 namespace pidloc {
 namespace {

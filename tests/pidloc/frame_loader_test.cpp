@@ -1,18 +1,18 @@
 // Frames from the cross-view layout, and bad input: wrong image size, too few LiDAR points,
 // no point in the camera's view.
-#include "frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "frontend/io/cross_view.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/image.h"
-#include "frontend/io/kitti_calibration.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/point_cloud.h"
-#include "frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/cross_view.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/io/satellite_map.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
 

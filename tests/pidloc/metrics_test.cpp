@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "frontend/pidloc/localization_metrics.h"
+#include "pidloc/frontend/pidloc/localization_metrics.h"
 
 namespace pidloc {
 namespace {

@@ -4,12 +4,12 @@
 
 #include <filesystem>
 
-#include "frontend/io/cross_view.h"
-#include "frontend/io/image.h"
-#include "frontend/io/kitti_calibration.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/point_cloud.h"
-#include "frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/cross_view.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/io/satellite_map.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/support/scratch_dir.h"
 

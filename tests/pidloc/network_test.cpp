@@ -1,16 +1,16 @@
 // The PIDLoc network: sampling and projection conventions, the D branch's analytic gradient,
 // output shapes for every ablation, one training step, checkpoints.
-#include "frontend/pidloc/internal/network.h"
+#include "pidloc/frontend/pidloc/internal/network.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/satellite_tile.h"
-#include "frontend/pidloc/internal/checkpoint.h"
-#include "frontend/pidloc/localizer.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/satellite_tile.h"
+#include "pidloc/frontend/pidloc/internal/checkpoint.h"
+#include "pidloc/frontend/pidloc/localizer.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/support/scratch_dir.h"
 

@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "frontend/pidloc/localizer.h"
+#include "pidloc/frontend/pidloc/localizer.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/support/run_program.h"

@@ -1,13 +1,13 @@
 // The refinement figures: a localizer that echoes its start has slope 1, an independent one
 // slope 0; improvement fractions and bins count what they say.
-#include "frontend/pidloc/refinement.h"
+#include "pidloc/frontend/pidloc/refinement.h"
 
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "frontend/pidloc/localization_metrics.h"
+#include "pidloc/frontend/pidloc/localization_metrics.h"
 
 namespace pidloc {
 namespace {

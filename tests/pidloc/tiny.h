@@ -3,8 +3,8 @@
 #include <random>
 #include <string>
 
-#include "frontend/pidloc/frame_loader.h"
-#include "frontend/pidloc/pidloc_config.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
 
 namespace pidloc::testing {
 

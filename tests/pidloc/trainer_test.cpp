@@ -1,15 +1,15 @@
 // The training loop: checkpoints, --resume equal to an uninterrupted run, fingerprint check on
 // resume, and the evaluation loop on a tiny on-disk layout.
-#include "frontend/pidloc/trainer.h"
+#include "pidloc/frontend/pidloc/trainer.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "frontend/io/data_error.h"
-#include "frontend/io/point_cloud.h"
-#include "frontend/pidloc/localizer.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/pidloc/localizer.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
 

@@ -1,7 +1,7 @@
 // The fix error model (pipeline/fix_error_model.h): fixes that echo their prediction with slope
 // s become unbiased, independent-looking measurements of the truth once their innovation is
 // scaled by 1 / (1 - s); the identity model leaves a fix as it is; yaw wraps.
-#include "pipeline/fix_error_model.h"
+#include "pidloc/pipeline/fix_error_model.h"
 
 #include <gtest/gtest.h>
 

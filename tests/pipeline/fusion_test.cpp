@@ -8,11 +8,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
-#include "frontend/io/data_error.h"
-#include "geometry/lie.h"
-#include "pipeline/cross_view_fusion.h"
-#include "pipeline/map_plot.h"
-#include "pipeline/run_report.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/geometry/lie.h"
+#include "pidloc/pipeline/cross_view_fusion.h"
+#include "pidloc/pipeline/map_plot.h"
+#include "pidloc/pipeline/run_report.h"
 #include "tests/pipeline/pipeline_test_support.h"
 #include "tests/support/scratch_dir.h"
 

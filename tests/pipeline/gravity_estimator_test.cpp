@@ -1,6 +1,6 @@
 // GravityEstimator on a synthetic drive with known accelerations: exact where the sums
 // telescope, restarted by failed frames, and refusing readings whose magnitude is not g.
-#include "pipeline/gravity_estimator.h"
+#include "pidloc/pipeline/gravity_estimator.h"
 
 #include <gtest/gtest.h>
 

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <string>
 
-#include "frontend/io/trajectory.h"
-#include "frontend/pidloc/localizer.h"
-#include "sim/simulator.h"
+#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/sim/simulator.h"
 
 namespace pidloc::testing {
 

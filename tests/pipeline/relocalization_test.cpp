@@ -1,12 +1,12 @@
 // Relocalization (pipeline/relocalization.h): when lock counts as lost, the shape of a search's
 // covariance, and the fusion loop with the shipped tracker and wide model from a kidnapped start.
-#include "pipeline/relocalization.h"
+#include "pidloc/pipeline/relocalization.h"
 
 #include <gtest/gtest.h>
 
-#include "frontend/io/geodesy.h"
-#include "pipeline/cross_view_fusion.h"
-#include "pipeline/run_report.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/pipeline/cross_view_fusion.h"
+#include "pidloc/pipeline/run_report.h"
 #include "tests/pipeline/pipeline_test_support.h"
 
 namespace pidloc {

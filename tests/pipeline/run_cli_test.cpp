@@ -9,9 +9,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "backend/g2o_reader.h"
-#include "frontend/io/text.h"
-#include "frontend/io/trajectory.h"
+#include "pidloc/backend/g2o_reader.h"
+#include "pidloc/frontend/io/text.h"
+#include "pidloc/frontend/io/trajectory.h"
 #include "tests/pipeline/pipeline_test_support.h"
 #include "tests/support/run_program.h"
 #include "tests/support/scratch_dir.h"

@@ -1,6 +1,6 @@
 // The fix-error correlation of the run report: white errors carry independent information, a
 // shared bias none beyond the first fix, and an AR(1) sequence its textbook correlation time.
-#include "pipeline/run_report.h"
+#include "pidloc/pipeline/run_report.h"
 
 #include <gtest/gtest.h>
 

@@ -2,11 +2,11 @@
 // satellite image shows from above.
 #include <gtest/gtest.h>
 
-#include "frontend/io/kitti_calibration.h"
-#include "sim/drive_path.h"
-#include "sim/kitti_rig.h"
-#include "sim/sensors.h"
-#include "sim/world.h"
+#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/sim/drive_path.h"
+#include "pidloc/sim/kitti_rig.h"
+#include "pidloc/sim/sensors.h"
+#include "pidloc/sim/world.h"
 #include "sim_test_support.h"
 
 namespace pidloc::sim {

@@ -7,17 +7,17 @@
 #include <fstream>
 #include <sstream>
 
-#include "frontend/io/cross_view.h"
-#include "frontend/io/data_error.h"
-#include "frontend/io/geodesy.h"
-#include "frontend/io/image.h"
-#include "frontend/io/oxts.h"
-#include "frontend/io/satellite_map.h"
-#include "frontend/io/sequence.h"
-#include "frontend/io/text.h"
-#include "sim/drive_path.h"
-#include "sim/kitti_rig.h"
-#include "sim/simulator.h"
+#include "pidloc/frontend/io/cross_view.h"
+#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/frontend/io/image.h"
+#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/frontend/io/sequence.h"
+#include "pidloc/frontend/io/text.h"
+#include "pidloc/sim/drive_path.h"
+#include "pidloc/sim/kitti_rig.h"
+#include "pidloc/sim/simulator.h"
 #include "sim_test_support.h"
 
 namespace pidloc::sim {

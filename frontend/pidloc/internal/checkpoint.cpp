@@ -1,9 +1,9 @@
-#include "frontend/pidloc/internal/checkpoint.h"
+#include "pidloc/frontend/pidloc/internal/checkpoint.h"
 
 #include <fmt/format.h>
 
-#include "frontend/io/atomic_file.h"
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/atomic_file.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc {
 namespace net {

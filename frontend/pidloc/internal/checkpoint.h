@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <optional>
 
-#include "frontend/pidloc/internal/network.h"
-#include "frontend/pidloc/localizer.h"
+#include "pidloc/frontend/pidloc/internal/network.h"
+#include "pidloc/frontend/pidloc/localizer.h"
 
 namespace pidloc {
 

@@ -1,4 +1,4 @@
-#include "frontend/pidloc/internal/data_parallel.h"
+#include "pidloc/frontend/pidloc/internal/data_parallel.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

@@ -24,7 +24,7 @@
 #include <torch/csrc/distributed/c10d/Store.hpp>
 #include <vector>
 
-#include "frontend/pidloc/launch_environment.h"
+#include "pidloc/frontend/pidloc/launch_environment.h"
 
 namespace pidloc::net {
 

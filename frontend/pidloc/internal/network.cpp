@@ -1,11 +1,11 @@
-#include "frontend/pidloc/internal/network.h"
+#include "pidloc/frontend/pidloc/internal/network.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <sstream>
 
-#include "frontend/io/data_error.h"
+#include "pidloc/frontend/io/data_error.h"
 
 namespace pidloc::net {
 namespace F = torch::nn::functional;

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "frontend/pidloc/frame_loader.h"
-#include "frontend/pidloc/pidloc_config.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/pidloc_config.h"
 
 namespace pidloc::net {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "backend/sliding_window_smoother.h"
-#include "frontend/io/trajectory.h"
+#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/frontend/io/trajectory.h"
 
 namespace pidloc::fusion_sim {
 
