@@ -20,8 +20,10 @@ FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
   const Eigen::Vector2d d(est.x - truth.x, est.y - truth.y);
   e.position_m = d.norm();
   const double c = std::cos(truth.yaw), s = std::sin(truth.yaw);
-  e.longitudinal_m = std::abs(c * d.x() + s * d.y());
-  e.lateral_m = std::abs(-s * d.x() + c * d.y());
+  e.along_m = c * d.x() + s * d.y();
+  e.across_m = -s * d.x() + c * d.y();
+  e.longitudinal_m = std::abs(e.along_m);
+  e.lateral_m = std::abs(e.across_m);
   e.yaw_deg = std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI;
   e.latency_ms = latency_ms;
   if (covariance) {
@@ -67,19 +69,20 @@ std::string frameErrorsCsv(const std::vector<FrameError>& errors) {
   std::string csv =
       "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
       "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m,error_yaw_deg,"
-      "start_error_yaw_deg\n";
+      "start_error_yaw_deg,along_m,across_m\n";
   for (const FrameError& e : errors) {
     csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}", e.position_m, e.lateral_m,
                        e.longitudinal_m, e.yaw_deg, e.latency_ms,
                        e.nees ? fmt::format("{:.6f}", *e.nees) : std::string());
     if (const auto& r = e.refinement) {
-      csv += fmt::format(",{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n",
+      csv += fmt::format(",{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}",
                          r->start_error.norm(), r->start_yaw_deg, r->final_error.x(),
                          r->final_error.y(), r->start_error.x(), r->start_error.y(),
                          r->final_yaw_error_deg, r->start_yaw_error_deg);
     } else {
-      csv += ",,,,,,,,\n";
+      csv += ",,,,,,,,";
     }
+    csv += fmt::format(",{:.6f},{:.6f}\n", e.along_m, e.across_m);
   }
   return csv;
 }

@@ -16,6 +16,8 @@ struct FrameError {
   double position_m = 0;      // |estimate - truth| in the plane
   double lateral_m = 0;       // across the ground-truth heading
   double longitudinal_m = 0;  // along the ground-truth heading
+  double along_m = 0;         // the same, signed: > 0 when the estimate is ahead of the truth
+  double across_m = 0;        // signed: > 0 when the estimate is left of the truth
   double yaw_deg = 0;         // wrapped to [0, 180]
   double latency_ms = 0;
   std::optional<double> nees;     // with a covariance only
@@ -52,7 +54,8 @@ double median(std::vector<double> values);
 // One frame per line, for plots and per-frame analysis: position_m, lateral_m,
 // longitudinal_m, yaw_deg, latency_ms, nees (empty without a covariance), then with the start:
 // start_position_m, start_yaw_deg, error_x_m, error_y_m, start_error_x_m, start_error_y_m,
-// error_yaw_deg, start_error_yaw_deg (the last six signed: estimate or start minus truth).
+// error_yaw_deg, start_error_yaw_deg (the last six signed: estimate or start minus truth), and
+// last along_m, across_m (signed, in the true heading's frame: a bias along the road shows).
 std::string frameErrorsCsv(const std::vector<FrameError>& errors);
 
 // Covariance calibration: the scalar s for which Sigma' = s Sigma gives a mean NEES equal to the

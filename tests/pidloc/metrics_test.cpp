@@ -31,10 +31,15 @@ TEST(PidlocMetrics, RecallIsStrictlyBelowTheLimitAndTheCsvHasAFrameALine) {
   EXPECT_EQ(frameErrorsCsv(errors),
             "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
             "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m,error_yaw_deg,"
-            "start_error_yaw_deg\n"
-            "5.000000,4.000000,3.000000,0.000000,12.500,,,,,,,,,\n"
+            "start_error_yaw_deg,along_m,across_m\n"
+            "5.000000,4.000000,3.000000,0.000000,12.500,,,,,,,,,,3.000000,4.000000\n"
             "1.000000,1.000000,0.000000,0.000000,8.000,1.000000,2.000000,28.647890,0.000000,"
-            "1.000000,0.000000,-2.000000,0.000000,28.647890\n");
+            "1.000000,0.000000,-2.000000,0.000000,28.647890,0.000000,1.000000\n");
+  // Signed in the true heading's frame: heading north, an estimate 2 m south and 1 m east is
+  // 2 m behind and 1 m to the right.
+  const FrameError behind = frameError({1.0, -2.0, M_PI / 2}, {0, 0, M_PI / 2}, 0);
+  EXPECT_NEAR(behind.along_m, -2.0, 1e-12);
+  EXPECT_NEAR(behind.across_m, -1.0, 1e-12);
 }
 
 TEST(PidlocMetrics, JsonHasExactlyTheDesignKeys) {
