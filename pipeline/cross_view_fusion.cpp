@@ -290,14 +290,16 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
   if (next_ == 0 || distance_since_fix_ >= config_.localization.interval_m) {
     distance_since_fix_ = 0.0;
     const auto started = std::chrono::steady_clock::now();
-    const Matrix6d predicted_covariance =
-        next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
-    if (wide_ && !lost_) {
-      if (const auto why = lock_.beyondCapture(predicted_covariance)) loseLock(*why, out);
+    if (wide_ && !lock_.lost()) {
+      const Matrix6d predicted_covariance =
+          next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
+      if (auto why = lock_.beforeFix(predicted_covariance)) {
+        out->lock_events.push_back({LockEvent::Kind::kLost, std::move(*why)});
+      }
     }
     GapKind gap = GapKind::kNone;
     std::string warning;
-    if (lost_) {
+    if (lock_.lost()) {
       out->search = search(next_, odometry.scan, predicted, &gap, &warning);
       if (int(out->search->passes.size()) == config_.relocalization.passes) {
         // The search enters the window as a wide fix: the searches, the start prior and the
@@ -372,32 +374,24 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
     const bool gated = update.absolute == AbsoluteDecision::kAccepted ||
                        update.absolute == AbsoluteDecision::kRejectedByGate;
     if (wide_ && gated) {
-      if (const auto why = lock_.afterFix(update.absolute == AbsoluteDecision::kAccepted)) {
-        loseLock(*why, out);
+      if (auto why = lock_.afterFix(update.absolute == AbsoluteDecision::kAccepted)) {
+        out->lock_events.push_back({LockEvent::Kind::kLost, std::move(*why)});
       }
     }
   }
+  out->online_pose = smoother_.currentPose();
+  out->online_covariance = smoother_.currentCovariance();
   if (out->search) {
     out->search->decision = update.absolute;
-    searches_agreeing_ =
-        update.absolute == AbsoluteDecision::kAccepted ? searches_agreeing_ + 1 : 0;
-    if (searches_agreeing_ >= config_.relocalization.agree_searches &&
-        !lock_.beyondCapture(smoother_.currentCovariance())) {
-      lost_ = false;
-      lock_.reset();
-      out->lock_events.push_back(
-          {LockEvent::Kind::kRecovered,
-           fmt::format("{} searches in a row passed the gate and the window is inside the "
-                       "capture range",
-                       searches_agreeing_)});
+    if (auto how = lock_.afterSearch(update.absolute == AbsoluteDecision::kAccepted,
+                                     out->online_covariance)) {
+      out->lock_events.push_back({LockEvent::Kind::kRecovered, std::move(*how)});
     }
   }
-  out->lost = lost_;
+  out->lost = lock_.lost();
   out->gravity_decision = update.gravity;
   out->height_decision = update.height;
   out->keyframe = update.keyframe;
-  out->online_pose = smoother_.currentPose();
-  out->online_covariance = smoother_.currentCovariance();
 }
 
 SearchAttempt CrossViewFusion::search(std::size_t frame, const std::optional<PointCloud>& scan,
@@ -413,12 +407,6 @@ SearchAttempt CrossViewFusion::search(std::size_t frame, const std::optional<Poi
     attempt.passes.push_back(current);
   }
   return attempt;
-}
-
-void CrossViewFusion::loseLock(const std::string& reason, FusionFrame* out) {
-  lost_ = true;
-  searches_agreeing_ = 0;
-  out->lock_events.push_back({LockEvent::Kind::kLost, reason});
 }
 
 void CrossViewFusion::keepAnchor(const Pose3& motion, bool keyframe) {

@@ -164,7 +164,6 @@ class CrossViewFusion {
                         std::string* warning) const;
   SearchAttempt search(std::size_t frame, const std::optional<PointCloud>& scan,
                        const Pose3& predicted, GapKind* gap, std::string* warning) const;
-  void loseLock(const std::string& reason, FusionFrame* out);
 
   FusionConfig config_;
   const Sequence& sequence_;
@@ -182,8 +181,6 @@ class CrossViewFusion {
   GravityEstimator gravity_;
   const PidlocLocalizer* wide_ = nullptr;  // relocalization on when set
   LockMonitor lock_;
-  bool lost_ = false;
-  int searches_agreeing_ = 0;  // searches in a row that passed the window's gate
   // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.
   std::vector<std::pair<Key, Pose3>> anchors_;
   Pose3 since_keyframe_ = Pose3::Identity();

@@ -36,10 +36,36 @@ std::optional<std::string> LockMonitor::beyondCapture(const Matrix6d& covariance
   return std::nullopt;
 }
 
+std::optional<std::string> LockMonitor::lose(std::optional<std::string> reason) {
+  if (reason) {
+    lost_ = true;
+    rejections_in_row_ = searches_in_row_ = 0;
+  }
+  return reason;
+}
+
+std::optional<std::string> LockMonitor::beforeFix(const Matrix6d& predicted_covariance) {
+  return lose(beyondCapture(predicted_covariance));
+}
+
 std::optional<std::string> LockMonitor::afterFix(bool accepted) {
   rejections_in_row_ = accepted ? 0 : rejections_in_row_ + 1;
   if (rejections_in_row_ < config_.lost_after_rejections) return std::nullopt;
-  return fmt::format("{} fixes in a row failed the gate", rejections_in_row_);
+  return lose(fmt::format("{} fixes in a row failed the gate", rejections_in_row_));
+}
+
+std::optional<std::string> LockMonitor::afterSearch(bool accepted,
+                                                    const Matrix6d& window_covariance) {
+  searches_in_row_ = accepted ? searches_in_row_ + 1 : 0;
+  if (searches_in_row_ < config_.agree_searches || beyondCapture(window_covariance)) {
+    return std::nullopt;
+  }
+  const std::string how =
+      fmt::format("{} searches in a row passed the gate and the window is inside the capture range",
+                  searches_in_row_);
+  lost_ = false;
+  rejections_in_row_ = searches_in_row_ = 0;
+  return how;
 }
 
 Eigen::Matrix3d searchCovariance(const RelocalizationConfig& c, double yaw) {

@@ -54,21 +54,31 @@ struct RelocalizationConfig {
   int agree_searches = 3;              // searches in a row that must pass the window's gate
 };
 
-// Whether the tracker still has lock.
+// Whether the tracker has lock: the state, the streaks that change it, and the reasons.
 class LockMonitor {
  public:
   explicit LockMonitor(const RelocalizationConfig& config) : config_(config) {}
 
-  // Before a fix: the reason the prediction (covariance in lie.h's tangent) is beyond the
-  // tracker's capture range, if it is.
+  bool lost() const { return lost_; }
+  // The reason a prediction (covariance in lie.h's tangent) is beyond the tracker's capture
+  // range, if it is. Changes nothing.
   std::optional<std::string> beyondCapture(const Matrix6d& predicted_covariance) const;
-  // After a tracker fix reached the gate: the reason lock is lost, once enough failed in a row.
+  // Before a fix with lock: loses it, and says why, when the prediction is beyond capture.
+  std::optional<std::string> beforeFix(const Matrix6d& predicted_covariance);
+  // After a tracker fix reached the gate: loses lock, and says why, once enough failed in a row.
   std::optional<std::string> afterFix(bool accepted);
-  void reset() { rejections_in_row_ = 0; }
+  // After a search reached the gate while lost: finds lock again, and says how, once
+  // agree_searches in a row passed it and the window (`window_covariance`, after the search)
+  // is inside the capture range.
+  std::optional<std::string> afterSearch(bool accepted, const Matrix6d& window_covariance);
 
  private:
+  std::optional<std::string> lose(std::optional<std::string> reason);
+
   RelocalizationConfig config_;
-  int rejections_in_row_ = 0;
+  bool lost_ = false;
+  int rejections_in_row_ = 0;  // tracker fixes, while locked
+  int searches_in_row_ = 0;    // searches that passed the gate, while lost
 };
 
 // A search's (x, y, yaw) covariance in the map frame at heading `yaw`.

@@ -233,9 +233,13 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
   nlohmann::json losses = nlohmann::json::array(), recoveries = nlohmann::json::array();
   std::size_t searches = 0, searches_since_loss = 0, frames_lost = 0;
   double lost_at_m = 0.0;
+  // A search counts when every pass had a fix (else it gave the window nothing).
+  const auto complete = [&](const FusionFrame& f) {
+    return f.search && int(f.search->passes.size()) == config.passes;
+  };
   for (const FusionFrame& f : frames) {
     if (f.index >= truth.size()) break;
-    if (f.search && int(f.search->passes.size()) == config.passes) {
+    if (complete(f)) {
       ++searches;
       ++searches_since_loss;
     }
@@ -249,7 +253,7 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                               {"error_m", error}};
       if (event.kind == LockEvent::Kind::kLost) {
         lost_at_m = distance[f.index];
-        searches_since_loss = f.search && int(f.search->passes.size()) == config.passes;
+        searches_since_loss = complete(f);
         losses.push_back(entry);
       } else {
         entry["lost_for_m"] = distance[f.index] - lost_at_m;
@@ -290,11 +294,9 @@ nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
   const double mean = std::accumulate(nees.begin(), nees.end(), 0.0) / double(nees.size());
   const double inside = double(
       std::count_if(nees.begin(), nees.end(), [&](double x) { return x <= kChiSquare3At95; }));
-  std::vector<double> sorted = nees;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   return {{"frames", nees.size()},
           {"nees_mean", mean},
-          {"nees_median", sorted[sorted.size() / 2]},
+          {"nees_median", median(nees)},
           {"coverage_95", inside / double(nees.size())}};
 }
 

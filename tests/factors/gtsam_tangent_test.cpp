@@ -27,15 +27,21 @@ Pose3 randomPose(std::mt19937& rng) {
   return expSE3(xi);
 }
 
-template <int Rows, typename Error>
-Eigen::Matrix<double, Rows, 6> numericGtsamJacobian(const Error& error, const Pose3& x) {
-  Eigen::Matrix<double, Rows, 6> J;
-  const double h = 1e-6;
+// The largest difference between a unary factor's Jacobian carried into GTSAM's tangent and the
+// numeric derivative of its error along GTSAM's retraction, and the carried Jacobian itself.
+template <typename Factor>
+double gtsamJacobianError(const Factor& factor, const Pose3& x,
+                          typename Factor::Jacobian* carried) {
+  typename Factor::Jacobian h, numeric;
+  factor.error(x, &h);
+  const double step = 1e-6;
   for (int k = 0; k < 6; ++k) {
-    const Vector6d d = Vector6d::Unit(k) * h;
-    J.col(k) = (error(gtsamRetract(x, d)) - error(gtsamRetract(x, -d))) / (2 * h);
+    const Vector6d d = Vector6d::Unit(k) * step;
+    numeric.col(k) =
+        (factor.error(gtsamRetract(x, d)) - factor.error(gtsamRetract(x, -d))) / (2 * step);
   }
-  return J;
+  *carried = gtsamJacobian<Factor::Jacobian::RowsAtCompileTime>(h, x);
+  return (*carried - numeric).cwiseAbs().maxCoeff();
 }
 
 TEST(GtsamTangent, AbsolutePoseFactorJacobianMatchesGtsamsNumericDerivative) {
@@ -45,28 +51,20 @@ TEST(GtsamTangent, AbsolutePoseFactorJacobianMatchesGtsamsNumericDerivative) {
     const Pose2 fix = toPose2(x);
     const AbsolutePoseFactor factor({fix.x + 1.0, fix.y - 2.0, fix.yaw + 0.1},
                                     Eigen::Vector3d(1.0, 1.0, 0.01).asDiagonal());
-    AbsolutePoseFactor::Jacobian h;
-    factor.error(x, &h);
-    const auto error = [&](const Pose3& p) { return factor.error(p); };
-    EXPECT_LT((gtsamJacobian<3>(h, x) - numericGtsamJacobian<3>(error, x)).cwiseAbs().maxCoeff(),
-              1e-6)
-        << "trial " << trial;
+    AbsolutePoseFactor::Jacobian carried, h;
+    EXPECT_LT(gtsamJacobianError(factor, x, &carried), 1e-6) << "trial " << trial;
     // Not the same as pidloc's own: the conversion is doing something.
-    EXPECT_GT((gtsamJacobian<3>(h, x) - Eigen::Matrix<double, 3, 6>(h)).norm(), 1e-3);
+    factor.error(x, &h);
+    EXPECT_GT((carried - h).norm(), 1e-3);
   }
 }
 
 TEST(GtsamTangent, GravityFactorJacobianMatchesToo) {
   std::mt19937 rng(12);
   for (int trial = 0; trial < 20; ++trial) {
-    const Pose3 x = randomPose(rng);
     const GravityFactor factor(Eigen::Vector3d(0.1, -0.05, 1.0).normalized(), 0.01);
-    GravityFactor::Jacobian h;
-    factor.error(x, &h);
-    const auto error = [&](const Pose3& p) { return factor.error(p); };
-    EXPECT_LT((gtsamJacobian<2>(h, x) - numericGtsamJacobian<2>(error, x)).cwiseAbs().maxCoeff(),
-              1e-6)
-        << "trial " << trial;
+    GravityFactor::Jacobian carried;
+    EXPECT_LT(gtsamJacobianError(factor, randomPose(rng), &carried), 1e-6) << "trial " << trial;
   }
 }
 

@@ -47,11 +47,39 @@ TEST(LockMonitor, LostAfterEnoughFixesInARowFailTheGate) {
   EXPECT_FALSE(lock.afterFix(true));  // an accepted fix ends the streak
   EXPECT_FALSE(lock.afterFix(false));
   EXPECT_FALSE(lock.afterFix(false));
+  EXPECT_FALSE(lock.lost());
   const auto lost = lock.afterFix(false);
   ASSERT_TRUE(lost);
   EXPECT_NE(lost->find("3 fixes in a row"), std::string::npos) << *lost;
-  lock.reset();
+  EXPECT_TRUE(lock.lost());
+}
+
+TEST(LockMonitor, FoundAgainAfterEnoughSearchesInARowInsideTheCaptureRange) {
+  RelocalizationConfig config;
+  config.agree_searches = 3;
+  config.lost_after_rejections = 3;
+  LockMonitor lock(config);
+  ASSERT_TRUE(lock.beforeFix(covarianceOf(20.0, 20.0, 10.0)));  // a kidnapped start
+  EXPECT_TRUE(lock.lost());
+  const Matrix6d inside = covarianceOf(2.0, 2.0, 2.0), outside = covarianceOf(2.0, 6.0, 2.0);
+  EXPECT_FALSE(lock.afterSearch(true, inside));
+  EXPECT_FALSE(lock.afterSearch(false, inside));  // a rejected search ends the streak
+  EXPECT_FALSE(lock.afterSearch(true, inside));
+  EXPECT_FALSE(lock.afterSearch(true, inside));
+  EXPECT_FALSE(lock.afterSearch(true, outside));  // agreed, but the window is still too wide
+  EXPECT_TRUE(lock.lost());
+  const auto found = lock.afterSearch(true, inside);
+  ASSERT_TRUE(found);
+  EXPECT_NE(found->find("4 searches in a row"), std::string::npos) << *found;
+  EXPECT_FALSE(lock.lost());
+  // The tracker's rejection streak starts again from nothing.
   EXPECT_FALSE(lock.afterFix(false));
+  EXPECT_FALSE(lock.afterFix(false));
+  EXPECT_TRUE(lock.afterFix(false));
+  // With lock, a prediction inside the capture range keeps it.
+  LockMonitor fresh(config);
+  EXPECT_FALSE(fresh.beforeFix(inside));
+  EXPECT_FALSE(fresh.lost());
 }
 
 TEST(SearchCovariance, IsNarrowAcrossTheHeadingAndWideAlongIt) {
