@@ -150,7 +150,7 @@ void runRun(const RunOptions& options) {
     }
     if (f.fix) {
       ++attempted;
-      accepted += f.fix->decision == AbsoluteDecision::kAccepted;
+      accepted += f.fix->decision == GateDecision::kAccepted;
     }
     if (bar) {
       const double error = (f.online_pose.translation() - truth[i].translation()).head<2>().norm();
@@ -220,7 +220,7 @@ void runRun(const RunOptions& options) {
           {"error_y_m", config.initial_fix.error_y_m},
           {"error_yaw_deg", config.initial_fix.error_yaw_deg}}}};
     writeFileAtomically(staging / "metrics.json", metrics.dump(2) + "\n");
-    writeG2o(fusion.smoother().driveGraph(), (staging / "graph.g2o").string());
+    writeG2o(fusion.smoother().window().driveGraph(), (staging / "graph.g2o").string());
 
     std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, losses, recoveries;
     for (const FusionFrame& f : results) {
@@ -231,7 +231,7 @@ void runRun(const RunOptions& options) {
             .push_back(f.online_pose.translation().head<2>());
       }
       if (!f.fix || !f.fix->measured) continue;
-      (f.fix->decision == AbsoluteDecision::kAccepted ? accepted_fixes : rejected_fixes)
+      (f.fix->decision == GateDecision::kAccepted ? accepted_fixes : rejected_fixes)
           .push_back(f.fix->measured->translation());
     }
     writeTrajectoriesOverMap(

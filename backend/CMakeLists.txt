@@ -6,5 +6,8 @@ pidloc_add_component(backend
     batch_optimizer.cpp
     g2o_reader.cpp
     g2o_writer.cpp
+    smoother_factors.cpp
     sliding_window_smoother.cpp
+    keyframe_selector.cpp
+    keyframe_smoother.cpp
   PUBLIC_DEPS pidloc::factors)

@@ -9,6 +9,8 @@
 #include "pidloc/backend/solve.h"
 #include "pidloc/factors/absolute_pose_factor.h"
 #include "pidloc/factors/chi_square.h"
+#include "pidloc/factors/gravity_factor.h"
+#include "pidloc/factors/height_factor.h"
 #include "pidloc/factors/prior_factor.h"
 #include "pidloc/factors/relative_pose_factor.h"
 
@@ -40,6 +42,22 @@ ceres::Solver::Summary solve(const PoseGraph& graph, const std::vector<bool>& us
   for (const PriorEdge& e : graph.priors) {
     state->costs.push_back(std::make_unique<PriorFactor>(e.measured, e.covariance));
     problem.AddResidualBlock(state->costs.back().get(), nullptr, state->values[e.key].data());
+  }
+  const auto addRobust = [&](auto factor, Key key) {
+    state->losses.push_back(factor->noiseModel().makeCeresLoss());
+    problem.AddResidualBlock(factor.get(), state->losses.back().get(), state->values[key].data());
+    state->costs.push_back(std::move(factor));
+  };
+  for (const GravityEdge& e : graph.gravities) {
+    addRobust(std::make_unique<GravityFactor>(
+                  e.up, RobustNoise<2>(GaussianNoise<2>::fromCovariance(e.covariance),
+                                       options.gravity_loss)),
+              e.key);
+  }
+  for (const HeightEdge& e : graph.heights) {
+    addRobust(
+        std::make_unique<HeightFactor>(e.terrain, e.body_height, e.sigma_m, options.height_loss),
+        e.key);
   }
   state->absolute.assign(graph.absolutes.size(), nullptr);
   for (size_t i = 0; i < graph.absolutes.size(); ++i) {

@@ -5,7 +5,8 @@
 // Absolute fixes are robust (options.absolute_loss) and gated in two passes: solve, drop every
 // fix whose whitened residual exceeds the chi-square(3) quantile at gate_confidence, solve again.
 // (A batch has no causal prediction to gate against; the first robust solve plays that part.)
-// z, roll and pitch are observed by priors and odometry only: give the graph a prior.
+// Gravity and height edges are robust (options.gravity_loss, height_loss) and not gated. Without
+// them, z, roll and pitch are observed by priors and odometry only: give the graph a prior.
 
 #include <ceres/types.h>
 
@@ -17,6 +18,8 @@ namespace pidloc {
 struct BatchOptions {
   MEstimator absolute_loss = MEstimator::huber();
   double gate_confidence = 0.99;  // <= 0: no gate
+  MEstimator gravity_loss = MEstimator::huber();
+  MEstimator height_loss = MEstimator::huber();
   int max_iterations = 50;
   ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
   int num_threads = 1;

@@ -19,6 +19,10 @@
 // pitch), so the 3x3 part is B3^T Omega B3 with B3 = diag(R2(yaw_m), 2). g2o_reader.h reads such
 // a prior back as the fix it was.
 //
+// Gravity and height edges (PoseGraph::gravities, heights) are not written: g2o has no standard
+// edge for an attitude-only or a terrain-height measurement, and an unknown tag is one that g2o
+// skips. A g2o solve of the file is the graph without them.
+//
 // The file is written to a temporary beside the target and renamed, so a reader never sees a
 // half-written graph.
 

@@ -1,5 +1,6 @@
 #include "pidloc/backend/pose_graph.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -43,6 +44,29 @@ void validatePoseGraph(const PoseGraph& graph) {
     requireKey(graph, e.key, name);
     validateFinite(e.measured.vector(), ("pose graph: " + name + " measurement").c_str());
     validateCovariance(e.covariance, ("pose graph: " + name + " covariance").c_str());
+  }
+  for (size_t i = 0; i < graph.gravities.size(); ++i) {
+    const GravityEdge& e = graph.gravities[i];
+    const std::string name = "gravity edge " + std::to_string(i);
+    requireKey(graph, e.key, name);
+    validateFinite(e.up, ("pose graph: " + name + " up axis").c_str());
+    if (e.up.norm() == 0.0) {
+      throw std::invalid_argument("pose graph: " + name + " has a zero up axis");
+    }
+    validateCovariance(e.covariance, ("pose graph: " + name + " covariance").c_str());
+  }
+  for (size_t i = 0; i < graph.heights.size(); ++i) {
+    const HeightEdge& e = graph.heights[i];
+    const std::string name = "height edge " + std::to_string(i);
+    requireKey(graph, e.key, name);
+    const Eigen::Vector4d plane(e.terrain.height, e.terrain.gradient.x(), e.terrain.gradient.y(),
+                                e.body_height);
+    validateFinite(plane, ("pose graph: " + name + " plane and height").c_str());
+    validateFinite(e.terrain.centre, ("pose graph: " + name + " plane centre").c_str());
+    if (!(std::isfinite(e.sigma_m) && e.sigma_m > 0.0)) {
+      throw std::invalid_argument("pose graph: " + name + " sigma_m must be finite and > 0, got " +
+                                  std::to_string(e.sigma_m));
+    }
   }
 }
 

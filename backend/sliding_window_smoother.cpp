@@ -10,15 +10,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "pidloc/backend/pose_propagation.h"
 #include "pidloc/backend/solve.h"
 #include "pidloc/factors/chi_square.h"
-#include "pidloc/factors/innovation_gate.h"
 #include "pidloc/factors/marginal_covariance.h"
 
 namespace pidloc {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 ceres::Problem::Options problemOptions() {
   // The smoother owns every cost, loss and manifold; the Problem is rebuilt each update, which
@@ -30,351 +28,309 @@ ceres::Problem::Options problemOptions() {
   return options;
 }
 
-void requireConfig(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("SmootherConfig: " + what);
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("SlidingWindowSmoother: " + what);
+}
+
+std::string keyName(Key key) {
+  return "key " + std::to_string(key);
 }
 
 }  // namespace
 
-SlidingWindowSmoother::SlidingWindowSmoother(const SmootherConfig& config)
+SlidingWindowSmoother::SlidingWindowSmoother(const WindowConfig& config)
     : config_(config), manifold_(std::make_unique<PoseManifold>()) {
-  requireConfig(config.window_size >= 1,
-                "window_size must be >= 1, got " + std::to_string(config.window_size));
-  requireConfig(config.keyframe_distance_m >= 0.0 && std::isfinite(config.keyframe_distance_m),
-                "keyframe_distance_m must be finite and >= 0");
-  requireConfig(config.keyframe_angle_deg >= 0.0 && std::isfinite(config.keyframe_angle_deg),
-                "keyframe_angle_deg must be finite and >= 0");
-  requireConfig(config.gate_confidence < 1.0, "gate_confidence must be < 1 (<= 0 disables)");
-  requireConfig(config.max_iterations >= 1, "max_iterations must be >= 1");
-  requireConfig(config.max_consecutive_rejections >= 0, "max_consecutive_rejections must be >= 0");
-  requireConfig(config.max_consecutive_gravity_rejections >= 0,
-                "max_consecutive_gravity_rejections must be >= 0");
-  requireConfig(config.max_consecutive_height_rejections >= 0,
-                "max_consecutive_height_rejections must be >= 0");
+  require(config.window_size >= 1,
+          "window_size must be >= 1, got " + std::to_string(config.window_size));
+  require(std::isfinite(config.lag_s) && config.lag_s >= 0.0, "lag_s must be finite and >= 0");
+  require(config.max_iterations >= 1, "max_iterations must be >= 1");
+  require(config.num_threads >= 1, "num_threads must be >= 1");
 }
 
 SlidingWindowSmoother::~SlidingWindowSmoother() = default;
 
-void SlidingWindowSmoother::initialize(Key key, const Pose3& pose, const Matrix6d& covariance) {
-  if (initialized()) {
-    throw std::logic_error("SlidingWindowSmoother::initialize: already initialized");
+void SlidingWindowSmoother::validate(const NewFactors& factors, const NewValues& values,
+                                     const KeyTimestamps& timestamps) const {
+  if (window_.empty()) {
+    require(!values.empty() || (factors.relatives.empty() && factors.unaries.empty()),
+            "the window is empty: the first update must give its poses' values");
   }
-  auto prior = std::make_unique<PriorFactor>(pose, covariance);  // validates
-  Keyframe& kf = window_[key];
-  kf.key = key;
-  poseToParameters(pose, kf.x.data());
-  kf.prior = std::move(prior);
-  last_key_ = key;
-  since_keyframe_ = PoseWithCovariance{};
-  newest_covariance_ = 0.5 * (covariance + covariance.transpose());
+  for (const auto& [key, value] : values) {
+    require(window_.empty() || key > newestKey(),
+            "new " + keyName(key) + " must be greater than the newest key in the window, " +
+                std::to_string(window_.empty() ? 0 : newestKey()));
+    validatePose(value, ("SlidingWindowSmoother: value of " + keyName(key)).c_str());
+  }
+  const auto known = [&](Key key) { return window_.count(key) > 0 || values.count(key) > 0; };
+  for (std::size_t i = 0; i < factors.relatives.size(); ++i) {
+    const RelativeEdge& e = factors.relatives[i];
+    const std::string name = "relative factor " + std::to_string(i);
+    require(known(e.from) && known(e.to), name + " names " +
+                                              keyName(known(e.from) ? e.to : e.from) +
+                                              ", which is neither in the window nor a new value");
+    require(e.from != e.to, name + " joins " + keyName(e.from) + " to itself");
+    validatePose(e.measured, ("SlidingWindowSmoother: " + name + " measurement").c_str());
+    validateCovariance(e.covariance, ("SlidingWindowSmoother: " + name + " covariance").c_str());
+  }
+  // Every new pose is reached from the window (or the first of an empty one).
+  std::set<Key> reached;
+  for (const auto& [key, value] : values) {
+    const bool first = window_.empty() && key == values.begin()->first;
+    const bool from_known =
+        std::any_of(factors.relatives.begin(), factors.relatives.end(), [&](const RelativeEdge& e) {
+          return e.to == key && (window_.count(e.from) > 0 || reached.count(e.from) > 0);
+        });
+    require(first || from_known, "new " + keyName(key) +
+                                     " has no relative factor from a pose in the window or an "
+                                     "earlier new pose");
+    if (from_known) reached.insert(key);
+  }
+  for (std::size_t i = 0; i < factors.unaries.size(); ++i) {
+    const UnaryMeasurement& u = factors.unaries[i];
+    const std::string name =
+        "unary measurement " + std::to_string(i) + " (" + u.gate().stream + ")";
+    require(known(u.key()),
+            name + " names " + keyName(u.key()) + ", which is neither in the window nor new");
+    require(!u.gate().gated() || window_.count(u.key()) > 0 || reached.count(u.key()) > 0,
+            name + " is gated but " + keyName(u.key()) +
+                " has no prediction (the first pose of an empty window): give it ungated");
+  }
+  double previous = window_.empty() ? -INFINITY : window_.rbegin()->second.timestamp;
+  for (const auto& [key, t] : timestamps) {
+    require(values.count(key) > 0, "timestamp for " + keyName(key) + ", which is not new");
+    require(std::isfinite(t) && t >= previous,
+            "timestamp of " + keyName(key) + " must be finite and not before the one before it");
+    previous = t;
+  }
+  if (config_.lag_s > 0.0) {
+    for (const auto& [key, value] : values) {
+      require(timestamps.count(key) > 0, "lag_s > 0 needs a timestamp for new " + keyName(key));
+    }
+  }
 }
 
-SlidingWindowSmoother::AbsoluteEntry SlidingWindowSmoother::makeAbsolute(
-    const AbsoluteMeasurement& absolute) const {
-  AbsoluteEntry entry;
-  entry.covariance = absolute.covariance;
-  entry.factor = std::make_unique<AbsolutePoseFactor>(
-      absolute.pose,
-      RobustNoise<3>(GaussianNoise3::fromCovariance(absolute.covariance), config_.absolute_loss));
-  entry.loss = entry.factor->noiseModel().makeCeresLoss();
-  return entry;
+std::map<Key, SlidingWindowSmoother::Prediction> SlidingWindowSmoother::predict(
+    const NewFactors& factors, const NewValues& values) const {
+  std::map<Key, Prediction> predicted;
+  const auto known = [&](Key key) -> std::optional<Prediction> {
+    if (const auto it = predicted.find(key); it != predicted.end()) return it->second;
+    if (window_.count(key)) return Prediction{estimate(key), marginalCovariance(key)};
+    return std::nullopt;
+  };
+  for (const auto& [key, value] : values) {
+    for (const RelativeEdge& e : factors.relatives) {
+      if (e.to != key) continue;
+      const std::optional<Prediction> from = known(e.from);
+      if (!from) continue;
+      // The caller's value is the prediction; the covariance is carried through the edge.
+      predicted[key] = {
+          value, compose({from->pose, from->covariance}, {e.measured, e.covariance}).covariance};
+      break;
+    }
+  }
+  for (const UnaryMeasurement& u : factors.unaries) {
+    if (predicted.count(u.key()) == 0 && window_.count(u.key())) {
+      predicted[u.key()] = {estimate(u.key()), marginalCovariance(u.key())};
+    }
+  }
+  return predicted;
 }
 
-template <typename Factor>
-SlidingWindowSmoother::Gated SlidingWindowSmoother::gate(const Factor& factor,
-                                                         const Pose3& predicted,
-                                                         const Matrix6d& predicted_covariance,
-                                                         int max_streak, int* consecutive) const {
-  const Innovation innovation = innovationOf(factor, predicted, predicted_covariance);
-  Gated gated;
-  gated.mahalanobis_squared = innovation.mahalanobis_squared;
-  gated.decision = AbsoluteDecision::kAccepted;
-  if (config_.gate_confidence <= 0.0) return gated;
-  const ChiSquareGate chi2(innovation.dof, config_.gate_confidence);
-  if (chi2.accepts(gated.mahalanobis_squared)) {
-    *consecutive = 0;
-  } else if (*consecutive >= max_streak) {
-    *consecutive = 0;  // let one through: the streak says the estimate is off
-  } else {
-    ++*consecutive;
-    gated.decision = AbsoluteDecision::kRejectedByGate;
+GateDecision SlidingWindowSmoother::gate(const UnaryMeasurement& measurement,
+                                         const Prediction& prediction,
+                                         double* mahalanobis_squared) {
+  const Innovation innovation = measurement.innovation(prediction.pose, prediction.covariance);
+  *mahalanobis_squared = innovation.mahalanobis_squared;
+  const GatePolicy& policy = measurement.gate();
+  if (!policy.gated()) return GateDecision::kAccepted;
+  int& streak = rejection_streaks_[policy.stream];
+  if (ChiSquareGate(innovation.dof, policy.confidence).accepts(*mahalanobis_squared)) {
+    streak = 0;
+    return GateDecision::kAccepted;
   }
-  return gated;
+  if (streak >= policy.max_consecutive_rejections) {
+    streak = 0;  // let one through: the streak says the estimate is off
+    return GateDecision::kAccepted;
+  }
+  ++streak;
+  return GateDecision::kRejectedByGate;
 }
 
-template <typename Factor>
-AbsoluteDecision SlidingWindowSmoother::admit(std::optional<UnaryEntry<Factor>>* entry,
-                                              const PoseWithCovariance& predicted, int max_streak,
-                                              int* consecutive,
-                                              std::optional<UnaryEntry<Factor>>* slot) const {
-  if (!*entry) return AbsoluteDecision::kNone;
-  const AbsoluteDecision decision =
-      gate(*(*entry)->factor, predicted.pose, predicted.covariance, max_streak, consecutive)
-          .decision;
-  if (decision == AbsoluteDecision::kAccepted) *slot = std::move(*entry);
-  return decision;
-}
-
-SmootherUpdate SlidingWindowSmoother::addFrame(Key key, const Pose3& odometry,
-                                               const Matrix6d& odometry_covariance,
-                                               const std::optional<AbsoluteMeasurement>& absolute,
-                                               const std::optional<GravityMeasurement>& gravity,
-                                               const std::optional<HeightMeasurement>& height) {
-  if (!initialized()) {
-    throw std::logic_error("SlidingWindowSmoother::addFrame: call initialize() first");
-  }
-  if (key <= last_key_) {
-    throw std::invalid_argument("SlidingWindowSmoother::addFrame: key " + std::to_string(key) +
-                                " must be greater than the last frame key " +
-                                std::to_string(last_key_));
-  }
-  validatePose(odometry, "SlidingWindowSmoother::addFrame odometry");
-  validateCovariance(odometry_covariance, "SlidingWindowSmoother::addFrame odometry covariance");
-  std::optional<AbsoluteEntry> entry;
-  if (absolute) entry = makeAbsolute(*absolute);
-  std::optional<GravityEntry> gravity_entry;
-  if (gravity) {
-    gravity_entry = makeUnary<GravityFactor>(gravity->up, gravity->sigma_rad, config_.gravity_loss);
-  }
-  std::optional<HeightEntry> height_entry;
-  if (height) {
-    height_entry = makeUnary<HeightFactor>(height->terrain, height->body_height, height->sigma_m,
-                                           config_.height_loss);
-  }
-
+UpdateResult SlidingWindowSmoother::update(NewFactors factors, const NewValues& values,
+                                           const KeyTimestamps& timestamps) {
+  validate(factors, values, timestamps);
   // Everything below only runs on valid input.
-  const PoseWithCovariance chained = compose(since_keyframe_, {odometry, odometry_covariance});
-  const Pose3 newest_pose = poseFromParameters(window_.rbegin()->second.x.data());
-  const PoseWithCovariance predicted = compose({newest_pose, newest_covariance_}, chained);
-  const bool keyframe =
-      chained.pose.translation().norm() >= config_.keyframe_distance_m ||
-      logSO3(chained.pose.linear()).norm() >= config_.keyframe_angle_deg * kDegToRad ||
-      ((absolute || gravity || height) && config_.keyframe_on_absolute);
-  SmootherUpdate update;
-  if (!keyframe) {
-    last_key_ = key;
-    since_keyframe_ = chained;
-    update.absolute = absolute ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
-    update.gravity = gravity ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
-    update.height = height ? AbsoluteDecision::kNotKeyframe : AbsoluteDecision::kNone;
-    update.pose = predicted.pose;
-    update.covariance = predicted.covariance;
-    return update;
+  const std::map<Key, Prediction> predicted = predict(factors, values);
+  UpdateResult result;
+  std::vector<bool> accepted(factors.unaries.size(), false);
+  for (std::size_t i = 0; i < factors.unaries.size(); ++i) {
+    const UnaryMeasurement& u = factors.unaries[i];
+    UnaryDecision d{u.key(), u.gate().stream, GateDecision::kAccepted, 0.0};
+    const auto it = predicted.find(u.key());
+    if (it != predicted.end()) d.decision = gate(u, it->second, &d.mahalanobis_squared);
+    accepted[i] = d.decision == GateDecision::kAccepted;
+    result.unaries.push_back(std::move(d));
   }
 
-  Keyframe kf;
-  kf.key = key;
-  poseToParameters(predicted.pose, kf.x.data());
-  kf.odometry = std::make_unique<RelativePoseFactor>(chained.pose, chained.covariance);
-  kf.odometry_covariance = chained.covariance;
-  if (entry) {
-    const Gated gated = gate(*entry->factor, predicted.pose, predicted.covariance,
-                             config_.max_consecutive_rejections, &consecutive_rejections_);
-    update.absolute = gated.decision;
-    update.absolute_mahalanobis_squared = gated.mahalanobis_squared;
-    if (gated.decision == AbsoluteDecision::kAccepted) kf.absolutes.push_back(std::move(*entry));
+  for (const auto& [key, value] : values) {
+    Pose& p = window_[key];
+    p.key = key;
+    p.timestamp = timestamps.count(key) ? timestamps.at(key) : 0.0;
+    poseToParameters(value, p.x.data());
   }
-  update.gravity = admit(&gravity_entry, predicted, config_.max_consecutive_gravity_rejections,
-                         &consecutive_gravity_rejections_, &kf.gravity);
-  update.height = admit(&height_entry, predicted, config_.max_consecutive_height_rejections,
-                        &consecutive_height_rejections_, &kf.height);
-  last_key_ = key;
-  since_keyframe_ = PoseWithCovariance{};
-  window_.emplace(key, std::move(kf));
+  for (const RelativeEdge& e : factors.relatives) {
+    relatives_.push_back({e, std::make_unique<RelativePoseFactor>(e.measured, e.covariance)});
+  }
+  bool changed = !values.empty() || !factors.relatives.empty();
+  for (std::size_t i = 0; i < factors.unaries.size(); ++i) {
+    if (!accepted[i]) continue;
+    window_.at(factors.unaries[i].key()).unaries.push_back(std::move(factors.unaries[i]));
+    changed = true;
+  }
+  if (!changed) return result;
   optimize();
-  if (static_cast<int>(window_.size()) > config_.window_size) marginalizeOldest();
-  update.keyframe = true;
-  update.pose = estimate(key);
-  update.covariance = newest_covariance_;
-  return update;
-}
-
-SmootherUpdate SlidingWindowSmoother::addAbsolute(Key key, const AbsoluteMeasurement& absolute) {
-  keyframe(key);  // throws for an unknown key
-  AbsoluteEntry entry = makeAbsolute(absolute);
-  const Gated gated = gate(*entry.factor, estimate(key), windowMarginal(key),
-                           config_.max_consecutive_rejections, &consecutive_rejections_);
-  SmootherUpdate update;
-  update.keyframe = true;
-  update.absolute = gated.decision;
-  update.absolute_mahalanobis_squared = gated.mahalanobis_squared;
-  if (gated.decision == AbsoluteDecision::kAccepted) {
-    window_.at(key).absolutes.push_back(std::move(entry));
-    optimize();
+  while (window_.size() > 1 && leaves(window_.begin()->second)) {
+    result.marginalized.push_back(window_.begin()->first);
+    marginalizeOldest();
   }
-  update.pose = estimate(key);
-  update.covariance = windowMarginal(key);
-  return update;
+  return result;
 }
 
-namespace {
+bool SlidingWindowSmoother::leaves(const Pose& oldest) const {
+  if (static_cast<int>(window_.size()) > config_.window_size) return true;
+  return config_.lag_s > 0.0 &&
+         oldest.timestamp < window_.rbegin()->second.timestamp - config_.lag_s;
+}
 
-// Adds the window's residual blocks to `problem`; returns the parameter blocks in key order.
-template <typename Window>
-std::vector<double*> buildProblem(Window& window, const PoseManifold* manifold,
-                                  const MarginalizationPrior* marginal_prior,
-                                  ceres::Problem* problem) {
+// The window's residual blocks: every pose's unaries, the relatives and the marginalization
+// prior. Returns the pose blocks in key order.
+std::vector<double*> SlidingWindowSmoother::buildProblem(ceres::Problem* problem) const {
   std::vector<double*> blocks;
-  double* previous = nullptr;
-  for (auto& [key, kf] : window) {
-    double* x = const_cast<double*>(kf.x.data());
-    problem->AddParameterBlock(x, kPoseAmbientSize, const_cast<PoseManifold*>(manifold));
+  for (const auto& [key, p] : window_) {
+    double* x = const_cast<double*>(p.x.data());
+    problem->AddParameterBlock(x, kPoseAmbientSize, manifold_.get());
     blocks.push_back(x);
-    if (kf.prior) problem->AddResidualBlock(kf.prior.get(), nullptr, x);
-    if (kf.odometry && previous) problem->AddResidualBlock(kf.odometry.get(), nullptr, previous, x);
-    for (const auto& a : kf.absolutes) problem->AddResidualBlock(a.factor.get(), a.loss.get(), x);
-    if (kf.gravity) problem->AddResidualBlock(kf.gravity->factor.get(), kf.gravity->loss.get(), x);
-    if (kf.height) problem->AddResidualBlock(kf.height->factor.get(), kf.height->loss.get(), x);
-    previous = x;
+    for (const UnaryMeasurement& u : p.unaries) problem->AddResidualBlock(u.cost(), u.loss(), x);
   }
-  if (marginal_prior) {
-    problem->AddResidualBlock(const_cast<MarginalizationPrior*>(marginal_prior), nullptr,
-                              marginal_prior->keptValues());
+  for (const Relative& r : relatives_) {
+    problem->AddResidualBlock(r.factor.get(), nullptr, parameters(r.edge.from),
+                              parameters(r.edge.to));
+  }
+  if (marginal_prior_) {
+    problem->AddResidualBlock(marginal_prior_.get(), nullptr, marginal_prior_->keptValues());
   }
   return blocks;
 }
 
-}  // namespace
+double* SlidingWindowSmoother::parameters(Key key) const {
+  return const_cast<double*>(window_.at(key).x.data());
+}
 
 void SlidingWindowSmoother::optimize() {
   ceres::Problem problem(problemOptions());
-  const std::vector<double*> blocks =
-      buildProblem(window_, manifold_.get(), marginal_prior_.get(), &problem);
+  const std::vector<double*> blocks = buildProblem(&problem);
   solveQuietly(&problem, config_.linear_solver, config_.max_iterations, config_.num_threads);
   newest_covariance_ = poseMarginalCovariance(&problem, blocks, blocks.size() - 1);
 }
 
 Matrix6d SlidingWindowSmoother::windowMarginal(Key key) const {
   ceres::Problem problem(problemOptions());
-  const std::vector<double*> blocks =
-      buildProblem(window_, manifold_.get(), marginal_prior_.get(), &problem);
+  const std::vector<double*> blocks = buildProblem(&problem);
   const auto it = window_.find(key);
   return poseMarginalCovariance(&problem, blocks, std::distance(window_.begin(), it));
 }
 
+// Eliminates the oldest pose with every factor on it (its unaries, the relatives that touch it)
+// and the previous marginalization prior into one new prior on the poses they join.
 void SlidingWindowSmoother::marginalizeOldest() {
-  Keyframe& oldest = window_.begin()->second;
-  Keyframe& second = std::next(window_.begin())->second;
+  Pose& oldest = window_.begin()->second;
   std::vector<MarginalizationResidual> residuals;
-  std::set<double*> touched = {oldest.x.data(), second.x.data()};
-  if (oldest.prior) residuals.push_back({oldest.prior.get(), nullptr, {oldest.x.data()}});
-  for (const auto& a : oldest.absolutes) {
-    residuals.push_back({a.factor.get(), a.loss.get(), {oldest.x.data()}});
+  std::set<double*> touched = {oldest.x.data()};
+  for (const UnaryMeasurement& u : oldest.unaries) {
+    residuals.push_back({u.cost(), u.loss(), {oldest.x.data()}});
   }
-  if (oldest.gravity) {
+  const auto touches = [&](const Relative& r) {
+    return r.edge.from == oldest.key || r.edge.to == oldest.key;
+  };
+  for (const Relative& r : relatives_) {
+    if (!touches(r)) continue;
     residuals.push_back(
-        {oldest.gravity->factor.get(), oldest.gravity->loss.get(), {oldest.x.data()}});
-  }
-  if (oldest.height) {
-    residuals.push_back(
-        {oldest.height->factor.get(), oldest.height->loss.get(), {oldest.x.data()}});
-  }
-  if (second.odometry) {
-    residuals.push_back({second.odometry.get(), nullptr, {oldest.x.data(), second.x.data()}});
+        {r.factor.get(), nullptr, {parameters(r.edge.from), parameters(r.edge.to)}});
+    touched.insert(parameters(r.edge.from));
+    touched.insert(parameters(r.edge.to));
   }
   if (marginal_prior_) {
     residuals.push_back({marginal_prior_.get(), nullptr, marginal_prior_->keptValues()});
     for (double* x : marginal_prior_->keptValues()) touched.insert(x);
   }
   std::vector<MarginalizationBlock> blocks;
-  for (auto& [key, kf] : window_) {
-    if (touched.count(kf.x.data()))
-      blocks.push_back({kf.x.data(), kPoseAmbientSize, manifold_.get()});
+  for (auto& [key, p] : window_) {
+    if (touched.count(p.x.data()))
+      blocks.push_back({p.x.data(), kPoseAmbientSize, manifold_.get()});
   }
   std::unique_ptr<MarginalizationPrior> prior =
       MarginalizationPrior::create(blocks, residuals, {oldest.x.data()});
-  history_[oldest.key] = poseFromParameters(oldest.x.data());
-  appendKeyframe(oldest, nullptr, &marginalized_);  // its incoming edge left with its predecessor
-  if (second.odometry) {
-    marginalized_.relatives.push_back(
-        {oldest.key, second.key, second.odometry->measured(), second.odometry_covariance});
+
+  appendPose(oldest, &marginalized_);
+  for (const Relative& r : relatives_) {
+    if (touches(r)) marginalized_.relatives.push_back(r.edge);
   }
-  second.odometry.reset();  // now inside the prior
+  relatives_.erase(std::remove_if(relatives_.begin(), relatives_.end(), touches), relatives_.end());
   marginal_prior_ = std::move(prior);
   window_.erase(window_.begin());
 }
 
-const SlidingWindowSmoother::Keyframe& SlidingWindowSmoother::keyframe(Key key) const {
+const SlidingWindowSmoother::Pose& SlidingWindowSmoother::pose(Key key) const {
   const auto it = window_.find(key);
   if (it == window_.end()) {
-    throw std::out_of_range("SlidingWindowSmoother: key " + std::to_string(key) +
-                            " is not a keyframe in the window");
+    throw std::out_of_range("SlidingWindowSmoother: " + keyName(key) + " is not in the window");
   }
   return it->second;
 }
 
-Key SlidingWindowSmoother::lastKey() const {
-  if (!initialized()) throw std::logic_error("SlidingWindowSmoother: not initialized");
-  return last_key_;
-}
-
-Pose3 SlidingWindowSmoother::currentPose() const {
-  if (!initialized()) throw std::logic_error("SlidingWindowSmoother: not initialized");
-  return poseFromParameters(window_.rbegin()->second.x.data()) * since_keyframe_.pose;
-}
-
-Matrix6d SlidingWindowSmoother::currentCovariance() const {
-  if (!initialized()) throw std::logic_error("SlidingWindowSmoother: not initialized");
-  const Pose3 newest = poseFromParameters(window_.rbegin()->second.x.data());
-  return compose({newest, newest_covariance_}, since_keyframe_).covariance;
+Key SlidingWindowSmoother::newestKey() const {
+  if (window_.empty()) throw std::logic_error("SlidingWindowSmoother: the window is empty");
+  return window_.rbegin()->first;
 }
 
 Pose3 SlidingWindowSmoother::estimate(Key key) const {
-  return poseFromParameters(keyframe(key).x.data());
+  return poseFromParameters(pose(key).x.data());
 }
 
 Matrix6d SlidingWindowSmoother::marginalCovariance(Key key) const {
-  keyframe(key);
+  pose(key);  // throws for a key not in the window
+  if (key == newestKey()) return newest_covariance_;
   return windowMarginal(key);
 }
 
 std::vector<Key> SlidingWindowSmoother::windowKeys() const {
   std::vector<Key> keys;
-  for (const auto& [key, kf] : window_) keys.push_back(key);
+  for (const auto& [key, p] : window_) keys.push_back(key);
   return keys;
 }
 
 std::map<Key, Pose3> SlidingWindowSmoother::trajectory() const {
-  std::map<Key, Pose3> out = history_;
-  for (const auto& [key, kf] : window_) out[key] = poseFromParameters(kf.x.data());
+  std::map<Key, Pose3> out = marginalized_.poses;
+  for (const auto& [key, p] : window_) out[key] = poseFromParameters(p.x.data());
   return out;
 }
 
-// A keyframe's pose, its prior and fixes, and its odometry edge from `previous` (when given).
-void SlidingWindowSmoother::appendKeyframe(const Keyframe& kf, const Keyframe* previous,
-                                           PoseGraph* graph) const {
-  graph->poses[kf.key] = poseFromParameters(kf.x.data());
-  if (kf.prior) {
-    graph->priors.push_back(
-        {kf.key, kf.prior->measured(), kf.prior->noiseModel().gaussian().covariance()});
-  }
-  if (kf.odometry && previous) {
-    graph->relatives.push_back(
-        {previous->key, kf.key, kf.odometry->measured(), kf.odometry_covariance});
-  }
-  for (const auto& a : kf.absolutes)
-    graph->absolutes.push_back({kf.key, a.factor->measured(), a.covariance});
-}
-
-// The window's keyframes and the odometry edges between them (the edge into the first keyframe
-// left with the keyframe before it).
-void SlidingWindowSmoother::appendWindow(PoseGraph* graph) const {
-  const Keyframe* previous = nullptr;
-  for (const auto& entry : window_) {
-    appendKeyframe(entry.second, previous, graph);
-    previous = &entry.second;
-  }
+void SlidingWindowSmoother::appendPose(const Pose& p, PoseGraph* graph) const {
+  graph->poses[p.key] = poseFromParameters(p.x.data());
+  for (const UnaryMeasurement& u : p.unaries) u.appendTo(graph);
 }
 
 PoseGraph SlidingWindowSmoother::driveGraph() const {
   PoseGraph graph = marginalized_;
-  appendWindow(&graph);
+  for (const auto& [key, p] : window_) appendPose(p, &graph);
+  for (const Relative& r : relatives_) graph.relatives.push_back(r.edge);
   return graph;
 }
 
 PoseGraph SlidingWindowSmoother::windowGraph() const {
   PoseGraph graph;
-  appendWindow(&graph);
+  for (const auto& [key, p] : window_) appendPose(p, &graph);
+  for (const Relative& r : relatives_) graph.relatives.push_back(r.edge);
   // A full-rank prior on one pose is exactly a Gaussian prior edge: its minimum
   // x0 [+] (-J^-1 r0) with information J^T J.
   if (marginal_prior_ && marginal_prior_->keptBlocks().size() == 1 &&

@@ -1,69 +1,53 @@
 #pragma once
-// SlidingWindowSmoother: fixed-lag fusion of odometry with absolute (x, y, yaw) fixes.
+// SlidingWindowSmoother: a fixed-lag smoother over 6-DoF poses, in the shape of GTSAM's
+// FixedLagSmoother: one entry point,
 //
-// Frames arrive with their odometry from the previous frame. A frame becomes a keyframe when the
-// motion since the last keyframe exceeds a distance or angle threshold, or when it carries an
-// absolute fix (config.keyframe_on_absolute). Odometry between keyframes is chained with its
-// covariance (pose_propagation.h) into one RelativePoseFactor. The window holds the newest
-// `window_size` keyframes; the oldest is then eliminated into a MarginalizationPrior whose
-// linearization point stays fixed (VINS, GTSAM's fixed-lag smoothers).
+//   update(new factors, new values, timestamps)
 //
-// Gravity measurements (GravityFactor: the up direction in the body frame, from the
-// accelerometers) hold roll and pitch, which odometry lets drift and the fixes cannot see. They
-// are robust (config.gravity_loss) and gated the same way with chi-square(2), with their own
-// count of consecutive rejections.
+// adds poses with their initial values, relative factors (odometry) between them and unary
+// measurements on them (smoother_factors.h: fixes, gravity, height, priors, or a factor type of
+// the user's own), re-solves the window with Ceres and marginalizes what left it. Which frames
+// become poses is the caller's choice (KeyframeSmoother does it for a frame-rate front end).
 //
-// Height measurements (HeightFactor: the body a known height above a DEM's terrain plane) hold z
-// the same way, with chi-square(1).
+// The window keeps the newest `window_size` poses and, when lag_s > 0, none older than lag_s
+// before the newest timestamp. A pose that leaves is eliminated with every factor on it into a
+// MarginalizationPrior whose linearization point stays fixed (VINS, GTSAM's fixed-lag
+// smoothers).
 //
-// Absolute fixes are robust (config.absolute_loss) and gated: with the predicted pose and its
-// covariance P, innovation e and Jacobian H of the AbsolutePoseFactor, S = H P H^T + R and the
-// fix is rejected when e^T S^-1 e exceeds the chi-square(3) quantile at gate_confidence. After
-// max_consecutive_rejections rejections in a row the next fix is let through (robust loss still
-// on): a long rejection streak means the estimate, not the fixes, has gone wrong.
+// Gating. Each unary measurement is tested before it enters, against the prediction of its
+// pose (innovation_gate.h, with the measurement's own GatePolicy): for a pose already in the
+// window, its estimate and window marginal covariance; for a new one, its initial value and the
+// covariance carried to it through the first relative factor that reaches it (from a pose of
+// the window or an earlier new one: compose() of pose_propagation.h). Rejections are counted per
+// stream, and after a streak of max_consecutive_rejections the next one is let through.
 //
-// After each keyframe the window is re-solved with Ceres and the newest keyframe's marginal
-// covariance is taken from the window's Gauss-Newton Hessian (robust weights included).
+// After each update the newest pose's marginal covariance is taken from the window's
+// Gauss-Newton Hessian (robust weights included).
 //
-// Every public call validates all of its input before it changes anything: a bad call throws
-// and leaves the smoother as it was.
+// Every call validates all of its input before it changes anything: a bad call throws
+// std::invalid_argument and leaves the smoother as it was.
 
+#include <ceres/problem.h>
 #include <ceres/types.h>
 
 #include <array>
+#include <map>
 #include <memory>
 #include <optional>
-#include <utility>
+#include <string>
 #include <vector>
 
 #include "pidloc/backend/pose_graph.h"
-#include "pidloc/backend/pose_propagation.h"
-#include "pidloc/factors/absolute_pose_factor.h"
-#include "pidloc/factors/gravity_factor.h"
-#include "pidloc/factors/height_factor.h"
-#include "pidloc/factors/m_estimator.h"
+#include "pidloc/backend/smoother_factors.h"
 #include "pidloc/factors/marginalization_prior.h"
-#include "pidloc/factors/prior_factor.h"
+#include "pidloc/factors/pose_manifold.h"
 #include "pidloc/factors/relative_pose_factor.h"
 
 namespace pidloc {
 
-struct SmootherConfig {
-  int window_size = 20;              // keyframes kept in the optimization
-  double keyframe_distance_m = 1.0;  // new keyframe after this much translation ...
-  double keyframe_angle_deg = 10.0;  // ... or this much rotation since the last one
-  bool keyframe_on_absolute = true;  // a frame with a fix, a gravity or a height measurement
-                                     // always becomes a keyframe (else it is dropped)
-  MEstimator absolute_loss = MEstimator::huber();
-  double gate_confidence = 0.99;  // chi-square(3) gate on fixes; <= 0 disables it
-  int max_consecutive_rejections = 5;
-  MEstimator gravity_loss = MEstimator::huber();
-  // Gravity readings come every few seconds and are rarely wrong; a rejected one more often
-  // means the window's tilt has gone off (odometry's rotation in a slow turn), so the streak is
-  // short.
-  int max_consecutive_gravity_rejections = 1;
-  MEstimator height_loss = MEstimator::huber();
-  int max_consecutive_height_rejections = 1;  // as for gravity
+struct WindowConfig {
+  int window_size = 20;  // poses kept in the optimization
+  double lag_s = 0.0;    // > 0: poses older than this before the newest leave too (timestamps)
   int max_iterations = 10;
   // Measured with bench/smoother_benchmark (2-core machine, ms per update, dense / sparse):
   // N=10 0.26 / 0.21, N=20 0.72 / 0.37, N=40 14 / 0.72, N=80 63 / 1.4. The window is a chain,
@@ -72,149 +56,98 @@ struct SmootherConfig {
   int num_threads = 1;
 };
 
-struct AbsoluteMeasurement {
-  Pose2 pose;  // map frame (x, y, yaw)
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+// New poses' initial values and their timestamps (seconds; needed when lag_s > 0).
+using NewValues = std::map<Key, Pose3>;
+using KeyTimestamps = std::map<Key, double>;
+
+// The gate's verdict on one unary measurement of an update, in the order they were given.
+struct UnaryDecision {
+  Key key = 0;
+  std::string stream;
+  GateDecision decision = GateDecision::kNone;
+  double mahalanobis_squared = 0.0;  // the gate statistic (0 for an ungated measurement)
 };
 
-struct GravityMeasurement {
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the map's up axis in the body frame
-  double sigma_rad = 0.01;                        // 1-sigma tilt error
-};
-
-struct HeightMeasurement {
-  TerrainPlane terrain;      // the DEM's plane near the frame (map frame)
-  double body_height = 0.0;  // the body above the ground under it, metres
-  double sigma_m = 0.3;      // 1 sigma of the whole (DEM error, ride height)
-};
-
-enum class AbsoluteDecision { kNone, kAccepted, kRejectedByGate, kNotKeyframe };
-
-struct SmootherUpdate {
-  bool keyframe = false;
-  AbsoluteDecision gravity = AbsoluteDecision::kNone;  // of a gravity measurement, when one came
-  AbsoluteDecision height = AbsoluteDecision::kNone;   // of a height measurement, likewise
-  AbsoluteDecision absolute = AbsoluteDecision::kNone;
-  double absolute_mahalanobis_squared = 0.0;  // gate statistic, when a fix came
-  Pose3 pose = Pose3::Identity();             // estimate of the frame just added
-  Matrix6d covariance = Matrix6d::Zero();     // its marginal covariance (lie.h tangent)
+struct UpdateResult {
+  std::vector<UnaryDecision> unaries;
+  std::vector<Key> marginalized;  // poses that left the window in this update
 };
 
 class SlidingWindowSmoother {
  public:
-  // Throws std::invalid_argument for a window size < 1 or negative thresholds.
-  explicit SlidingWindowSmoother(const SmootherConfig& config = {});
+  // Throws std::invalid_argument for a window size < 1, a negative lag or bad solver settings.
+  explicit SlidingWindowSmoother(const WindowConfig& config = {});
   ~SlidingWindowSmoother();
   SlidingWindowSmoother(const SlidingWindowSmoother&) = delete;
   SlidingWindowSmoother& operator=(const SlidingWindowSmoother&) = delete;
-  // Moving keeps the keyframe storage (map nodes), so the factors' block pointers stay valid.
+  // Moving keeps the poses' storage (map nodes), so the factors' block pointers stay valid.
   SlidingWindowSmoother(SlidingWindowSmoother&&) = default;
   SlidingWindowSmoother& operator=(SlidingWindowSmoother&&) = default;
 
-  // The first keyframe, from one prior. Throws if already initialized or on bad input.
-  void initialize(Key key, const Pose3& pose, const Matrix6d& covariance);
+  // New keys must be greater than every key in the window and each must be reached by a
+  // relative factor from the window or from a smaller new key; only the first key of an empty
+  // window is exempt (give it an ungated prior). Factors may name keys in the window or new
+  // ones. A gated measurement needs a prediction, so its key must be in the window or reached.
+  UpdateResult update(NewFactors factors, const NewValues& values = {},
+                      const KeyTimestamps& timestamps = {});
 
-  // A new frame: `odometry` = T_previous^-1 T_key with its covariance (RelativePoseFactor's
-  // convention), and optionally a fix, a gravity and a height measurement taken at this frame.
-  // Keys must increase.
-  SmootherUpdate addFrame(Key key, const Pose3& odometry, const Matrix6d& odometry_covariance,
-                          const std::optional<AbsoluteMeasurement>& absolute = std::nullopt,
-                          const std::optional<GravityMeasurement>& gravity = std::nullopt,
-                          const std::optional<HeightMeasurement>& height = std::nullopt);
-
-  // A late fix for a keyframe still in the window (e.g. the localizer's latency). Throws
-  // std::out_of_range for a key that is not a keyframe in the window.
-  SmootherUpdate addAbsolute(Key key, const AbsoluteMeasurement& absolute);
-
-  bool initialized() const { return !window_.empty(); }
-  const SmootherConfig& config() const { return config_; }
-  Key lastKey() const;
-  // Latest frame (keyframe or not) and its covariance.
-  Pose3 currentPose() const;
-  Matrix6d currentCovariance() const;
-  // A keyframe in the window. Throw std::out_of_range for any other key.
+  const WindowConfig& config() const { return config_; }
+  bool empty() const { return window_.empty(); }
+  // The newest pose (throws std::logic_error when empty).
+  Key newestKey() const;
+  // A pose in the window, and its marginal covariance (lie.h tangent). Throw std::out_of_range
+  // for any other key.
   Pose3 estimate(Key key) const;
   Matrix6d marginalCovariance(Key key) const;
   std::vector<Key> windowKeys() const;
-  // Every keyframe so far: the estimate it left the window with, or its current one.
+  // Every pose so far: the estimate it left the window with, or its current one.
   std::map<Key, Pose3> trajectory() const;
-  // The window as a pose graph (marginalization prior as a 6-DoF prior edge). PoseGraph has no
-  // gravity or height edge (nor has g2o a standard one): those factors are left out.
+  // The window as a pose graph: its poses, factors and the marginalization prior (as a 6-DoF
+  // prior edge when it is a full-rank prior on one pose, as it is for a chain).
   PoseGraph windowGraph() const;
-  // The whole drive as a pose graph: every keyframe since initialize() at its estimate (as it
-  // left the window, or its current one), the initial prior, every odometry edge between
-  // consecutive keyframes and every accepted fix, with no marginalization: the batch problem
-  // over the same factors (`pidloc run` writes it as graph.g2o). Gravity and height are left out
-  // as in windowGraph().
+  // The whole drive as a pose graph: every pose at its estimate (as it left the window, or its
+  // current one) with every accepted factor and no marginalization, the batch problem over the
+  // same factors (`pidloc run` writes it as graph.g2o).
   PoseGraph driveGraph() const;
 
  private:
-  struct AbsoluteEntry {
-    std::unique_ptr<AbsolutePoseFactor> factor;
-    std::unique_ptr<ceres::LossFunction> loss;
-    Eigen::Matrix3d covariance;
-  };
-  template <typename Factor>
-  struct UnaryEntry {
-    std::unique_ptr<Factor> factor;
-    std::unique_ptr<ceres::LossFunction> loss;
-  };
-  using GravityEntry = UnaryEntry<GravityFactor>;
-  using HeightEntry = UnaryEntry<HeightFactor>;
-  template <typename Factor, typename... Args>
-  static UnaryEntry<Factor> makeUnary(Args&&... args) {
-    UnaryEntry<Factor> entry;
-    entry.factor = std::make_unique<Factor>(std::forward<Args>(args)...);  // validates
-    entry.loss = entry.factor->noiseModel().makeCeresLoss();
-    return entry;
-  }
-  struct Keyframe {
+  struct Pose {
     Key key = 0;
+    double timestamp = 0.0;
     std::array<double, kPoseAmbientSize> x{};
-    std::unique_ptr<PriorFactor> prior;            // the initial prior only
-    std::unique_ptr<RelativePoseFactor> odometry;  // from the previous keyframe
-    Matrix6d odometry_covariance = Matrix6d::Identity();
-    std::vector<AbsoluteEntry> absolutes;
-    std::optional<GravityEntry> gravity;
-    std::optional<HeightEntry> height;
+    std::vector<UnaryMeasurement> unaries;  // accepted
   };
-  struct Gated {
-    AbsoluteDecision decision = AbsoluteDecision::kNone;
-    double mahalanobis_squared = 0.0;
+  struct Relative {
+    RelativeEdge edge;
+    std::unique_ptr<RelativePoseFactor> factor;
+  };
+  struct Prediction {
+    Pose3 pose;
+    Matrix6d covariance;
   };
 
-  // The innovation test for a unary factor with error e, Jacobian H and noise covariance R at
-  // the predicted pose; `consecutive` is that kind of measurement's rejection streak, and after
-  // `max_streak` rejections the next one is let through.
-  template <typename Factor>
-  Gated gate(const Factor& factor, const Pose3& predicted, const Matrix6d& predicted_covariance,
-             int max_streak, int* consecutive) const;
-  // Gates a gravity or height entry against the prediction and, when accepted, moves it into
-  // the keyframe's `slot`; returns the decision.
-  template <typename Factor>
-  AbsoluteDecision admit(std::optional<UnaryEntry<Factor>>* entry,
-                         const PoseWithCovariance& predicted, int max_streak, int* consecutive,
-                         std::optional<UnaryEntry<Factor>>* slot) const;
-  AbsoluteEntry makeAbsolute(const AbsoluteMeasurement& absolute) const;
+  void validate(const NewFactors& factors, const NewValues& values,
+                const KeyTimestamps& timestamps) const;
+  std::map<Key, Prediction> predict(const NewFactors& factors, const NewValues& values) const;
+  GateDecision gate(const UnaryMeasurement& measurement, const Prediction& prediction,
+                    double* mahalanobis_squared);
+  bool leaves(const Pose& oldest) const;
+  std::vector<double*> buildProblem(ceres::Problem* problem) const;
+  double* parameters(Key key) const;
   void optimize();
   void marginalizeOldest();
-  void appendKeyframe(const Keyframe& kf, const Keyframe* previous, PoseGraph* graph) const;
-  void appendWindow(PoseGraph* graph) const;
+  void appendPose(const Pose& pose, PoseGraph* graph) const;
   Matrix6d windowMarginal(Key key) const;
-  const Keyframe& keyframe(Key key) const;
+  const Pose& pose(Key key) const;
 
-  SmootherConfig config_;
+  WindowConfig config_;
   std::unique_ptr<PoseManifold> manifold_;
-  std::map<Key, Keyframe> window_;
+  std::map<Key, Pose> window_;
+  std::vector<Relative> relatives_;  // between poses of the window
   std::unique_ptr<MarginalizationPrior> marginal_prior_;
-  PoseGraph marginalized_;  // the factors of the keyframes that left the window (driveGraph())
-  std::map<Key, Pose3> history_;
-  Key last_key_ = 0;
-  PoseWithCovariance since_keyframe_;  // odometry chained since the newest keyframe
+  PoseGraph marginalized_;  // the factors of the poses that left the window (driveGraph())
   Matrix6d newest_covariance_ = Matrix6d::Zero();
-  int consecutive_rejections_ = 0;
-  int consecutive_gravity_rejections_ = 0;
-  int consecutive_height_rejections_ = 0;
+  std::map<std::string, int> rejection_streaks_;
 };
 
 }  // namespace pidloc

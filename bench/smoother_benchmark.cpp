@@ -1,4 +1,4 @@
-// One SlidingWindowSmoother update (new keyframe + solve + marginal covariance + marginalization)
+// One KeyframeSmoother update (new keyframe + solve + marginal covariance + marginalization)
 // at window sizes 10, 20, 40, 80, for the dense and the sparse normal-Cholesky solvers.
 //
 //   build-backend/bench/smoother_benchmark --benchmark_min_time=1
@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/backend/keyframe_smoother.h"
 
 namespace {
 
@@ -38,10 +38,10 @@ class Drive {
 
 void windowUpdate(benchmark::State& state, ceres::LinearSolverType solver) {
   SmootherConfig config;
-  config.window_size = static_cast<int>(state.range(0));
+  config.window.window_size = static_cast<int>(state.range(0));
   config.keyframe_distance_m = 1.0;
-  config.linear_solver = solver;
-  SlidingWindowSmoother smoother(config);
+  config.window.linear_solver = solver;
+  KeyframeSmoother smoother(config);
   smoother.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
   Drive drive;
   Pose3 truth = Pose3::Identity();
@@ -51,7 +51,7 @@ void windowUpdate(benchmark::State& state, ceres::LinearSolverType solver) {
     truth = truth * drive.step(k);
     return smoother.addFrame(k, drive.step(k), drive.covariance(), drive.fix(k, truth));
   };
-  for (int i = 0; i < 2 * config.window_size; ++i) next();  // fill the window first
+  for (int i = 0; i < 2 * config.window.window_size; ++i) next();  // fill the window first
   for (auto _ : state) {
     SmootherUpdate u = next();
     benchmark::DoNotOptimize(u);

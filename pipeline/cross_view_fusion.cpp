@@ -371,10 +371,10 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   if (out->fix) {
     out->fix->decision = update.absolute;
     out->fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
-    const bool gated = update.absolute == AbsoluteDecision::kAccepted ||
-                       update.absolute == AbsoluteDecision::kRejectedByGate;
+    const bool gated = update.absolute == GateDecision::kAccepted ||
+                       update.absolute == GateDecision::kRejectedByGate;
     if (wide_ && gated) {
-      if (auto why = lock_.afterFix(update.absolute == AbsoluteDecision::kAccepted)) {
+      if (auto why = lock_.afterFix(update.absolute == GateDecision::kAccepted)) {
         out->lock_events.push_back({LockEvent::Kind::kLost, std::move(*why)});
       }
     }
@@ -383,8 +383,8 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   out->online_covariance = smoother_.currentCovariance();
   if (out->search) {
     out->search->decision = update.absolute;
-    if (auto how = lock_.afterSearch(update.absolute == AbsoluteDecision::kAccepted,
-                                     out->online_covariance)) {
+    if (auto how =
+            lock_.afterSearch(update.absolute == GateDecision::kAccepted, out->online_covariance)) {
       out->lock_events.push_back({LockEvent::Kind::kRecovered, std::move(*how)});
     }
   }
@@ -420,7 +420,7 @@ void CrossViewFusion::keepAnchor(const Pose3& motion, bool keyframe) {
 }
 
 std::vector<Pose3> CrossViewFusion::smoothedTrajectory() const {
-  const std::map<Key, Pose3> keyframes = smoother_.trajectory();
+  const std::map<Key, Pose3> keyframes = smoother_.window().trajectory();
   std::vector<Pose3> poses;
   poses.reserve(anchors_.size());
   for (const auto& [key, since] : anchors_) poses.push_back(keyframes.at(key) * since);

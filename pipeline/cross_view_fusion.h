@@ -40,7 +40,7 @@
 #include <string>
 #include <vector>
 
-#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/backend/keyframe_smoother.h"
 #include "pidloc/frontend/io/elevation_map.h"
 #include "pidloc/frontend/io/satellite_map.h"
 #include "pidloc/frontend/io/sequence.h"
@@ -58,7 +58,7 @@ struct FixAttempt {
   std::optional<Pose2> measured;  // PIDLoc's estimate, when it ran
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // of `measured`, floors included
   std::optional<AbsoluteMeasurement> factor;  // what the window was given (fix_error_model.h)
-  AbsoluteDecision decision = AbsoluteDecision::kNone;
+  GateDecision decision = GateDecision::kNone;
   double mahalanobis_squared = 0.0;  // the gate's statistic
 };
 
@@ -66,7 +66,7 @@ struct FixAttempt {
 struct SearchAttempt {
   Pose2 start;
   std::vector<Pose2> passes;  // each pass's output; fewer than configured when one failed
-  AbsoluteDecision decision = AbsoluteDecision::kNone;  // of the last pass's output as a wide fix
+  GateDecision decision = GateDecision::kNone;  // of the last pass's output as a wide fix
 };
 
 struct LockEvent {
@@ -91,10 +91,10 @@ struct FusionFrame {
   std::vector<LockEvent> lock_events;     // lock lost and/or found at this frame
   bool lost = false;                      // no lock after this frame
   std::optional<GravityReading> gravity;  // when this frame closed an accelerometer window
-  AbsoluteDecision gravity_decision = AbsoluteDecision::kNone;  // the smoother's, if it got one
-  bool height_attempted = false;        // a DEM height was due at this frame
-  std::optional<TerrainPlane> terrain;  // the DEM's plane, when it had data there
-  AbsoluteDecision height_decision = AbsoluteDecision::kNone;
+  GateDecision gravity_decision = GateDecision::kNone;  // the smoother's, if it got one
+  bool height_attempted = false;                        // a DEM height was due at this frame
+  std::optional<TerrainPlane> terrain;                  // the DEM's plane, when it had data there
+  GateDecision height_decision = GateDecision::kNone;
   GapKind gap = GapKind::kNone;
   std::string warning;  // names the frame and what was wrong; empty when nothing was
   double odometry_ms = 0.0, pidloc_ms = 0.0, backend_ms = 0.0;  // scan reading in odometry_ms
@@ -137,7 +137,7 @@ class CrossViewFusion {
   // One vehicle pose per processed frame: each keyframe's smoothed estimate (as it left the
   // window, or its current one) carried to the frames after it by their odometry.
   std::vector<Pose3> smoothedTrajectory() const;
-  const SlidingWindowSmoother& smoother() const { return smoother_; }
+  const KeyframeSmoother& smoother() const { return smoother_; }
 
  private:
   struct OdometryStep {
@@ -172,7 +172,7 @@ class CrossViewFusion {
   Pose3 vehicle_from_lidar_;
   Pose3 initial_pose_;
   odometry::LidarOdometry odometry_;
-  SlidingWindowSmoother smoother_;
+  KeyframeSmoother smoother_;
   std::size_t next_ = 0;
   std::future<PointCloud> prefetch_;
   const ElevationMap* elevation_ = nullptr;

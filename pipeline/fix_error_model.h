@@ -22,7 +22,7 @@
 
 #include <Eigen/Core>
 
-#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/backend/keyframe_smoother.h"
 #include "pidloc/geometry/pose.h"
 
 namespace pidloc {

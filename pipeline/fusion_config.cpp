@@ -23,7 +23,7 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
 
   ConfigSection s = root.section("smoother");
   SmootherConfig& w = c.smoother;
-  w.window_size = int(s.integer("window_size", w.window_size, 1, 10000));
+  w.window.window_size = int(s.integer("window_size", w.window.window_size, 1, 10000));
   w.keyframe_distance_m = s.number("keyframe_distance_m", w.keyframe_distance_m, 0.0, 1000.0);
   w.keyframe_angle_deg = s.number("keyframe_angle_deg", w.keyframe_angle_deg, 0.0, 180.0);
   w.absolute_loss = readLoss(s, w.absolute_loss);
@@ -34,7 +34,7 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
       "max_consecutive_gravity_rejections", w.max_consecutive_gravity_rejections, 0, 1000000));
   w.max_consecutive_height_rejections = int(s.integer(
       "max_consecutive_height_rejections", w.max_consecutive_height_rejections, 0, 1000000));
-  w.max_iterations = int(s.integer("max_iterations", w.max_iterations, 1, 1000));
+  w.window.max_iterations = int(s.integer("max_iterations", w.window.max_iterations, 1, 1000));
 
   ConfigSection l = root.section("localization");
   LocalizationConfig& p = c.localization;

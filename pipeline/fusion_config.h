@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/backend/keyframe_smoother.h"
 #include "pidloc/frontend/io/config_reader.h"
 #include "pidloc/frontend/odometry/lidar_odometry.h"
 #include "pidloc/pipeline/fix_error_model.h"
@@ -68,7 +68,7 @@ struct FusionConfig {
   // 1.91 m with 20 and 0.99, 1.14 / 0.91 / 1.53 m with 40 and 0.999); not tuned again since.
   SmootherConfig smoother = [] {
     SmootherConfig c;
-    c.window_size = 40;
+    c.window.window_size = 40;
     c.gate_confidence = 0.999;
     return c;
   }();

@@ -13,15 +13,15 @@
 
 namespace pidloc {
 namespace {
-const char* decisionName(AbsoluteDecision d) {
+const char* decisionName(GateDecision d) {
   switch (d) {
-    case AbsoluteDecision::kAccepted:
+    case GateDecision::kAccepted:
       return "accepted";
-    case AbsoluteDecision::kRejectedByGate:
+    case GateDecision::kRejectedByGate:
       return "rejected_by_gate";
-    case AbsoluteDecision::kNotKeyframe:
+    case GateDecision::kNotKeyframe:
       return "not_keyframe";
-    case AbsoluteDecision::kNone:
+    case GateDecision::kNone:
       break;
   }
   return "none";
@@ -55,8 +55,8 @@ nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
     if (!f.gravity) continue;
     ++readings;
     magnitudes.push_back(f.gravity->magnitude);
-    const bool in = f.gravity_decision == AbsoluteDecision::kAccepted;
-    const bool gated = f.gravity_decision == AbsoluteDecision::kRejectedByGate;
+    const bool in = f.gravity_decision == GateDecision::kAccepted;
+    const bool gated = f.gravity_decision == GateDecision::kRejectedByGate;
     accepted += in;
     rejected += gated;
     if (truth && f.index < truth->size() && (in || gated)) {
@@ -88,8 +88,8 @@ nlohmann::json heightToJson(const std::vector<FusionFrame>& frames, const std::v
       ++no_data;
       continue;
     }
-    rejected += f.height_decision == AbsoluteDecision::kRejectedByGate;
-    if (f.height_decision != AbsoluteDecision::kAccepted) continue;
+    rejected += f.height_decision == GateDecision::kRejectedByGate;
+    if (f.height_decision != GateDecision::kAccepted) continue;
     ++accepted;
     if (truth && f.index < truth->size()) {
       const Eigen::Vector3d p = (*truth)[f.index].translation();
@@ -148,8 +148,8 @@ nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames) {
     if (!f.fix) continue;
     ++attempted;
     if (!f.fix->measured) ++skipped;
-    if (f.fix->decision == AbsoluteDecision::kAccepted) ++accepted;
-    if (f.fix->decision == AbsoluteDecision::kRejectedByGate) ++rejected;
+    if (f.fix->decision == GateDecision::kAccepted) ++accepted;
+    if (f.fix->decision == GateDecision::kRejectedByGate) ++rejected;
   }
   return {{"attempted", attempted},
           {"accepted", accepted},

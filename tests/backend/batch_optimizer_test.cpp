@@ -11,7 +11,8 @@ namespace {
 
 // Offline smoothing over the whole of KITTI 00 with 20 % gross outliers.
 TEST(BatchOptimizer, SmoothsAWholeTrajectoryAndRejectsOutliers) {
-  const auto truth = fusion_sim::loadKittiPoses(fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00"));
+  const auto truth =
+      fusion_sim::loadKittiPoses(fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00"));
   fusion_sim::SimulationConfig config;
   config.outlier_fraction = 0.2;
   const auto frames = fusion_sim::simulate(truth, config);

@@ -15,8 +15,8 @@ namespace {
 class KittiFusion : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    truth_ =
-        new std::vector<Pose3>(fusion_sim::loadKittiPoses(fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00")));
+    truth_ = new std::vector<Pose3>(
+        fusion_sim::loadKittiPoses(fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00")));
   }
   static void TearDownTestSuite() { delete truth_; }
   static std::vector<Pose3>* truth_;
@@ -33,7 +33,8 @@ TEST_F(KittiFusion, FixesRemoveTheDriftOutliersBarelyMatterAndCovarianceIsConsis
 
   fusion_sim::SimulationConfig dirty = clean;
   dirty.outlier_fraction = 0.2;
-  const fusion_sim::FusionRun robust = fusion_sim::runFusion(truth, fusion_sim::simulate(truth, dirty));
+  const fusion_sim::FusionRun robust =
+      fusion_sim::runFusion(truth, fusion_sim::simulate(truth, dirty));
 
   const size_t n = truth.size(), half = n / 2;
   const double odometry_ate = fusion_sim::ateRmse(truth, odometry, 0, n, true);
@@ -51,8 +52,8 @@ TEST_F(KittiFusion, FixesRemoveTheDriftOutliersBarelyMatterAndCovarianceIsConsis
       "accepted\n"
       "  NEES 6-DoF %.2f (dim 6), x-y-yaw %.2f (dim 3), over %d keyframes\n",
       n, drift.translation_percent, drift.rotation_deg_per_m, odometry_ate, fused_ate, fused_first,
-      fused_second, fusion_sim::ateRmse(truth, odometry), fusion_sim::ateRmse(truth, fused.online), robust_ate,
-      100.0 * (robust_ate / fused_ate - 1.0), robust.outliers_accepted, robust.outliers,
+      fused_second, fusion_sim::ateRmse(truth, odometry), fusion_sim::ateRmse(truth, fused.online),
+      robust_ate, 100.0 * (robust_ate / fused_ate - 1.0), robust.outliers_accepted, robust.outliers,
       robust.fixes_accepted, robust.fixes, fused.nees(), fused.neesPlanar(), fused.nees_count);
 
   EXPECT_LT(fused_ate * 10.0, odometry_ate);

@@ -1,20 +1,36 @@
+// SlidingWindowSmoother's open entry point, update(new factors, new values, timestamps): a
+// measurement type of the test's own goes in as one factor, gates are per stream, several poses
+// and late measurements in one update, a lag in seconds, and the window against batch solves of
+// the same graph (GTSAM's testBatchFixedLagSmoother).
 #include "pidloc/backend/sliding_window_smoother.h"
 
-#include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cmath>
-#include <map>
 #include <stdexcept>
 
 #include "pidloc/backend/batch_optimizer.h"
 #include "pidloc/backend/g2o_writer.h"
-#include "pidloc/factors/add_factor.h"
-#include "pidloc/factors/pose_manifold.h"
 
 namespace pidloc {
 namespace {
+
+// A factor that pidloc does not have: the map-frame easting of the body alone (a kilometre post
+// along a north-south road, say). e = p_x - x_m; in the tangent x [+] d = (p + d_p, ...) its
+// Jacobian is [1 0 0 0 0 0].
+class EastingFactor final : public UnaryPoseFactor<EastingFactor, 1> {
+ public:
+  EastingFactor(double measured, double sigma, const MEstimator& estimator = MEstimator::none())
+      : UnaryPoseFactor(RobustNoise<1>(GaussianNoise<1>::fromSigmas(Error(sigma)), estimator)),
+        measured_(measured) {}
+  Error error(const Pose3& x, Jacobian* H = nullptr) const {
+    if (H) *H = Jacobian::Unit(0);
+    return Error(x.translation().x() - measured_);
+  }
+
+ private:
+  double measured_;
+};
 
 Matrix6d odometryCovariance() {
   return (Vector6d() << 1e-3, 1e-3, 1e-3, 1e-6, 1e-6, 1e-6).finished().asDiagonal();
@@ -24,339 +40,314 @@ Pose3 step(double forward, double yaw) {
   return toPose3({forward, 0.0, yaw});
 }
 
-AbsoluteMeasurement fix(double x, double y, double yaw) {
-  return {{x, y, yaw}, Eigen::Vector3d(2.25, 2.25, 7e-4).asDiagonal()};
+std::unique_ptr<AbsolutePoseFactor> fix(const Pose2& pose, double sigma_xy = 1.5) {
+  return std::make_unique<AbsolutePoseFactor>(
+      pose, RobustNoise<3>(
+                GaussianNoise3::fromCovariance(
+                    Eigen::Vector3d(sigma_xy * sigma_xy, sigma_xy * sigma_xy, 7e-4).asDiagonal()),
+                MEstimator::huber()));
 }
 
-SlidingWindowSmoother started(const SmootherConfig& config = {}) {
+const GatePolicy kFixGate{"absolute", 0.99, 5};
+const GatePolicy kEastingGate{"easting", 0.99, 2};
+
+// A window started at the origin with a tight prior, then `poses` more one metre apart (a slow
+// left turn), each with odometry from the one before, all through update().
+SlidingWindowSmoother chain(Key poses, const WindowConfig& config = {}) {
   SlidingWindowSmoother s(config);
-  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
+  NewFactors first;
+  first.addUnary(0, std::make_unique<PriorFactor>(Pose3::Identity(), Matrix6d::Identity() * 1e-4));
+  s.update(std::move(first), {{0, Pose3::Identity()}});
+  Pose3 value = Pose3::Identity();
+  for (Key k = 1; k <= poses; ++k) {
+    value = value * step(1.0, 0.02);
+    NewFactors factors;
+    factors.addRelative(k - 1, k, step(1.0, 0.02), odometryCovariance());
+    s.update(std::move(factors), {{k, value}});
+  }
   return s;
 }
 
-TEST(SlidingWindowSmoother, KeepsTheWindowSizeAndMakesKeyframesByDistance) {
-  SmootherConfig config;
-  config.window_size = 5;
-  config.keyframe_distance_m = 1.0;
-  SlidingWindowSmoother s(config);
-  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
-  int keyframes = 1;
-  for (Key k = 1; k <= 40; ++k) {
-    const SmootherUpdate u = s.addFrame(k, step(0.6, 0.0), odometryCovariance());
-    keyframes += u.keyframe;
-    EXPECT_LE(s.windowKeys().size(), 5u);
-    EXPECT_NEAR(u.pose.translation().x(), 0.6 * k, 1e-6);
-    EXPECT_TRUE(u.covariance.allFinite());
+TEST(SlidingWindowSmoother, ANewMeasurementTypeIsOneFactorWithItsOwnGate) {
+  SlidingWindowSmoother s = chain(10);
+
+  // The easting pulls the pose it measures, and a fix beside it goes through its own stream.
+  NewFactors factors;
+  factors.addRelative(10, 11, step(1.0, 0.02), odometryCovariance());
+  const Pose3 predicted = s.estimate(10) * step(1.0, 0.02);
+  const double offset = 0.3;
+  factors.addUnary(11, std::make_unique<EastingFactor>(predicted.translation().x() + offset, 0.1),
+                   kEastingGate);
+  factors.addUnary(11, fix(toPose2(predicted)), kFixGate);
+  UpdateResult r = s.update(std::move(factors), {{11, predicted}});
+  ASSERT_EQ(r.unaries.size(), 2u);
+  EXPECT_EQ(r.unaries[0].stream, "easting");
+  EXPECT_EQ(r.unaries[0].decision, GateDecision::kAccepted);
+  EXPECT_GT(r.unaries[0].mahalanobis_squared, 0.0);
+  EXPECT_EQ(r.unaries[1].stream, "absolute");
+  EXPECT_EQ(r.unaries[1].decision, GateDecision::kAccepted);
+  const double pulled = s.estimate(11).translation().x() - predicted.translation().x();
+  EXPECT_GT(pulled, 0.2 * offset);
+  EXPECT_LT(pulled, offset);
+
+  // A gross easting fails its gate twice; the third in a row is let through (its streak is 2),
+  // while the fixes' stream, interleaved, is untouched by the easting's streak.
+  std::vector<GateDecision> easting, fixes;
+  for (Key k = 12; k <= 14; ++k) {
+    NewFactors f;
+    f.addRelative(k - 1, k, step(1.0, 0.02), odometryCovariance());
+    const Pose3 value = s.estimate(k - 1) * step(1.0, 0.02);
+    f.addUnary(k, std::make_unique<EastingFactor>(value.translation().x() + 25.0, 0.2),
+               kEastingGate);
+    f.addUnary(k, fix(toPose2(value)), kFixGate);
+    r = s.update(std::move(f), {{k, value}});
+    easting.push_back(r.unaries[0].decision);
+    fixes.push_back(r.unaries[1].decision);
   }
-  EXPECT_EQ(keyframes, 21);  // every second 0.6 m step crosses 1 m
-  EXPECT_EQ(s.windowKeys().size(), 5u);
-  EXPECT_EQ(s.trajectory().size(), 21u);
-  // Covariance grows with distance when nothing but odometry comes.
-  EXPECT_GT(s.currentCovariance()(1, 1), 1e-4);
+  EXPECT_EQ(easting,
+            (std::vector<GateDecision>{GateDecision::kRejectedByGate, GateDecision::kRejectedByGate,
+                                       GateDecision::kAccepted}));
+  EXPECT_EQ(fixes, std::vector<GateDecision>(3, GateDecision::kAccepted));
+
+  // The window's graph exports what has an edge type (the prior, the fixes) and leaves the
+  // easting out.
+  const PoseGraph graph = s.windowGraph();
+  EXPECT_EQ(graph.absolutes.size(), 4u);
+  EXPECT_EQ(graph.priors.size(), 1u);
+  EXPECT_EQ(graph.relatives.size(), 14u);
 }
 
-TEST(SlidingWindowSmoother, AFixPullsTheEstimateAndTheGateRejectsAGrossOne) {
-  SlidingWindowSmoother s = started();
-  for (Key k = 1; k <= 10; ++k) s.addFrame(k, step(1.0, 0.0), odometryCovariance());
-  const SmootherUpdate good =
-      s.addFrame(11, step(1.0, 0.0), odometryCovariance(), fix(11.5, 0.5, 0.0));
-  EXPECT_EQ(good.absolute, AbsoluteDecision::kAccepted);
-  EXPECT_GT(good.pose.translation().y(), 0.0);
-  const SmootherUpdate bad =
-      s.addFrame(12, step(1.0, 0.0), odometryCovariance(), fix(42.0, 30.0, 0.0));
-  EXPECT_EQ(bad.absolute, AbsoluteDecision::kRejectedByGate);
-  EXPECT_GT(bad.absolute_mahalanobis_squared, 100.0);
-  EXPECT_LT(bad.pose.translation().y(), 1.0);
-  // A late fix for a keyframe still in the window.
-  const SmootherUpdate late = s.addAbsolute(10, fix(10.0, 0.2, 0.0));
-  EXPECT_EQ(late.absolute, AbsoluteDecision::kAccepted);
-}
-
-TEST(SlidingWindowSmoother, GravityHoldsTheTiltThatOdometryLetsDrift) {
-  // Level ground, but every odometry step pitches the vehicle by 0.2 degrees too much (and
-  // claims a tilt sigma of 0.2 degrees per step). Alone, the pitch error grows to 40 degrees
-  // over 200 steps and the height with it; gravity measurements every fifth step (level, 0.5
-  // degree sigma) keep both bounded, long after their keyframes left the 8-keyframe window.
-  const double bias = 0.2 * M_PI / 180.0;
-  Pose3 biased = step(0.6, 0.0);
-  biased.linear() = Eigen::AngleAxisd(-bias, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const Matrix6d covariance =
-      (Vector6d() << 1e-4, 1e-4, 1e-4, 1.22e-5, 1.22e-5, 1.22e-5).finished().asDiagonal();
-  SmootherConfig config;
-  config.window_size = 8;
-  SlidingWindowSmoother alone = started(config), levelled = started(config);
-  int gravity_keyframes = 0;
-  for (Key k = 1; k <= 200; ++k) {
-    alone.addFrame(k, biased, covariance);
-    std::optional<GravityMeasurement> gravity;
-    if (k % 5 == 0) gravity = GravityMeasurement{Eigen::Vector3d::UnitZ(), 0.5 * M_PI / 180.0};
-    const SmootherUpdate u = levelled.addFrame(k, biased, covariance, std::nullopt, gravity);
-    if (gravity) {
-      EXPECT_TRUE(u.keyframe) << "a gravity measurement makes a keyframe, frame " << k;
-      EXPECT_EQ(u.gravity, AbsoluteDecision::kAccepted);
-      ++gravity_keyframes;
-    } else {
-      EXPECT_EQ(u.gravity, AbsoluteDecision::kNone);
-    }
-  }
-  const auto pitch = [](const Pose3& pose) { return rollPitchYawOf(pose.linear()).y(); };
-  EXPECT_GT(std::abs(pitch(alone.currentPose())), 30.0 * M_PI / 180.0);
-  EXPECT_GT(std::abs(alone.currentPose().translation().z()), 20.0);
-  EXPECT_LT(std::abs(pitch(levelled.currentPose())), 1.0 * M_PI / 180.0);
-  EXPECT_LT(std::abs(levelled.currentPose().translation().z()), 3.0);
-  EXPECT_EQ(gravity_keyframes, 40);
-  EXPECT_THROW(levelled.addFrame(201, biased, covariance, std::nullopt,
-                                 GravityMeasurement{Eigen::Vector3d::UnitZ(), 0.0}),
-               std::invalid_argument);
-  EXPECT_EQ(levelled.lastKey(), Key{200});  // the bad call changed nothing
-  // A reading 20 degrees off the well-held tilt fails the chi-square(2) gate.
-  const SmootherUpdate tilted = levelled.addFrame(
-      201, biased, covariance, std::nullopt,
-      GravityMeasurement{Eigen::Vector3d(std::sin(0.35), 0.0, std::cos(0.35)), 0.5 * M_PI / 180});
-  EXPECT_EQ(tilted.gravity, AbsoluteDecision::kRejectedByGate);
-  EXPECT_LT(std::abs(pitch(tilted.pose)), 1.0 * M_PI / 180.0);
-  // After max_consecutive_gravity_rejections (1) the next one is let through: a streak says the
-  // window's tilt, not the accelerometer, has gone wrong.
-  const SmootherUpdate again = levelled.addFrame(
-      202, biased, covariance, std::nullopt,
-      GravityMeasurement{Eigen::Vector3d(std::sin(0.35), 0.0, std::cos(0.35)), 0.5 * M_PI / 180});
-  EXPECT_EQ(again.gravity, AbsoluteDecision::kAccepted);
-}
-
-TEST(SlidingWindowSmoother, HeightMeasurementsHoldZOnASlope) {
-  // Up a 3 % slope to the east; odometry climbs 1 cm too much per 0.6 m step (claiming 1 cm).
-  // Alone, z is 2 m off after 200 steps; a DEM plane every tenth step (0.3 m sigma) holds it.
-  constexpr double kSlope = 0.03, kBody = 0.92;
-  Pose3 step_up = step(0.6, 0.0);
-  step_up.translation().z() = 0.6 * kSlope + 0.01;
-  const Matrix6d covariance =
-      (Vector6d() << 1e-4, 1e-4, 1e-4, 1e-8, 1e-8, 1e-8).finished().asDiagonal();
-  SmootherConfig config;
-  config.window_size = 8;
-  const auto start = [&] {
-    SlidingWindowSmoother s(config);
-    Pose3 first = Pose3::Identity();
-    first.translation().z() = kBody;
-    s.initialize(0, first, Matrix6d::Identity() * 1e-4);
-    return s;
+TEST(SlidingWindowSmoother, ARobustFactorIsRobustInTheWindow) {
+  // The same gross easting, ungated, once Gaussian and once with Huber: the Huber one moves the
+  // pose by about k sigma, the Gaussian one by most of the 10 m.
+  const auto moved = [](const MEstimator& estimator) {
+    SlidingWindowSmoother s = chain(5);
+    const double before = s.estimate(5).translation().x();
+    NewFactors f;
+    f.addUnary(5, std::make_unique<EastingFactor>(before + 10.0, 0.05, estimator));
+    EXPECT_EQ(f.unaries[0].loss() != nullptr, estimator.kind() != MEstimator::Kind::kNone);
+    s.update(std::move(f));
+    return s.estimate(5).translation().x() - before;
   };
-  SlidingWindowSmoother alone = start(), held = start();
-  for (Key k = 1; k <= 200; ++k) {
-    alone.addFrame(k, step_up, covariance);
-    std::optional<HeightMeasurement> height;
-    if (k % 10 == 0) {
-      TerrainPlane plane;
-      plane.centre = Eigen::Vector2d(0.6 * k, 0.0);
-      plane.height = kSlope * 0.6 * k;
-      plane.gradient = Eigen::Vector2d(kSlope, 0.0);
-      height = HeightMeasurement{plane, kBody, 0.3};
-    }
-    const SmootherUpdate u =
-        held.addFrame(k, step_up, covariance, std::nullopt, std::nullopt, height);
-    EXPECT_EQ(u.height, height ? AbsoluteDecision::kAccepted : AbsoluteDecision::kNone);
-  }
-  const double truth = kSlope * 0.6 * 200 + kBody;
-  EXPECT_GT(alone.currentPose().translation().z() - truth, 1.5);
-  EXPECT_LT(std::abs(held.currentPose().translation().z() - truth), 0.3);
+  const double gaussian = moved(MEstimator::none());
+  const double huber = moved(MEstimator::huber());
+  EXPECT_GT(gaussian, 5.0);
+  EXPECT_LT(huber, 0.5 * gaussian);
 }
 
-// The smoother's marginal covariance against Ceres' own Covariance of the same problem: the
-// window's graph (its odometry, fixes and marginalization prior) at the smoother's estimate.
-TEST(SlidingWindowSmoother, MarginalCovarianceEqualsCeresCovarianceOfTheWindowsGraph) {
-  SmootherConfig config;
-  config.window_size = 10;  // 30 frames: the oldest 20 are marginalized into the prior
-  SlidingWindowSmoother s = started(config);
-  Pose3 truth = Pose3::Identity();
-  for (Key k = 1; k <= 30; ++k) {
-    truth = truth * step(1.0, 0.02);
-    const Pose2 t = toPose2(truth);
-    s.addFrame(k, step(1.0, 0.02), odometryCovariance(),
-               k % 5 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + 0.2, t.y - 0.1, t.yaw))
-                          : std::nullopt);
+TEST(SlidingWindowSmoother, SeveralPosesInOneUpdateAndALateMeasurement) {
+  SlidingWindowSmoother s = chain(3);
+  NewFactors f;
+  NewValues values;
+  Pose3 value = s.estimate(3);
+  for (Key k = 4; k <= 6; ++k) {
+    value = value * step(1.0, 0.02);
+    values[k] = value;
+    f.addRelative(k - 1, k, step(1.0, 0.02), odometryCovariance());
   }
-  const PoseGraph g = s.windowGraph();
-  std::map<Key, std::array<double, kPoseAmbientSize>> x;
-  ceres::Problem problem;
-  for (const auto& [key, pose] : g.poses) {
-    poseToParameters(pose, x[key].data());
-    problem.AddParameterBlock(x[key].data(), kPoseAmbientSize, new PoseManifold);
-  }
-  for (const RelativeEdge& e : g.relatives)
-    addFactor(&problem, std::make_unique<RelativePoseFactor>(e.measured, e.covariance),
-              x[e.from].data(), x[e.to].data());
-  for (const PriorEdge& e : g.priors)
-    addFactor(&problem, std::make_unique<PriorFactor>(e.measured, e.covariance), x[e.key].data());
-  for (const AbsoluteEdge& e : g.absolutes)
-    addFactor(&problem, std::make_unique<AbsolutePoseFactor>(e.measured, e.covariance),
-              x[e.key].data());
-  ceres::Covariance covariance{ceres::Covariance::Options()};
-  const std::vector<std::pair<const double*, const double*>> wanted{{x[30].data(), x[30].data()}};
-  ASSERT_TRUE(covariance.Compute(wanted, &problem));
-  Matrix6d theirs;
-  covariance.GetCovarianceBlockInTangentSpace(x[30].data(), x[30].data(), theirs.data());
-  const Matrix6d ours = s.marginalCovariance(30);
-  EXPECT_LT((ours - theirs).norm(), 1e-3 * theirs.norm()) << ours << "\n\n" << theirs;
-  EXPECT_TRUE(ours.isApprox(s.currentCovariance(), 1e-9));  // the newest frame is a keyframe
+  Pose2 off = toPose2(values[5]);
+  off.y += 0.2;
+  f.addUnary(5, fix(off, 0.1), kFixGate);
+  const UpdateResult r = s.update(std::move(f), values);
+  ASSERT_EQ(r.unaries.size(), 1u);
+  EXPECT_EQ(r.unaries[0].key, 5);
+  EXPECT_EQ(r.unaries[0].decision, GateDecision::kAccepted);
+  EXPECT_EQ(s.windowKeys(), (std::vector<Key>{0, 1, 2, 3, 4, 5, 6}));
+  const double pulled = toPose2(s.estimate(5)).y - toPose2(values[5]).y;
+  EXPECT_GT(pulled, 0.04);
+  EXPECT_LT(pulled, 0.2);
+
+  // A late fix on a pose already in the window is gated against its window marginal.
+  NewFactors late;
+  Pose2 gross = toPose2(s.estimate(2));
+  gross.x += 30.0;
+  late.addUnary(2, fix(gross, 0.5), kFixGate);
+  const UpdateResult rejected = s.update(std::move(late));
+  EXPECT_EQ(rejected.unaries[0].decision, GateDecision::kRejectedByGate);
+  EXPECT_GT(rejected.unaries[0].mahalanobis_squared, 1000.0);
+  EXPECT_LT(std::abs(toPose2(s.estimate(2)).x - (gross.x - 30.0)), 0.05);
 }
 
-TEST(SlidingWindowSmoother, RejectsBadConfig) {
-  SmootherConfig zero;
-  zero.window_size = 0;
-  EXPECT_THROW(SlidingWindowSmoother{zero}, std::invalid_argument);
-  SmootherConfig negative;
-  negative.keyframe_distance_m = -1.0;
-  EXPECT_THROW(SlidingWindowSmoother{negative}, std::invalid_argument);
+TEST(SlidingWindowSmoother, ALagInSecondsMarginalizesByTimestamp) {
+  WindowConfig config;
+  config.window_size = 100;
+  config.lag_s = 2.5;
+  SlidingWindowSmoother s(config);
+  NewFactors first;
+  first.addUnary(0, std::make_unique<PriorFactor>(Pose3::Identity(), Matrix6d::Identity() * 1e-4));
+  s.update(std::move(first), {{0, Pose3::Identity()}}, {{0, 0.0}});
+  std::vector<Key> left;
+  for (Key k = 1; k <= 9; ++k) {
+    NewFactors f;
+    f.addRelative(k - 1, k, step(1.0, 0.0), odometryCovariance());
+    const UpdateResult r =
+        s.update(std::move(f), {{k, step(double(k), 0.0)}}, {{k, double(k)}});  // 1 Hz
+    left.insert(left.end(), r.marginalized.begin(), r.marginalized.end());
+  }
+  EXPECT_EQ(s.windowKeys(), (std::vector<Key>{7, 8, 9}));  // 6.5 s and later
+  EXPECT_EQ(left, (std::vector<Key>{0, 1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(s.trajectory().size(), 10u);
+  EXPECT_NEAR(s.estimate(9).translation().x(), 9.0, 1e-6);
+
+  NewFactors f;
+  f.addRelative(9, 10, step(1.0, 0.0), odometryCovariance());
+  EXPECT_THROW(s.update(std::move(f), {{10, step(10.0, 0.0)}}), std::invalid_argument);
+  EXPECT_EQ(s.windowKeys(), (std::vector<Key>{7, 8, 9}));
 }
 
-TEST(SlidingWindowSmoother, BadCallsDoNotMutate) {
-  SlidingWindowSmoother s = started();
-  for (Key k = 1; k <= 5; ++k) s.addFrame(k, step(1.0, 0.0), odometryCovariance());
-  const Pose3 before = s.currentPose();
+TEST(SlidingWindowSmoother, RejectsUpdatesItCannotPlaceAndChangesNothing) {
+  SlidingWindowSmoother s = chain(4);
   const std::vector<Key> keys = s.windowKeys();
-  const Key last = s.lastKey();
-
-  Pose3 nan_step = step(1.0, 0.0);
-  nan_step.translation().x() = std::nan("");
-  EXPECT_THROW(s.addFrame(6, nan_step, odometryCovariance()), std::invalid_argument);
-  Matrix6d not_pd = odometryCovariance();
-  not_pd(0, 0) = -1.0;
-  EXPECT_THROW(s.addFrame(6, step(1.0, 0.0), not_pd), std::invalid_argument);
-  EXPECT_THROW(s.addFrame(6, step(1.0, 0.0), odometryCovariance(), fix(std::nan(""), 0, 0)),
+  const Pose3 newest = s.estimate(4);
+  const auto bad = [&](NewFactors f, const NewValues& values, const KeyTimestamps& times = {}) {
+    EXPECT_THROW(s.update(std::move(f), values, times), std::invalid_argument);
+  };
+  const Pose3 next = newest * step(1.0, 0.0);
+  {
+    NewFactors f;  // a new key that is not the newest
+    f.addRelative(4, 3, step(1.0, 0.0), odometryCovariance());
+    bad(std::move(f), {{3, next}});
+  }
+  {
+    NewFactors f;  // a factor on a key that is neither in the window nor new
+    f.addRelative(4, 9, step(1.0, 0.0), odometryCovariance());
+    bad(std::move(f), {{5, next}});
+  }
+  {
+    NewFactors f;  // a new key no relative factor reaches
+    f.addUnary(5, fix(toPose2(next)), kFixGate);
+    bad(std::move(f), {{5, next}});
+  }
+  {
+    NewFactors f;  // a non-positive-definite odometry covariance
+    Matrix6d not_pd = odometryCovariance();
+    not_pd(2, 2) = -1.0;
+    f.addRelative(4, 5, step(1.0, 0.0), not_pd);
+    f.addUnary(5, fix(toPose2(next)), kFixGate);
+    bad(std::move(f), {{5, next}});
+  }
+  {
+    NewFactors f;  // a timestamp for a pose that is not new
+    f.addRelative(4, 5, step(1.0, 0.0), odometryCovariance());
+    bad(std::move(f), {{5, next}}, {{2, 1.0}});
+  }
+  EXPECT_THROW(UnaryMeasurement(5, fix(toPose2(next)), GatePolicy{"absolute", 1.0, 0}),
                std::invalid_argument);
-  AbsoluteMeasurement singular = fix(6, 0, 0);
-  singular.covariance(2, 2) = 0.0;
-  EXPECT_THROW(s.addFrame(6, step(1.0, 0.0), odometryCovariance(), singular),
+  EXPECT_THROW(UnaryMeasurement(5, std::unique_ptr<EastingFactor>(), kEastingGate),
                std::invalid_argument);
-  EXPECT_THROW(s.addFrame(5, step(1.0, 0.0), odometryCovariance()), std::invalid_argument);
-  EXPECT_THROW(s.addAbsolute(999, fix(0, 0, 0)), std::out_of_range);
-  EXPECT_THROW(s.estimate(999), std::out_of_range);
-  EXPECT_THROW(s.marginalCovariance(999), std::out_of_range);
-  EXPECT_THROW(s.initialize(0, Pose3::Identity(), Matrix6d::Identity()), std::logic_error);
-
-  EXPECT_TRUE(s.currentPose().isApprox(before));
   EXPECT_EQ(s.windowKeys(), keys);
-  EXPECT_EQ(s.lastKey(), last);
-  EXPECT_NO_THROW(s.addFrame(6, step(1.0, 0.0), odometryCovariance()));
+  EXPECT_TRUE(s.estimate(4).isApprox(newest));
 
-  SlidingWindowSmoother fresh;
-  EXPECT_THROW(fresh.addFrame(1, step(1.0, 0.0), odometryCovariance()), std::logic_error);
-  EXPECT_THROW(fresh.initialize(0, Pose3::Identity(), not_pd), std::invalid_argument);
-  EXPECT_FALSE(fresh.initialized());
-}
-
-TEST(SlidingWindowSmoother, ExportsItsWindowAsAPoseGraph) {
-  SmootherConfig config;
-  config.window_size = 4;
-  SlidingWindowSmoother s(config);
-  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
-  for (Key k = 1; k <= 8; ++k) {
-    s.addFrame(k, step(1.0, 0.05), odometryCovariance(),
-               k % 3 == 0 ? std::optional<AbsoluteMeasurement>(fix(k, 0.0, 0.0)) : std::nullopt);
-  }
-  const PoseGraph g = s.windowGraph();
-  EXPECT_EQ(g.poses.size(), 4u);
-  EXPECT_EQ(g.relatives.size(), 3u);
-  ASSERT_EQ(g.priors.size(), 1u);  // the marginalization prior, as a 6-DoF prior edge
-  EXPECT_EQ(g.priors[0].key, s.windowKeys().front());
-  EXPECT_LT(localCoordinates(g.priors[0].measured, g.poses.begin()->second).norm(), 0.5);
-  EXPECT_NO_THROW(toG2oString(g));
-}
-
-// The whole drive, not only the window: every keyframe at the estimate it left the window with,
-// the initial prior, an odometry edge between each pair of consecutive keyframes, every fix.
-TEST(SlidingWindowSmoother, ExportsTheWholeDriveWithoutMarginalization) {
-  SmootherConfig config;
-  config.window_size = 4;
-  SlidingWindowSmoother s(config);
-  s.initialize(0, Pose3::Identity(), Matrix6d::Identity() * 1e-4);
-  Pose3 truth = Pose3::Identity();
-  for (Key k = 1; k <= 12; ++k) {
-    truth = truth * step(1.0, 0.05);
-    const Pose2 t = toPose2(truth);
-    s.addFrame(
-        k, step(1.0, 0.05), odometryCovariance(),
-        k % 3 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + 0.3, t.y, t.yaw)) : std::nullopt);
-  }
-  const PoseGraph g = s.driveGraph();
-  ASSERT_EQ(g.poses.size(), 13u);
-  ASSERT_EQ(g.relatives.size(), 12u);
-  for (std::size_t i = 0; i < g.relatives.size(); ++i) {
-    EXPECT_EQ(g.relatives[i].from, Key(i));
-    EXPECT_EQ(g.relatives[i].to, Key(i + 1));
-    EXPECT_TRUE(g.relatives[i].measured.isApprox(step(1.0, 0.05), 1e-12));
-  }
-  ASSERT_EQ(g.priors.size(), 1u);  // the initial one: no marginalization prior
-  EXPECT_EQ(g.priors[0].key, 0);
-  EXPECT_EQ(g.absolutes.size(), 4u);
-  for (const auto& [key, pose] : s.trajectory())
-    EXPECT_TRUE(g.poses.at(key).isApprox(pose, 1e-12)) << key;
-  EXPECT_NO_THROW(validatePoseGraph(g));
+  SlidingWindowSmoother empty;
+  NewFactors f;  // the first pose has no prediction to gate against
+  f.addUnary(0, fix({0.0, 0.0, 0.0}), kFixGate);
+  EXPECT_THROW(empty.update(std::move(f), {{0, Pose3::Identity()}}), std::invalid_argument);
+  EXPECT_TRUE(empty.empty());
+  EXPECT_THROW(empty.newestKey(), std::logic_error);
+  EXPECT_THROW(SlidingWindowSmoother(WindowConfig{0}), std::invalid_argument);
 }
 
 // As GTSAM's testBatchFixedLagSmoother: the window's estimate against batch solves of the same
-// factors. A drive with a slow turn, noisy fixes every 4 frames and keyframes at every frame.
-SlidingWindowSmoother smootherOverNoisyDrive(int window_size, Key frames) {
-  SmootherConfig config;
+// factors. A drive up a 2 % slope with a slow turn and tilted odometry, keyframes at every pose:
+// fixes (deterministic 0.3 m "noise") every 4 poses, gravity every 3, a DEM height every 5.
+constexpr double kSlope = 0.02, kBody = 0.9;
+
+Pose3 truthAt(Key k) {
+  Pose3 pose = toPose3({0.0, 0.0, 0.0}, kBody);
+  for (Key i = 1; i <= k; ++i) pose = pose * step(1.0, 0.03);
+  pose.translation().z() = kBody + kSlope * pose.translation().x();
+  return pose;
+}
+
+SlidingWindowSmoother smootherOverNoisyDrive(int window_size, Key poses) {
+  WindowConfig config;
   config.window_size = window_size;
   config.max_iterations = 50;  // converged, so that only the marginalization can differ
-  config.gate_confidence = 0.0;
-  SlidingWindowSmoother s = started(config);
-  Pose3 truth = Pose3::Identity();
-  for (Key k = 1; k <= frames; ++k) {
-    truth = truth * step(1.0, 0.03);
-    const Pose2 t = toPose2(truth);
+  SlidingWindowSmoother s(config);
+  NewFactors first;
+  first.addUnary(0, std::make_unique<PriorFactor>(truthAt(0), Matrix6d::Identity() * 1e-4));
+  s.update(std::move(first), {{0, truthAt(0)}});
+  Pose3 tilt = Pose3::Identity();
+  tilt.linear() = Eigen::AngleAxisd(0.002, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (Key k = 1; k <= poses; ++k) {
+    const Pose3 odometry = truthAt(k - 1).inverse() * truthAt(k) * tilt;  // pitches 0.1 deg/m
+    NewFactors f;
+    f.addRelative(k - 1, k, odometry, odometryCovariance());
     const double e = 0.3 * std::sin(1.7 * double(k));  // deterministic "noise"
-    s.addFrame(k, step(1.0, 0.03), odometryCovariance(),
-               k % 4 == 0 ? std::optional<AbsoluteMeasurement>(fix(t.x + e, t.y - e, t.yaw))
-                          : std::nullopt);
+    const Pose2 t = toPose2(truthAt(k));
+    if (k % 4 == 0) f.addUnary(k, fix({t.x + e, t.y - e, t.yaw}));
+    if (k % 3 == 0) {
+      f.addUnary(k, std::make_unique<GravityFactor>(truthAt(k).linear().transpose().col(2), 0.01,
+                                                    MEstimator::huber()));
+    }
+    if (k % 5 == 0) {
+      TerrainPlane plane;
+      plane.centre = Eigen::Vector2d(t.x, t.y);
+      plane.height = kSlope * t.x + 0.1 * e;
+      plane.gradient = Eigen::Vector2d(kSlope, 0.0);
+      f.addUnary(k, std::make_unique<HeightFactor>(plane, kBody, 0.2, MEstimator::huber()));
+    }
+    s.update(std::move(f), {{k, s.estimate(k - 1) * odometry}});
   }
   return s;
 }
 
-BatchOptions sameLossAsTheWindow() {
-  BatchOptions options;
-  options.absolute_loss = SmootherConfig{}.absolute_loss;
+BatchOptions sameLossesAsTheWindow() {
+  BatchOptions options;  // Huber on fixes, gravity and height, as above
   options.gate_confidence = 0.0;
   options.max_iterations = 100;
   return options;
 }
 
 TEST(SlidingWindowSmoother, WithoutMarginalizationItIsTheBatchSolution) {
-  const SlidingWindowSmoother s = smootherOverNoisyDrive(100, 40);  // every keyframe in the window
-  const BatchResult batch = optimizeBatch(s.driveGraph(), sameLossAsTheWindow());
+  const SlidingWindowSmoother s = smootherOverNoisyDrive(100, 40);  // every pose in the window
+  const PoseGraph drive = s.driveGraph();
+  EXPECT_EQ(drive.absolutes.size(), 10u);
+  EXPECT_EQ(drive.gravities.size(), 13u);
+  EXPECT_EQ(drive.heights.size(), 8u);
+  const BatchResult batch = optimizeBatch(drive, sameLossesAsTheWindow());
   ASSERT_TRUE(batch.usable);
   for (const auto& [key, pose] : s.trajectory()) {
     EXPECT_LT((pose.translation() - batch.poses.at(key).translation()).norm(), 1e-6) << key;
+    EXPECT_LT(localCoordinates(pose, batch.poses.at(key)).tail<3>().norm(), 1e-6) << key;
   }
 }
 
 TEST(SlidingWindowSmoother, TheWindowIsTheBatchSolutionOfItsGraphWithTheMarginalizationPrior) {
-  const SlidingWindowSmoother s = smootherOverNoisyDrive(10, 40);  // 30 keyframes marginalized
+  const SlidingWindowSmoother s = smootherOverNoisyDrive(10, 40);  // 30 poses marginalized
   const PoseGraph window = s.windowGraph();
   ASSERT_EQ(window.poses.size(), 10u);
   ASSERT_EQ(window.priors.size(), 1u);  // the marginalization prior
-  PoseGraph perturbed = window;         // start the batch away from the window's answer
+  EXPECT_FALSE(window.gravities.empty());
+  EXPECT_FALSE(window.heights.empty());
+  PoseGraph perturbed = window;  // start the batch away from the window's answer
   for (auto& [key, pose] : perturbed.poses) pose = pose * step(0.5, 0.01);
-  const BatchResult batch = optimizeBatch(perturbed, sameLossAsTheWindow());
+  const BatchResult batch = optimizeBatch(perturbed, sameLossesAsTheWindow());
   ASSERT_TRUE(batch.usable);
   // Not to 1e-6: the window's marginalization prior keeps its Jacobian from when it was made
   // (first-estimate Jacobians), the exported prior edge relinearizes; they differ to second
-  // order in how far the window moved since (0.1-0.2 mm here).
+  // order in how far the window moved since.
   for (const Key key : s.windowKeys()) {
     EXPECT_LT((s.estimate(key).translation() - batch.poses.at(key).translation()).norm(), 1e-3)
         << key;
   }
   // And against the batch solve of the whole drive, which relinearizes what the window froze:
   // the same to within the marginalization's linearization error, far below the fixes' 0.3 m.
+  // That error is 5 mm here, where gravity keeps turning back the odometry's 0.1 deg/m pitch
+  // after the Jacobians were frozen, and below 1 mm on the same drive with level odometry.
   // (A window that dropped its marginalization prior would be off by the drive's drift.)
   const BatchResult full =
-      optimizeBatch(smootherOverNoisyDrive(100, 40).driveGraph(), sameLossAsTheWindow());
+      optimizeBatch(smootherOverNoisyDrive(100, 40).driveGraph(), sameLossesAsTheWindow());
   double largest = 0.0;
   for (const Key key : s.windowKeys()) {
     largest = std::max(largest,
                        (s.estimate(key).translation() - full.poses.at(key).translation()).norm());
   }
-  EXPECT_LT(largest, 1e-3) << "largest difference " << largest << " m";  // 1e-4 m here
+  EXPECT_LT(largest, 1e-2) << "largest difference " << largest << " m";
+  // The g2o file of the same window leaves gravity and height out (no standard type).
+  const std::string g2o = toG2oString(window);
+  EXPECT_EQ(g2o.find("GRAVITY"), std::string::npos);
+  EXPECT_NE(g2o.find("EDGE_SE3_PRIOR"), std::string::npos);
 }
 
 }  // namespace

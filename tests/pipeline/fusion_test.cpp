@@ -73,7 +73,7 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(read.localization.model, defaults.localization.model);
   EXPECT_EQ(read.initial_fix.error_x_m, defaults.initial_fix.error_x_m);
   EXPECT_EQ(read.initial_fix.sigma_yaw_deg, defaults.initial_fix.sigma_yaw_deg);
-  EXPECT_EQ(read.smoother.window_size, defaults.smoother.window_size);
+  EXPECT_EQ(read.smoother.window.window_size, defaults.smoother.window.window_size);
   EXPECT_EQ(read.smoother.absolute_loss.kind(), defaults.smoother.absolute_loss.kind());
   EXPECT_EQ(read.smoother.absolute_loss.threshold(), defaults.smoother.absolute_loss.threshold());
   EXPECT_EQ(read.smoother.gate_confidence, defaults.smoother.gate_confidence);

@@ -150,10 +150,10 @@ TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
       EXPECT_FALSE(f.fix) << "frame " << f.index;
       if (f.search->passes.size() == 2u) {
         ++searches;
-        EXPECT_NE(f.search->decision, AbsoluteDecision::kNone) << "frame " << f.index;
+        EXPECT_NE(f.search->decision, GateDecision::kNone) << "frame " << f.index;
       } else {  // a pass with no fix (its tile off the map, say) ends the search there
         EXPECT_NE(f.gap, GapKind::kNone) << "frame " << f.index;
-        EXPECT_EQ(f.search->decision, AbsoluteDecision::kNone) << "frame " << f.index;
+        EXPECT_EQ(f.search->decision, GateDecision::kNone) << "frame " << f.index;
       }
     }
     if (f.fix) {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "pidloc/backend/sliding_window_smoother.h"
+#include "pidloc/backend/keyframe_smoother.h"
 #include "pidloc/frontend/io/trajectory.h"
 
 namespace pidloc::fusion_sim {
@@ -138,7 +138,7 @@ struct FusionRun {
 // Runs the smoother; NEES over keyframes after the first `nees_warmup` (6-DoF and x, y, yaw).
 inline FusionRun runFusion(const std::vector<Pose3>& truth, const std::vector<Frame>& frames,
                            const SmootherConfig& config = {}, size_t nees_warmup = 50) {
-  SlidingWindowSmoother smoother(config);
+  KeyframeSmoother smoother(config);
   smoother.initialize(0, truth[0], initialCovariance());
   FusionRun run;
   run.online.push_back(truth[0]);
@@ -148,7 +148,7 @@ inline FusionRun runFusion(const std::vector<Pose3>& truth, const std::vector<Fr
     run.online.push_back(u.pose);
     if (frames[i].fix) {
       ++run.fixes;
-      const bool accepted = u.absolute == AbsoluteDecision::kAccepted;
+      const bool accepted = u.absolute == GateDecision::kAccepted;
       run.fixes_accepted += accepted;
       run.outliers += frames[i].fix_is_outlier;
       run.outliers_accepted += frames[i].fix_is_outlier && accepted;
@@ -165,7 +165,7 @@ inline FusionRun runFusion(const std::vector<Pose3>& truth, const std::vector<Fr
       ++run.nees_count;
     }
   }
-  run.smoothed = smoother.trajectory();
+  run.smoothed = smoother.window().trajectory();
   return run;
 }
 
