@@ -210,6 +210,7 @@ void runRun(const RunOptions& options) {
           {"echo_slope_yaw", config.localization.fix_errors.echo_slope_yaw},
           {"covariance_inflation", config.localization.fix_errors.covariance_inflation}}},
         {"online_consistency", onlineConsistencyToJson(results, truth)},
+        {"odometry_consistency", odometryConsistencyToJson(results, truth)},
         {"relocalization", relocalizationToJson(results, truth, config.relocalization)},
         {"gaps", gapsToJson(results)},
         {"gravity", gravityToJson(results, &truth)},

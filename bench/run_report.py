@@ -52,10 +52,20 @@ def at(err, travelled, distance):
     return math.nan
 
 
+def odometry_nees(m):
+    """The odometry's translational NEES over 1, 10 and 100 frames (3 when honest)."""
+    stretches = m.get("odometry_consistency")
+    if not stretches:
+        return "-"
+    return " / ".join("%.2f" % s["translation_nees_mean"]
+                      if s["translation_nees_mean"] is not None else "-" for s in stretches)
+
+
 def drives_table(runs):
     print("| drive | frames | odometry | fused | online | fused ≤ odo | online ≤ odo | "
-          "online NEES | cov. 95 % | losses / recoveries | frames/s |")
-    print("| --- | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | :---: | ---: |")
+          "online NEES | cov. 95 % | odometry NEES 1 / 10 / 100 frames | losses / recoveries | "
+          "frames/s |")
+    print("| --- | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | ---: | :---: | ---: |")
     fused_all, nees_sum, nees_frames, ok = [], 0.0, 0, True
     for run in runs:
         m = json.load(open(f"{run}/metrics.json"))
@@ -68,7 +78,7 @@ def drives_table(runs):
         ok = ok and f <= n and o <= n
         print(f"| {name(run)} | {m['frames']} | {n:.2f} m | {f:.2f} m | {o:.2f} m | "
               f"{'yes' if f <= n else '**no**'} | {'yes' if o <= n else '**no**'} | "
-              f"{c['nees_mean']:.2f} | {c['coverage_95']:.2f} | "
+              f"{c['nees_mean']:.2f} | {c['coverage_95']:.2f} | {odometry_nees(m)} | "
               f"{len(r['losses'])} / {len(r['recoveries'])} | "
               f"{m['timings']['frames_per_second']:.0f} |")
     print(f"\nfused ≤ odometry (smoothed and online) on every drive: {'yes' if ok else 'NO'}; "

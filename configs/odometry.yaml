@@ -27,6 +27,16 @@ odometry:
     max_consecutive_failures: 5   # after this many failed frames in a row the map restarts
 
   covariance:                     # 1-sigma per axis; see LidarOdometryConfig for why the floor
+    plane_sigma_scale: 2.5           # the point-to-plane covariance's sigmas (localizability.h)
+                                     # times this: its residuals are not independent. Chosen on
+                                     # the calibration drives c05 / c06 (README)
+    prediction_sigma_translation: 0.1  # m, how far a car departs from constant velocity in one
+                                       # frame: decides what no surface constrains (along a
+                                       # straight road between smooth walls, say)
+    prediction_sigma_rotation_deg: 1.0 # deg, likewise
+    remap_information_ratio: 10.0    # a direction the scan knows less than this many times
+                                     # better than the prediction takes the point-to-plane step
+                                     # with the prediction; elsewhere ICP's estimate stands
     floor_sigma_translation: 0.02    # m, added to every registered frame's covariance
     floor_sigma_rotation_deg: 0.05   # deg, likewise
     failed_sigma_translation: 1.0    # m, a failed frame's constant-velocity prediction

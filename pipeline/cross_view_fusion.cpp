@@ -274,6 +274,7 @@ CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
   step.motion = V * odo.motion * V.inverse();
   step.covariance = conjugatedMotionCovariance(V, odo.motion, odo.covariance);
   out->odometry_pose = initial_pose_ * V * odo.pose * V.inverse();
+  out->odometry_covariance = step.covariance;
   out->odometry_ms = millisecondsSince(started);
   return step;
 }

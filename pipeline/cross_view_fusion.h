@@ -81,8 +81,9 @@ const char* gapName(GapKind kind);  // "", "scan", "image", "map", "view"
 struct FusionFrame {
   std::size_t index = 0;
   double time = 0.0;
-  Pose3 odometry_pose = Pose3::Identity();  // odometry alone, anchored at the initial fix
-  Pose3 online_pose = Pose3::Identity();    // the smoother's estimate once this frame was added
+  Pose3 odometry_pose = Pose3::Identity();          // odometry alone, anchored at the initial fix
+  Matrix6d odometry_covariance = Matrix6d::Zero();  // of the motion since the previous frame
+  Pose3 online_pose = Pose3::Identity();  // the smoother's estimate once this frame was added
   Matrix6d online_covariance = Matrix6d::Zero();  // its covariance (lie.h tangent)
   bool keyframe = false;
   unsigned odometry_flags = 0;

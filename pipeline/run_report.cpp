@@ -7,6 +7,7 @@
 #include <numeric>
 #include <utility>
 
+#include "pidloc/backend/pose_propagation.h"
 #include "pidloc/eval/trajectory_metrics.h"
 #include "pidloc/frontend/pidloc/localization_metrics.h"
 #include "pidloc/frontend/pidloc/refinement.h"
@@ -298,6 +299,37 @@ nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
           {"nees_mean", mean},
           {"nees_median", median(nees)},
           {"coverage_95", inside / double(nees.size())}};
+}
+
+nlohmann::json odometryConsistencyToJson(const std::vector<FusionFrame>& frames,
+                                         const std::vector<Pose3>& truth) {
+  const std::size_t n = std::min(frames.size(), truth.size());
+  nlohmann::json out = nlohmann::json::array();
+  for (const std::size_t length : {1, 10, 100}) {
+    std::vector<double> nees;
+    for (std::size_t start = 0; start + length < n; start += length) {
+      PoseWithCovariance chained;  // from frame `start` to `start + length`
+      for (std::size_t k = start + 1; k <= start + length; ++k) {
+        const Pose3 motion = frames[k - 1].odometry_pose.inverse() * frames[k].odometry_pose;
+        chained = compose(chained, {motion, frames[k].odometry_covariance});
+      }
+      const Pose3 true_motion = truth[start].inverse() * truth[start + length];
+      const Eigen::Vector3d e = chained.pose.translation() - true_motion.translation();
+      const Eigen::Matrix3d P = chained.covariance.topLeftCorner<3, 3>();
+      const Eigen::LDLT<Eigen::Matrix3d> ldlt(0.5 * (P + P.transpose()));
+      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) continue;
+      nees.push_back(e.dot(ldlt.solve(e)));
+    }
+    nlohmann::json stretch = {{"frames", length}, {"stretches", nees.size()}};
+    stretch["translation_nees_mean"] =
+        nees.empty()
+            ? nlohmann::json()
+            : nlohmann::json(std::accumulate(nees.begin(), nees.end(), 0.0) / double(nees.size()));
+    stretch["translation_nees_median"] =
+        nees.empty() ? nlohmann::json() : nlohmann::json(median(nees));
+    out.push_back(stretch);
+  }
+  return out;
 }
 
 std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,

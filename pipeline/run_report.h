@@ -57,6 +57,14 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
 // {frames, nees_mean, nees_median, coverage_95}.
 nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
                                        const std::vector<Pose3>& truth);
+
+// Whether the odometry's covariance is honest over distance: over non-overlapping stretches of
+// 1, 10 and 100 frames, the odometry's motion and its covariance chained along the stretch
+// (compose(), pose_propagation.h) against the true motion; the mean and median translational
+// NEES (3 degrees of freedom: 3 and 2.37 when honest) per stretch length. Odometry errors are
+// correlated, so a covariance honest frame to frame can be over-confident over 100 frames.
+nlohmann::json odometryConsistencyToJson(const std::vector<FusionFrame>& frames,
+                                         const std::vector<Pose3>& truth);
 // One line per relocalization search: frame, time, start, each pass's output (pass1_x, ...,
 // up to `passes`), whether it completed the agreement; with `truth` the start's and the last
 // pass's errors.

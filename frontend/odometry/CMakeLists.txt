@@ -11,5 +11,6 @@ pidloc_add_component(odometry
     registration.cpp
     voxel_grid.cpp
     voxel_hash_map.cpp
+    localizability.cpp
   PUBLIC_DEPS pidloc::io pidloc::geometry
   PRIVATE_DEPS TBB::tbb)

@@ -49,6 +49,9 @@ void validate(const LidarOdometryConfig& c) {
   require(c.min_correspondences >= 3, "min_correspondences must be at least 3");
   require(c.degenerate_ratio >= 0.0 && c.degenerate_ratio < 1.0, "need 0 <= degenerate_ratio < 1");
   require(c.max_consecutive_failures >= 1, "max_consecutive_failures must be at least 1");
+  require(c.plane_sigma_scale > 0.0, "plane_sigma_scale must be positive");
+  require(c.prediction_sigma_translation > 0.0 && c.prediction_sigma_rotation_deg > 0.0,
+          "the prediction sigmas must be positive");
   require(c.floor_sigma_translation > 0.0 && c.floor_sigma_rotation_deg > 0.0,
           "the covariance floor must be positive");
   require(c.failed_sigma_translation > 0.0 && c.failed_sigma_rotation_deg > 0.0,
@@ -98,7 +101,8 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   frame.input_points = points.size();
   // The very first scan defines the odometry frame: it is not moved by a seeded velocity.
   const bool first_scan = !map_started_ && frames_ == 1;
-  const Pose3 predicted_motion = scaleMotion(last_motion_, intervalRatio(time));
+  const double interval_ratio = intervalRatio(time);
+  const Pose3 predicted_motion = scaleMotion(last_motion_, interval_ratio);
   const Pose3 prediction = first_scan ? last_pose_ : last_pose_ * predicted_motion;
 
   cropRange(&points, &timestamps, config_.min_range, config_.max_range);
@@ -174,7 +178,12 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   for (const Eigen::Vector3d& p : source) sum_range2 += p.squaredNorm();
   const double rms_range = std::sqrt(sum_range2 / source.size());
   frame.residual_rms = std::sqrt(result.weighted_sse / (3.0 * result.weight_sum));
-  const Matrix6d covariance = motionCovariance(result, rms_range, &frame.condition);
+  const PlaneInformation planes =
+      planeInformation(source, map_, result.pose, 1.5 * config_.voxel_size, 3.0 * frame.sigma);
+  frame.planes = planes.planes;
+  const Refined refined =
+      refine(result.pose, planes, prediction, interval_ratio, rms_range, &frame.condition);
+  const Matrix6d& covariance = refined.covariance;
   if (!covariance.allFinite()) {
     fail(&frame, "singular ICP information");
     finish(prediction);
@@ -186,9 +195,9 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
     frame.reason = "ICP information condition " + std::to_string(frame.condition);
   }
   consecutive_failures_ = 0;
-  threshold_.update(prediction.inverse() * result.pose);
-  map_.update(map_points, result.pose);
-  finish(result.pose);
+  threshold_.update(prediction.inverse() * refined.pose);
+  map_.update(map_points, refined.pose);
+  finish(refined.pose);
   has_velocity_ = true;
   // As KISS-ICP: keep the generous initial gate until the vehicle has really left the start.
   if (!has_moved_) has_moved_ = last_pose_.translation().norm() > 5.0 * config_.min_motion;
@@ -207,47 +216,95 @@ void LidarOdometry::fail(OdometryFrame* frame, std::string reason) {
   }
 }
 
-// The covariance of the relative motion from the ICP normal equations.
+// The registered pose and its covariance, from the scan's point-to-plane information
+// (localizability.h) and the constant-velocity prediction.
 //
-// Near the solution the weighted cost is sum_i w_i |r_i + J_i delta|^2, so with residuals of
-// variance s^2 per axis the estimate's covariance is s^2 H^-1 (H = sum_i w_i J_i^T J_i). s^2 is
-// estimated from the fit itself: the weighted residual sum over the effective degrees of
-// freedom, 3 sum_i w_i - 6 (3 residual components per correspondence, weights counting how
-// much of each correspondence the kernel kept, 6 parameters estimated). This treats the map as
-// exact, i.e. it is the uncertainty of the pose relative to the map, which was built from the
-// previous poses: so it is read as the uncertainty of the motion since the previous scan.
+// Near the registered pose x_r the point-to-plane cost is sum_i (r_i + J_i d)^2; with residuals
+// of variance s^2 along the normals the scan's information is I_s = H / s^2, H = sum J_i^T J_i.
+// s^2 is estimated from the fit itself (sum r_i^2 over planes - 6). That would hold for
+// independent residuals, but neighbouring points sample the same surfaces and share the voxel
+// discretisation, so s is scaled by kappa = plane_sigma_scale, measured on calibration drives.
 //
-// H is in the tangent space of the absolute pose x = x_prev * m. With x_prev fixed,
-// m [+] (e_p, e_theta) = (t_m + e_p, R_m Exp(e_theta)) gives
-// x = (t_prev + R_prev t_m + R_prev e_p, R_prev R_m Exp(e_theta)), so d_p = R_prev e_p and
-// d_theta = e_theta: Sigma_m = A Sigma_x A^T with A = diag(R_prev^T, I).
+// Point-to-point ICP also "measures" directions that no surface constrains (the rings move with
+// the sensor; localizability.h), and there it settles near whatever it started from. Those
+// directions are remapped (Zhang, Kaess and Singh, ICRA 2016): an eigenvector v of I_s is weak
+// when the scan knows it less than remap_information_ratio times better than the prediction x_p
+// does, v^T I_s v < ratio v^T I_p v, with I_p = diag(I / sigma_t^2, I / sigma_r^2)
+// (prediction_sigma_*: how far a car departs from constant velocity in one frame). Along the
+// weak directions the pose takes one Gauss-Newton step from x_r of the point-to-plane cost
+// plus the prediction,
+//   sum_i (r_i + J_i d)^2 / s^2 + |x_r [+] d [-] x_p|^2_{I_p},   g = sum_i J_i^T r_i / s^2:
+//   d = P_weak (I_s + I_p)^-1 (I_p (x_p [-] x_r) - g),   x = x_r [+] d,
+// and elsewhere ICP's estimate stands: on the six real KITTI scans (tests/odometry), a plane
+// step in every direction made the frame-to-frame motion of a car at near-constant speed about
+// four times less smooth (second differences 0.06 m against 0.016 m), their surfaces being rough.
+// The covariance is that of the fused problem in every direction, Sigma_x = (I_s + I_p)^-1:
+// along a corridor, the prediction's. Without a velocity yet (the first frames of a drive with
+// no seeded motion) there is no prediction and no remapping, and a direction nothing
+// constrains gets the failed frames' sigma. Rotations are scaled to arc length at the scan's
+// RMS range throughout, so that both blocks are in metres.
 //
-// The floor (floor_sigma_*) is then added, see LidarOdometryConfig.
-Matrix6d LidarOdometry::motionCovariance(const RegistrationResult& result, double rms_range,
-                                         double* condition) const {
-  const double variance = result.weighted_sse / (3.0 * result.weight_sum - 6.0);
-  // Rotations as arc length at the scan's RMS range: both blocks in metres, so that the
-  // eigenvalue ratio compares like with like and the inverse is well scaled.
-  Vector6d scale;
+// This treats the map as exact: Sigma_x is the uncertainty of the pose relative to the map,
+// which was built from the previous poses, so it is read as that of the motion since the
+// previous scan. In the tangent of the absolute pose x = x_prev * m, with x_prev fixed,
+// m [+] (e_p, e_theta) = (t_m + e_p, R_m Exp(e_theta)) gives d_p = R_prev e_p and
+// d_theta = e_theta: Sigma_m = A Sigma_x A^T with A = diag(R_prev^T, I). The floor
+// (floor_sigma_*) is then added, see LidarOdometryConfig.
+LidarOdometry::Refined LidarOdometry::refine(const Pose3& registered,
+                                             const PlaneInformation& planes,
+                                             const Pose3& prediction, double interval_ratio,
+                                             double rms_range, double* condition) const {
+  Vector6d scale;  // d = S u: u has rotations as arc length at the RMS range
   scale << 1.0, 1.0, 1.0, Eigen::Vector3d::Constant(1.0 / std::max(rms_range, 1.0));
-  const Matrix6d scaled = scale.asDiagonal() * result.hessian * scale.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(scaled);
-  const Vector6d lambda = eigen.eigenvalues();
-  if (eigen.info() != Eigen::Success || !(lambda(0) > 0.0)) {
-    *condition = 0.0;
-    return Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const double variance = config_.plane_sigma_scale * config_.plane_sigma_scale *
+                          std::max(planes.residual_variance, 1e-12);
+  const Matrix6d scan = scale.asDiagonal() * planes.information * scale.asDiagonal() / variance;
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> scan_eigen(scan);
+  const Vector6d lambda = scan_eigen.eigenvalues();
+  *condition = lambda(5) > 0.0 ? std::max(lambda(0), 0.0) / lambda(5) : 0.0;
+
+  Vector6d prior = Vector6d::Zero();
+  if (has_velocity_) {
+    // Departures from constant velocity grow with the square of the time predicted over.
+    const double growth = std::max(1.0, interval_ratio * interval_ratio);
+    const double sigma_t = growth * config_.prediction_sigma_translation;
+    const double sigma_r =
+        growth * config_.prediction_sigma_rotation_deg * kDegree * std::max(rms_range, 1.0);
+    prior << Eigen::Vector3d::Constant(1.0 / (sigma_t * sigma_t)),
+        Eigen::Vector3d::Constant(1.0 / (sigma_r * sigma_r));
   }
-  *condition = lambda(0) / lambda(5);
-  const Matrix6d scaled_inverse =
-      eigen.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
-  const Matrix6d pose_covariance =
-      variance * scale.asDiagonal() * scaled_inverse * scale.asDiagonal();
+  // No direction less certain than a failed frame.
+  const double least = 1.0 / (config_.failed_sigma_translation * config_.failed_sigma_translation);
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(
+      Matrix6d(scan + Matrix6d(prior.asDiagonal())));
+  const Vector6d information = eigen.eigenvalues().cwiseMax(least);
+  const Matrix6d covariance_u = eigen.eigenvectors() * information.cwiseInverse().asDiagonal() *
+                                eigen.eigenvectors().transpose();
+  const Vector6d towards_prediction =
+      scale.cwiseInverse().asDiagonal() * localCoordinates(registered, prediction);
+  const Vector6d gradient_u = scale.asDiagonal() * planes.gradient / variance;
+  const Vector6d full_step = covariance_u * (prior.asDiagonal() * towards_prediction - gradient_u);
+  // P_weak: the directions the scan knows poorly, compared with the prediction.
+  Matrix6d weak = Matrix6d::Zero();
+  for (int i = 0; i < 6; ++i) {
+    const Vector6d v = scan_eigen.eigenvectors().col(i);
+    const double predicted = v.dot(prior.asDiagonal() * v);
+    if (predicted > 0.0 && lambda(i) < config_.remap_information_ratio * predicted) {
+      weak += v * v.transpose();
+    }
+  }
+  const Vector6d step_u = weak * full_step;
+
+  Refined out;
+  out.pose = retract(registered, scale.asDiagonal() * step_u);
+  const Matrix6d pose_covariance = scale.asDiagonal() * covariance_u * scale.asDiagonal();
   Matrix6d A = Matrix6d::Identity();
   A.topLeftCorner<3, 3>() = last_pose_.linear().transpose();
-  Matrix6d covariance = A * pose_covariance * A.transpose();
-  covariance += diagonalCovariance(config_.floor_sigma_translation,
-                                   config_.floor_sigma_rotation_deg * kDegree);
-  return 0.5 * (covariance + covariance.transpose());
+  out.covariance = A * pose_covariance * A.transpose();
+  out.covariance += diagonalCovariance(config_.floor_sigma_translation,
+                                       config_.floor_sigma_rotation_deg * kDegree);
+  out.covariance = 0.5 * (out.covariance + out.covariance.transpose());
+  return out;
 }
 
 }  // namespace pidloc::odometry

@@ -18,6 +18,7 @@
 
 #include "pidloc/frontend/io/point_cloud.h"
 #include "pidloc/frontend/odometry/adaptive_threshold.h"
+#include "pidloc/frontend/odometry/localizability.h"
 #include "pidloc/frontend/odometry/registration.h"
 #include "pidloc/frontend/odometry/voxel_hash_map.h"
 #include "pidloc/geometry/lie.h"
@@ -43,18 +44,31 @@ struct LidarOdometryConfig {
   // Health checks (frames that fail them fall back to the constant-velocity prediction).
   std::size_t min_points = 100;          // in the ICP source cloud, after downsampling
   std::size_t min_correspondences = 50;  // at the last ICP iteration
-  // Degenerate when lambda_min / lambda_max of the ICP information, rotation expressed as arc
-  // length at the scan's RMS range (so both blocks are in metres), falls below this.
+  // Degenerate when lambda_min / lambda_max of the point-to-plane information (localizability.h),
+  // rotation expressed as arc length at the scan's RMS range (so both blocks are in metres),
+  // falls below this.
   double degenerate_ratio = 1e-3;
   int max_consecutive_failures = 5;  // then the map is rebuilt from the next scan
 
-  // Covariance (1-sigma per axis). The floor is added to every successful frame's covariance:
-  // ICP's own estimate assumes independent residuals, but neighbouring points sample the same
-  // surfaces and share the voxel discretisation, so it is over-confident by one to two orders
-  // of magnitude; the floor is the order of KISS-ICP's frame-to-frame error on KITTI.
+  // Covariance. A registered frame's is the point-to-plane estimate's (localizability.h), its
+  // sigmas scaled by plane_sigma_scale: the residuals are not independent (neighbouring points
+  // sample the same surfaces and share the voxel discretisation), so taken as independent they
+  // are over-confident by about this factor (chosen on calibration drives, see
+  // configs/odometry.yaml). The floor (1-sigma per axis) is added to it for what neither sees;
+  // it is the order of KISS-ICP's frame-to-frame error on KITTI.
+  double plane_sigma_scale = 2.5;
+  // How far a car departs from the constant-velocity prediction in one frame (1 sigma): the
+  // prior that decides the directions no surface constrains (see LidarOdometry::refine).
+  double prediction_sigma_translation = 0.1;   // m
+  double prediction_sigma_rotation_deg = 1.0;  // deg
+  // A direction is remapped (takes the point-to-plane step with the prediction) when the scan
+  // knows it less than this many times better than the prediction does; elsewhere ICP's estimate
+  // stands.
+  double remap_information_ratio = 10.0;
   double floor_sigma_translation = 0.02;   // m
   double floor_sigma_rotation_deg = 0.05;  // deg
-  double failed_sigma_translation = 1.0;   // m; a failed frame's prediction
+  double failed_sigma_translation = 1.0;   // m; a failed frame's prediction, and the most a
+                                           // registered frame's direction gets
   double failed_sigma_rotation_deg = 5.0;  // deg
 };
 
@@ -82,6 +96,7 @@ struct OdometryFrame {
   std::size_t cropped_points = 0;  // after the range crop
   std::size_t source_points = 0;   // ICP source cloud
   std::size_t correspondences = 0;
+  std::size_t planes = 0;  // correspondences on a planar neighbourhood (localizability.h)
   int iterations = 0;
   double sigma = 0.0;         // adaptive threshold used (m)
   double condition = 0.0;     // lambda_min / lambda_max, see degenerate_ratio
@@ -118,8 +133,12 @@ class LidarOdometry {
  private:
   double intervalRatio(std::optional<double> time) const;
   void fail(OdometryFrame* frame, std::string reason);
-  Matrix6d motionCovariance(const RegistrationResult& result, double rms_range,
-                            double* condition) const;
+  struct Refined {
+    Pose3 pose;
+    Matrix6d covariance;  // of the motion since the previous frame
+  };
+  Refined refine(const Pose3& registered, const PlaneInformation& planes, const Pose3& prediction,
+                 double interval_ratio, double rms_range, double* condition) const;
 
   LidarOdometryConfig config_;
   VoxelHashMap map_;

@@ -36,6 +36,13 @@ LidarOdometryConfig readOdometryConfig(ConfigSection s, const LidarOdometryConfi
       h.integer("max_consecutive_failures", c.max_consecutive_failures, 1, 1000000));
 
   ConfigSection v = s.section("covariance");
+  c.plane_sigma_scale = v.number("plane_sigma_scale", c.plane_sigma_scale, 1e-3, 1e3);
+  c.prediction_sigma_translation =
+      v.number("prediction_sigma_translation", c.prediction_sigma_translation, 1e-4, 100.0);
+  c.remap_information_ratio =
+      v.number("remap_information_ratio", c.remap_information_ratio, 0.0, 1e6);
+  c.prediction_sigma_rotation_deg =
+      v.number("prediction_sigma_rotation_deg", c.prediction_sigma_rotation_deg, 1e-4, 180.0);
   c.floor_sigma_translation =
       v.number("floor_sigma_translation", c.floor_sigma_translation, 1e-9, 100.0);
   c.floor_sigma_rotation_deg =

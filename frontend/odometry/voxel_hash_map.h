@@ -82,6 +82,41 @@ class VoxelHashMap {
 
   std::vector<Eigen::Vector3d> pointCloud() const;
 
+  // Every map point within `radius` of `query`, appended to `out`: the neighbourhood of a
+  // surface normal. Voxels whose box lies farther than `radius` are not looked up.
+  void pointsNear(const Eigen::Vector3d& query, double radius,
+                  std::vector<Eigen::Vector3d>* out) const {
+    const Eigen::Vector3d scaled = query * inverse_voxel_size_;
+    const Voxel centre(static_cast<int>(std::floor(scaled.x())),
+                       static_cast<int>(std::floor(scaled.y())),
+                       static_cast<int>(std::floor(scaled.z())));
+    const int span = static_cast<int>(std::ceil(radius * inverse_voxel_size_));
+    const double r2 = radius * radius;
+    // Gap from the query to the box of the voxel `k` steps away on axis `a`.
+    const auto gap = [&](int a, int k) {
+      if (k == 0) return 0.0;
+      const double below = (scaled[a] - centre[a]) * voxel_size_;
+      return k < 0 ? below + (-k - 1) * voxel_size_ : (voxel_size_ - below) + (k - 1) * voxel_size_;
+    };
+    for (int dx = -span; dx <= span; ++dx) {
+      const double gx = gap(0, dx) * gap(0, dx);
+      if (gx > r2) continue;
+      for (int dy = -span; dy <= span; ++dy) {
+        const double gxy = gx + gap(1, dy) * gap(1, dy);
+        if (gxy > r2) continue;
+        for (int dz = -span; dz <= span; ++dz) {
+          if (gxy + gap(2, dz) * gap(2, dz) > r2) continue;
+          const std::int32_t v = index_.find(centre + Voxel(dx, dy, dz));
+          if (v == VoxelIndex::kAbsent) continue;
+          const Eigen::Vector3d* begin = &points_[static_cast<std::size_t>(v) * stride_];
+          for (int k = 0; k < counts_[v]; ++k) {
+            if ((begin[k] - query).squaredNorm() <= r2) out->push_back(begin[k]);
+          }
+        }
+      }
+    }
+  }
+
  private:
   void rebuildIndex();
 

@@ -2,6 +2,7 @@ pidloc_add_test(test_odometry
   SOURCES
     adaptive_threshold_test.cpp
     lidar_odometry_test.cpp
+    localizability_test.cpp
     odometry_output_test.cpp
     preprocessing_test.cpp
     registration_test.cpp

@@ -33,10 +33,10 @@ TEST(LidarOdometry, RealScansGivePlausibleMotion) {
     frames.push_back(odometry.registerFrame(realScans()[i], 0.1 * i));
     const OdometryFrame& f = frames.back();
     std::printf(
-        "frame %zu flags %u points %zu/%zu/%zu corr %zu it %d sigma %.3f cond %.4g "
+        "frame %zu flags %u points %zu/%zu/%zu corr %zu planes %zu it %d sigma %.3f cond %.4g "
         "rms %.3f t %.3f %.3f %.3f rot %.3f deg sd_t %.4f sd_r %.4f deg\n",
         f.index, f.flags, f.input_points, f.cropped_points, f.source_points, f.correspondences,
-        f.iterations, f.sigma, f.condition, f.residual_rms, f.motion.translation().x(),
+        f.planes, f.iterations, f.sigma, f.condition, f.residual_rms, f.motion.translation().x(),
         f.motion.translation().y(), f.motion.translation().z(),
         logSO3(f.motion.linear()).norm() * 180 / M_PI, std::sqrt(f.covariance(0, 0)),
         std::sqrt(f.covariance(5, 5)) * 180 / M_PI);
@@ -86,7 +86,7 @@ TEST(LidarOdometry, AThreePointScanIsAFailedFrameNotACrash) {
   EXPECT_FALSE(bad.reason.empty());
   // Constant velocity: the same motion again, with a large covariance.
   EXPECT_TRUE(bad.motion.isApprox(good.motion, 1e-9));
-  EXPECT_GT(bad.covariance(0, 0), 100.0 * good.covariance(0, 0));
+  EXPECT_GT(bad.covariance(0, 0), 25.0 * good.covariance(0, 0));
   expectSymmetricPositiveDefinite(bad.covariance);
   // The map survived: the next real scan registers.
   const OdometryFrame next = odometry.registerFrame(realScans()[3], 0.3);

@@ -73,6 +73,29 @@ TEST(VoxelHashMap, PrunedSearchFindsTheTrueNearestWithinAVoxel) {
   EXPECT_GT(checked, 500);
 }
 
+// pointsNear() against a brute-force search over the whole map.
+TEST(VoxelHashMap, PointsNearFindsEveryPointWithinTheRadius) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> coordinate(-4.0, 4.0);
+  std::vector<Eigen::Vector3d> points(3000);
+  for (auto& p : points) p = Eigen::Vector3d(coordinate(rng), coordinate(rng), coordinate(rng));
+  VoxelHashMap map(1.0, 100.0, 20);
+  map.addPoints(points);
+  const std::vector<Eigen::Vector3d> kept = map.pointCloud();
+  for (const double radius : {0.3, 0.7, 1.0, 1.5, 2.2}) {
+    for (int q = 0; q < 20; ++q) {
+      const Eigen::Vector3d query(coordinate(rng), coordinate(rng), coordinate(rng));
+      std::vector<Eigen::Vector3d> found;
+      map.pointsNear(query, radius, &found);
+      const auto within = std::count_if(kept.begin(), kept.end(), [&](const Eigen::Vector3d& p) {
+        return (p - query).norm() <= radius;
+      });
+      EXPECT_EQ(static_cast<long>(found.size()), within) << "radius " << radius;
+      for (const Eigen::Vector3d& p : found) EXPECT_LE((p - query).norm(), radius);
+    }
+  }
+}
+
 TEST(VoxelHashMap, UpdateTransformsAndForgetsFarVoxels) {
   VoxelHashMap map(1.0, 10.0, 20);
   map.addPoints({{0.5, 0.5, 0.5}, {50.5, 0.5, 0.5}});
