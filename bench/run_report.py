@@ -52,6 +52,10 @@ def at(err, travelled, distance):
     return math.nan
 
 
+def distance(metres):
+    return "never" if math.isinf(metres) else f"{metres:.0f} m"
+
+
 def odometry_nees(m):
     """The odometry's translational NEES over 1, 10 and 100 frames (3 when honest)."""
     stretches = m.get("odometry_consistency")
@@ -100,7 +104,7 @@ def kidnapped_table(runs):
         print(f"| {name(run)} | {math.hypot(start['error_x_m'], start['error_y_m']):.1f} m, "
               f"{abs(start['error_yaw_deg']):.0f}° | "
               f"{'%.0f m' % rec[0]['distance_m'] if rec else 'never'} | "
-              f"{first_within(err, s, 1.5):.0f} m | {at(err, s, 300.0):.2f} m | "
+              f"{distance(first_within(err, s, 1.5))} | {at(err, s, 300.0):.2f} m | "
               f"{at(fused, s, 300.0):.2f} m | "
               f"{statistics.median(after) if after else math.nan:.2f} m |")
 
@@ -116,7 +120,7 @@ def gap_table(run, start, length):
     later = [e for e, d in zip(err, s) if end + 200.0 <= d]
     r = m["relocalization"]
     print(f"| {name(run)}: {start:.0f}–{end:.0f} m | {statistics.median(before):.2f} m | "
-          f"{at(err, s, end):.2f} m | {first_within(err, s, 1.5, end):.0f} m | "
+          f"{at(err, s, end):.2f} m | {distance(first_within(err, s, 1.5, end))} | "
           f"{statistics.median(later) if later else math.nan:.2f} m | "
           f"{len(r['losses'])} / {len(r['recoveries'])} |")
 
