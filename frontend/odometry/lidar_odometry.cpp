@@ -179,7 +179,8 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   const double rms_range = std::sqrt(sum_range2 / source.size());
   frame.residual_rms = std::sqrt(result.weighted_sse / (3.0 * result.weight_sum));
   const PlaneInformation planes =
-      planeInformation(source, map_, result.pose, 1.5 * config_.voxel_size, 3.0 * frame.sigma);
+      planeInformation(source, map_, result.pose, 1.5 * config_.voxel_size, 3.0 * frame.sigma, 0.1,
+                       config_.registration.max_threads != 1);
   frame.planes = planes.planes;
   const Refined refined =
       refine(result.pose, planes, prediction, interval_ratio, rms_range, &frame.condition);

@@ -38,8 +38,10 @@ struct PlaneInformation {
   std::size_t planes = 0;                   // correspondences on a planar neighbourhood
 };
 
+// `parallel`: find the planes on TBB's threads; the sums, and so the result, are the same.
 PlaneInformation planeInformation(const std::vector<Eigen::Vector3d>& source,
                                   const VoxelHashMap& map, const Pose3& pose, double radius,
-                                  double max_correspondence_distance, double max_flatness = 0.1);
+                                  double max_correspondence_distance, double max_flatness = 0.1,
+                                  bool parallel = false);
 
 }  // namespace pidloc::odometry
