@@ -108,8 +108,7 @@ SmootherUpdate KeyframeSmoother::addFrame(Key key, const Pose3& odometry,
   // Everything below only runs on valid input.
   const PoseWithCovariance chained = selector_.extended(odometry, odometry_covariance);
   const Key newest = window_.newestKey();
-  const PoseWithCovariance predicted =
-      compose({window_.estimate(newest), window_.marginalCovariance(newest)}, chained);
+  const PoseWithCovariance predicted = fromNewestKeyframe(chained);
   const bool keyframe =
       selector_.farEnough(chained) || (!measurements.empty() && config_.keyframe_on_absolute);
   SmootherUpdate update;
@@ -168,6 +167,11 @@ Key KeyframeSmoother::lastKey() const {
   return last_key_;
 }
 
+PoseWithCovariance KeyframeSmoother::fromNewestKeyframe(const PoseWithCovariance& since) const {
+  const Key newest = window_.newestKey();
+  return compose({window_.estimate(newest), window_.marginalCovariance(newest)}, since);
+}
+
 Pose3 KeyframeSmoother::currentPose() const {
   requireInitialized("currentPose");
   return window_.estimate(window_.newestKey()) * selector_.sinceKeyframe().pose;
@@ -175,10 +179,7 @@ Pose3 KeyframeSmoother::currentPose() const {
 
 Matrix6d KeyframeSmoother::currentCovariance() const {
   requireInitialized("currentCovariance");
-  const Key newest = window_.newestKey();
-  return compose({window_.estimate(newest), window_.marginalCovariance(newest)},
-                 selector_.sinceKeyframe())
-      .covariance;
+  return fromNewestKeyframe(selector_.sinceKeyframe()).covariance;
 }
 
 }  // namespace pidloc

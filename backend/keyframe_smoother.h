@@ -110,6 +110,8 @@ class KeyframeSmoother {
 
  private:
   void requireInitialized(const char* call) const;
+  // The newest keyframe's estimate and marginal carried on by `since` (odometry after it).
+  PoseWithCovariance fromNewestKeyframe(const PoseWithCovariance& since) const;
 
   SmootherConfig config_;
   SlidingWindowSmoother window_;

@@ -112,10 +112,11 @@ void SlidingWindowSmoother::validate(const NewFactors& factors, const NewValues&
 std::map<Key, SlidingWindowSmoother::Prediction> SlidingWindowSmoother::predict(
     const NewFactors& factors, const NewValues& values) const {
   std::map<Key, Prediction> predicted;
+  // A pose of the window is predicted by its estimate and window marginal, each taken once.
   const auto known = [&](Key key) -> std::optional<Prediction> {
     if (const auto it = predicted.find(key); it != predicted.end()) return it->second;
-    if (window_.count(key)) return Prediction{estimate(key), marginalCovariance(key)};
-    return std::nullopt;
+    if (!window_.count(key)) return std::nullopt;
+    return predicted[key] = Prediction{estimate(key), marginalCovariance(key)};
   };
   for (const auto& [key, value] : values) {
     for (const RelativeEdge& e : factors.relatives) {
@@ -128,11 +129,7 @@ std::map<Key, SlidingWindowSmoother::Prediction> SlidingWindowSmoother::predict(
       break;
     }
   }
-  for (const UnaryMeasurement& u : factors.unaries) {
-    if (predicted.count(u.key()) == 0 && window_.count(u.key())) {
-      predicted[u.key()] = {estimate(u.key()), marginalCovariance(u.key())};
-    }
-  }
+  for (const UnaryMeasurement& u : factors.unaries) known(u.key());
   return predicted;
 }
 

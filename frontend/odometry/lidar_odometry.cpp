@@ -193,7 +193,7 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   frame.covariance = covariance;
   if (frame.condition < config_.degenerate_ratio) {
     frame.flags |= kOdometryDegenerate;
-    frame.reason = "ICP information condition " + std::to_string(frame.condition);
+    frame.reason = "plane information condition " + std::to_string(frame.condition);
   }
   consecutive_failures_ = 0;
   threshold_.update(prediction.inverse() * refined.pose);
