@@ -184,6 +184,7 @@ void runRun(const RunOptions& options) {
       writeTrajectory(staging / (std::string(name) + ".tum"), t, TrajectoryFormat::kTum);
     }
     writeFileAtomically(staging / "fixes.csv", fixesCsv(results, &truth));
+    writeFileAtomically(staging / "online.csv", onlineCsv(results, &truth));
     writeFileAtomically(staging / "gravity.csv", gravityCsv(results, &truth));
     writeFileAtomically(staging / "searches.csv",
                         searchesCsv(results, &truth, config.relocalization.passes));

@@ -56,20 +56,29 @@ def distance(metres):
     return "never" if math.isinf(metres) else f"{metres:.0f} m"
 
 
-def odometry_nees(m):
-    """The odometry's translational NEES over 1, 10 and 100 frames (3 when honest)."""
+def odometry_nees(m, key):
+    """The odometry's NEES over 1, 10 and 100 frames (3 when honest): `key` is
+    translation_nees_mean or rotation_nees_mean."""
     stretches = m.get("odometry_consistency")
     if not stretches:
         return "-"
-    return " / ".join("%.2f" % s["translation_nees_mean"]
-                      if s["translation_nees_mean"] is not None else "-" for s in stretches)
+    return " / ".join("%.2f" % s[key] if s.get(key) is not None else "-" for s in stretches)
+
+
+def axes_nees(c):
+    """The online NEES of each axis alone (along / across / yaw; 1 when honest)."""
+    keys = ("nees_along_mean", "nees_across_mean", "nees_yaw_mean")
+    if any(c.get(k) is None for k in keys):
+        return "-"
+    return " / ".join("%.2f" % c[k] for k in keys)
 
 
 def drives_table(runs):
     print("| drive | frames | odometry | fused | online | fused ≤ odo | online ≤ odo | "
-          "online NEES | cov. 95 % | odometry NEES 1 / 10 / 100 frames | losses / recoveries | "
-          "frames/s |")
-    print("| --- | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | ---: | :---: | ---: |")
+          "online NEES | along / across / yaw | cov. 95 % | odometry NEES 1 / 10 / 100 frames: "
+          "translation | rotation | losses / recoveries | frames/s |")
+    print("| --- | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | ---: | ---: | ---: | "
+          ":---: | ---: |")
     fused_all, nees_sum, nees_frames, ok = [], 0.0, 0, True
     for run in runs:
         m = json.load(open(f"{run}/metrics.json"))
@@ -82,7 +91,9 @@ def drives_table(runs):
         ok = ok and f <= n and o <= n
         print(f"| {name(run)} | {m['frames']} | {n:.2f} m | {f:.2f} m | {o:.2f} m | "
               f"{'yes' if f <= n else '**no**'} | {'yes' if o <= n else '**no**'} | "
-              f"{c['nees_mean']:.2f} | {c['coverage_95']:.2f} | {odometry_nees(m)} | "
+              f"{c['nees_mean']:.2f} | {axes_nees(c)} | {c['coverage_95']:.2f} | "
+              f"{odometry_nees(m, 'translation_nees_mean')} | "
+              f"{odometry_nees(m, 'rotation_nees_mean')} | "
               f"{len(r['losses'])} / {len(r['recoveries'])} | "
               f"{m['timings']['frames_per_second']:.0f} |")
     print(f"\nfused ≤ odometry (smoothed and online) on every drive: {'yes' if ok else 'NO'}; "

@@ -53,6 +53,8 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
                                 # (the tracker is trained on starts within +-5 m, i.e. 2 sigma)
   capture_sigma_yaw_deg: 2.5    # deg; ... or its yaw 1 sigma exceeds this (trained on +-5 deg)
   lost_after_rejections: 3      # ... or this many fixes in a row failed the gate
+  search_interval_m: 10.0       # metres travelled between searches while lost (the tracker's
+                                # fixes keep localization.interval_m)
   passes: 2                     # wide-model refinements per search, each from the last's output
   search_sigma_cross_m: 2.0     # m; 1 sigma of a search as a fix in the window: across the
                                 # predicted heading (the wide model is good across the road) ...

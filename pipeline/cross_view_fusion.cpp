@@ -288,7 +288,9 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
   // PIDLoc at the first frame and then every interval_m metres, from the predicted pose: the
   // tracker while it has lock, else a relocalization search with the wide model.
   distance_since_fix_ += travelled;
-  if (next_ == 0 || distance_since_fix_ >= config_.localization.interval_m) {
+  const double interval =
+      lock_.lost() ? config_.relocalization.search_interval_m : config_.localization.interval_m;
+  if (next_ == 0 || distance_since_fix_ >= interval) {
     distance_since_fix_ = 0.0;
     const auto started = std::chrono::steady_clock::now();
     if (wide_ && !lock_.lost()) {

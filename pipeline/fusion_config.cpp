@@ -83,6 +83,7 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   q.capture_sigma_yaw_deg = r.number("capture_sigma_yaw_deg", q.capture_sigma_yaw_deg, 1e-3, 180.0);
   q.lost_after_rejections =
       int(r.integer("lost_after_rejections", q.lost_after_rejections, 1, 1000000));
+  q.search_interval_m = r.number("search_interval_m", q.search_interval_m, 0.1, 1e4);
   q.passes = int(r.integer("passes", q.passes, 1, 10));
   q.search_sigma_cross_m = r.number("search_sigma_cross_m", q.search_sigma_cross_m, 1e-3, 1e4);
   q.search_sigma_along_m = r.number("search_sigma_along_m", q.search_sigma_along_m, 1e-3, 1e4);

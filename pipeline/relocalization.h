@@ -12,9 +12,9 @@
 // kidnapped start, a long map gap), or `lost_after_rejections` fixes in a row failed the gate
 // (the prediction is confidently wrong, as after KITTI 02's odometry burst).
 //
-// How it searches. At every fix while lost the wide model refines the window's prediction
-// `passes` times, each pass from the previous one's output with the tile cut around that output
-// (the honest protocol: no pass sees a tile centred on anything but its own start). The last
+// How it searches. Every search_interval_m while lost the wide model refines the window's
+// prediction `passes` times, each pass from the previous one's output with the tile cut around that
+// output (the honest protocol: no pass sees a tile centred on anything but its own start). The last
 // pass's output enters the window as a wide fix (searchCovariance), so the next search starts
 // from the start prior, the odometry and every search so far together. A search result alone
 // is not trusted: lock is found again once `agree_searches` searches in a row passed the
@@ -47,6 +47,7 @@ struct RelocalizationConfig {
   double capture_sigma_xy_m = 2.5;     // lost when the prediction's horizontal 1-sigma exceeds it
   double capture_sigma_yaw_deg = 2.5;  // ... or its yaw 1-sigma exceeds this
   int lost_after_rejections = 3;       // ... or this many fixes in a row failed the gate
+  double search_interval_m = 10.0;     // metres travelled between searches while lost
   int passes = 2;                      // wide-model refinements per search, each from the last
   double search_sigma_cross_m = 2.0;   // 1 sigma of a search as a fix: across the heading,
   double search_sigma_along_m = 10.0;  // ... along it

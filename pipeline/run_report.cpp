@@ -2,18 +2,50 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <utility>
 
 #include "pidloc/backend/pose_propagation.h"
 #include "pidloc/eval/trajectory_metrics.h"
 #include "pidloc/frontend/pidloc/localization_metrics.h"
 #include "pidloc/frontend/pidloc/refinement.h"
+#include "pidloc/geometry/lie.h"
 
 namespace pidloc {
 namespace {
+// The x, y, yaw block of a covariance in lie.h's tangent, symmetrized: x, y and the rotation
+// about z, which for a nearly level vehicle is the map's yaw.
+Eigen::Matrix3d planarCovariance(const Matrix6d& covariance) {
+  const int axes[] = {0, 1, 5};
+  Eigen::Matrix3d P;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) P(r, c) = covariance(axes[r], axes[c]);
+  return 0.5 * (P + P.transpose());
+}
+
+// The (x, y, yaw) error of `estimate` against `truth`, yaw wrapped.
+Eigen::Vector3d planarError(const Pose2& estimate, const Pose2& truth) {
+  return {estimate.x - truth.x, estimate.y - truth.y, wrapAngle(estimate.yaw - truth.yaw)};
+}
+
+// Takes a map-frame (x, y, yaw) vector into the frame of a heading: along, across, yaw.
+Eigen::Matrix3d toHeadingFrame(double yaw) {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  R.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(-yaw).toRotationMatrix();
+  return R;
+}
+
+// e^T P^-1 e, or nothing when P is not positive definite.
+std::optional<double> neesOf(const Eigen::Vector3d& e, const Eigen::Matrix3d& P) {
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(0.5 * (P + P.transpose()));
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) return std::nullopt;
+  return e.dot(ldlt.solve(e));
+}
+
 const char* decisionName(GateDecision d) {
   switch (d) {
     case GateDecision::kAccepted:
@@ -274,39 +306,56 @@ nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
                                        const std::vector<Pose3>& truth) {
   constexpr double kChiSquare3At95 = 7.814727903;
   std::vector<double> nees;
+  Eigen::Vector3d axis_sum = Eigen::Vector3d::Zero();  // along, across, yaw
   for (const FusionFrame& f : frames) {
     if (f.index >= truth.size()) break;
-    const Pose2 estimate = toPose2(f.online_pose), t = toPose2(truth[f.index]);
-    const Eigen::Vector3d e(estimate.x - t.x, estimate.y - t.y, wrapAngle(estimate.yaw - t.yaw));
-    // x, y and the rotation about z of lie.h's tangent; for a nearly level vehicle that rotation
-    // is the map's yaw.
-    const int axes[] = {0, 1, 5};
-    Eigen::Matrix3d P;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) P(r, c) = f.online_covariance(axes[r], axes[c]);
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(0.5 * (P + P.transpose()));
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) continue;
-    nees.push_back(e.dot(ldlt.solve(e)));
+    const Pose2 t = toPose2(truth[f.index]);
+    const Eigen::Vector3d e = planarError(toPose2(f.online_pose), t);
+    const Eigen::Matrix3d P = planarCovariance(f.online_covariance);
+    const std::optional<double> frame_nees = neesOf(e, P);
+    if (!frame_nees) continue;
+    nees.push_back(*frame_nees);
+    // Each axis alone, in the true heading's frame: which one makes the total what it is.
+    const Eigen::Matrix3d to_heading = toHeadingFrame(t.yaw);
+    const Eigen::Vector3d ev = to_heading * e;
+    const Eigen::Matrix3d Pv = to_heading * P * to_heading.transpose();
+    axis_sum += ev.cwiseAbs2().cwiseQuotient(Pv.diagonal());
   }
   if (nees.empty()) {
-    return {
-        {"frames", 0}, {"nees_mean", nullptr}, {"nees_median", nullptr}, {"coverage_95", nullptr}};
+    return {{"frames", 0},
+            {"nees_mean", nullptr},
+            {"nees_median", nullptr},
+            {"coverage_95", nullptr},
+            {"nees_along_mean", nullptr},
+            {"nees_across_mean", nullptr},
+            {"nees_yaw_mean", nullptr}};
   }
-  const double mean = std::accumulate(nees.begin(), nees.end(), 0.0) / double(nees.size());
+  const double n = double(nees.size());
+  const double mean = std::accumulate(nees.begin(), nees.end(), 0.0) / n;
   const double inside = double(
       std::count_if(nees.begin(), nees.end(), [&](double x) { return x <= kChiSquare3At95; }));
   return {{"frames", nees.size()},
           {"nees_mean", mean},
           {"nees_median", median(nees)},
-          {"coverage_95", inside / double(nees.size())}};
+          {"coverage_95", inside / n},
+          {"nees_along_mean", axis_sum(0) / n},
+          {"nees_across_mean", axis_sum(1) / n},
+          {"nees_yaw_mean", axis_sum(2) / n}};
 }
 
 nlohmann::json odometryConsistencyToJson(const std::vector<FusionFrame>& frames,
                                          const std::vector<Pose3>& truth) {
   const std::size_t n = std::min(frames.size(), truth.size());
   nlohmann::json out = nlohmann::json::array();
+  const auto mean = [](const std::vector<double>& v) {
+    return v.empty() ? nlohmann::json()
+                     : nlohmann::json(std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()));
+  };
+  const auto add = [](std::optional<double> value, std::vector<double>* out) {
+    if (value) out->push_back(*value);
+  };
   for (const std::size_t length : {1, 10, 100}) {
-    std::vector<double> nees;
+    std::vector<double> nees, rotation_nees, yaw_nees;
     for (std::size_t start = 0; start + length < n; start += length) {
       PoseWithCovariance chained;  // from frame `start` to `start + length`
       for (std::size_t k = start + 1; k <= start + length; ++k) {
@@ -314,22 +363,55 @@ nlohmann::json odometryConsistencyToJson(const std::vector<FusionFrame>& frames,
         chained = compose(chained, {motion, frames[k].odometry_covariance});
       }
       const Pose3 true_motion = truth[start].inverse() * truth[start + length];
-      const Eigen::Vector3d e = chained.pose.translation() - true_motion.translation();
-      const Eigen::Matrix3d P = chained.covariance.topLeftCorner<3, 3>();
-      const Eigen::LDLT<Eigen::Matrix3d> ldlt(0.5 * (P + P.transpose()));
-      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) continue;
-      nees.push_back(e.dot(ldlt.solve(e)));
+      add(neesOf(chained.pose.translation() - true_motion.translation(),
+                 chained.covariance.topLeftCorner<3, 3>()),
+          &nees);
+      // lie.h's tangent perturbs the rotation on the right: R = R_true Exp(d_theta).
+      const Eigen::Vector3d rotation_error =
+          logSO3(true_motion.linear().transpose() * chained.pose.linear());
+      add(neesOf(rotation_error, chained.covariance.bottomRightCorner<3, 3>()), &rotation_nees);
+      // The rotation about the vehicle's up axis alone: the heading, which the fusion needs most.
+      if (chained.covariance(5, 5) > 0.0) {
+        yaw_nees.push_back(rotation_error.z() * rotation_error.z() / chained.covariance(5, 5));
+      }
     }
     nlohmann::json stretch = {{"frames", length}, {"stretches", nees.size()}};
-    stretch["translation_nees_mean"] =
-        nees.empty()
-            ? nlohmann::json()
-            : nlohmann::json(std::accumulate(nees.begin(), nees.end(), 0.0) / double(nees.size()));
+    stretch["translation_nees_mean"] = mean(nees);
     stretch["translation_nees_median"] =
         nees.empty() ? nlohmann::json() : nlohmann::json(median(nees));
+    stretch["rotation_nees_mean"] = mean(rotation_nees);
+    stretch["yaw_nees_mean"] = mean(yaw_nees);
     out.push_back(stretch);
   }
   return out;
+}
+
+std::string onlineCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth) {
+  const double deg = 180.0 / M_PI;
+  std::string csv = "frame,time,x,y,yaw_deg,sigma_x,sigma_y,sigma_yaw_deg";
+  if (truth) csv += ",error_along_m,error_across_m,error_yaw_deg,nees";
+  csv += "\n";
+  for (const FusionFrame& f : frames) {
+    const Pose2 estimate = toPose2(f.online_pose);
+    const Eigen::Matrix3d P = planarCovariance(f.online_covariance);
+    const Eigen::Vector3d sigma = P.diagonal().cwiseMax(0.0).cwiseSqrt();
+    csv += fmt::format("{},{:.6f},{:.3f},{:.3f},{:.3f},{:.4f},{:.4f},{:.4f}", f.index, f.time,
+                       estimate.x, estimate.y, estimate.yaw * deg, sigma.x(), sigma.y(),
+                       sigma.z() * deg);
+    if (truth) {
+      if (f.index < truth->size()) {
+        const Pose2 t = toPose2((*truth)[f.index]);
+        const Eigen::Vector3d e = planarError(estimate, t);
+        const Eigen::Vector3d ev = toHeadingFrame(t.yaw) * e;
+        csv += fmt::format(",{:.3f},{:.3f},{:.4f},", ev.x(), ev.y(), e.z() * deg);
+        if (const std::optional<double> nees = neesOf(e, P)) csv += fmt::format("{:.4f}", *nees);
+      } else {
+        csv += ",,,,";
+      }
+    }
+    csv += "\n";
+  }
+  return csv;
 }
 
 std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,

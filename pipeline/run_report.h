@@ -54,14 +54,17 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
 // Whether the online estimate's covariance is honest: for every frame the normalized estimation
 // error squared of (x, y, yaw) against `truth`, e^T P^-1 e with P the x, y, yaw block of the
 // online covariance (chi-square with 3 degrees of freedom when honest: mean 3, 95 % below 7.81).
-// {frames, nees_mean, nees_median, coverage_95}.
+// {frames, nees_mean, nees_median, coverage_95}, and each axis alone in the true heading's frame
+// (nees_along_mean, nees_across_mean, nees_yaw_mean: e_i^2 / P_ii, mean 1 when honest).
 nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
                                        const std::vector<Pose3>& truth);
 
 // Whether the odometry's covariance is honest over distance: over non-overlapping stretches of
 // 1, 10 and 100 frames, the odometry's motion and its covariance chained along the stretch
 // (compose(), pose_propagation.h) against the true motion; the mean and median translational
-// NEES (3 degrees of freedom: 3 and 2.37 when honest) per stretch length. Odometry errors are
+// NEES (3 degrees of freedom: 3 and 2.37 when honest) per stretch length, and the rotation's
+// mean NEES (rotation_nees_mean, 3 degrees of freedom as well) and that of the rotation about
+// the vehicle's up axis alone (yaw_nees_mean, 1 degree of freedom). Odometry errors are
 // correlated, so a covariance honest frame to frame can be over-confident over 100 frames.
 nlohmann::json odometryConsistencyToJson(const std::vector<FusionFrame>& frames,
                                          const std::vector<Pose3>& truth);
@@ -70,6 +73,10 @@ nlohmann::json odometryConsistencyToJson(const std::vector<FusionFrame>& frames,
 // pass's errors.
 std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,
                         int passes);
+
+// One line per frame: the online (causal) estimate and its 1-sigma in x, y (map frame) and yaw;
+// with `truth` also its error along and across the true heading, in yaw, and its x-y-yaw NEES.
+std::string onlineCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth);
 
 // One line per fix attempt: frame, time, predicted, measured and its sigmas, decision, gate
 // statistic, gap; with `truth` (vehicle poses in the map frame) also the errors of both.

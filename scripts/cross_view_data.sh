@@ -4,7 +4,7 @@
 # (each area its own seed) AND in road geometry: they follow KITTI trajectories that no training
 # drive follows.
 #
-#   train  KITTI 00, 01, 03, 05, 08    8 areas (area1: 6 drives; areas 2-8: 2 each)
+#   train  KITTI 00, 01, 03, 05, 08    20 areas (area1: 6 drives; areas 2-20: 2 each)
 #   test1                              the same-area frames held out of those areas
 #   calib  KITTI 04, 06                8 unseen areas for the covariance scale (val + cal)
 #   test2  KITTI 02, 07, 09, 10        10 unseen areas, 1,500 frames at FRAMES=150
@@ -45,7 +45,7 @@ simulate() {
     --same-area-drives "$same" --cross-area-drives "$cross" --config "$config"
 }
 
-# Training: 2,400 frames at FRAMES=150 (80 % of them; test1 holds the rest out in blocks). KITTI
+# Training: 6,000 frames at FRAMES=150 (80 % of them; test1 holds the rest out in blocks). KITTI
 # 08 starts at frame 300: its ground truth climbs ~9 m over its first ~275 frames, which the
 # simulated terrain cannot follow, and the camera would see the ground from below.
 simulate area1 7 00 0 6 0 2026_01_01 0
@@ -56,6 +56,20 @@ simulate area5 105 05 0 2 0 2026_01_05 -150
 simulate area6 106 05 1500 2 0 2026_01_06 20
 simulate area7 107 08 300 2 0 2026_01_07 -30
 simulate area8 108 08 2500 2 0 2026_01_08 160
+# Twelve more training areas (2026-12-17): eight were too few for the models to carry to unseen
+# areas (models/README.md, "What limits the models").
+simulate area9 201 00 1000 2 0 2026_02_01 -60
+simulate area10 202 00 3000 2 0 2026_02_02 90
+simulate area11 203 00 4000 2 0 2026_02_03 -130
+simulate area12 204 01 500 2 0 2026_02_04 30
+simulate area13 205 03 400 2 0 2026_02_05 -20
+simulate area14 206 05 700 2 0 2026_02_06 145
+simulate area15 207 05 2200 2 0 2026_02_07 -95
+simulate area16 208 08 1000 2 0 2026_02_08 65
+simulate area17 209 08 1600 2 0 2026_02_09 -165
+simulate area18 210 08 3300 2 0 2026_02_10 10
+simulate area19 211 00 1400 2 0 2026_02_11 120
+simulate area20 212 05 1100 2 0 2026_02_12 -40
 # Calibration (val + cal): trajectories 04 and 06.
 simulate val 109 06 0 0 2 2026_01_09 -100
 simulate cal 110 06 300 0 4 2026_01_10 60
@@ -68,7 +82,7 @@ simulate t15 115 09 0 0 2 2026_01_15 10
 simulate t16 116 10 0 0 2 2026_01_16 -45
 
 rm -rf "$out/merged"
-bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..8} \
+bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..20} \
   "$parts/val=test2:val" "$parts/cal=test2:cal" "$parts/c13=test2:cal" "$parts/c14=test2:cal" \
   "$parts/t11" "$parts/t12" "$parts/t15" "$parts/t16"
 cat "$out/merged/val_files.txt" "$out/merged/cal_files.txt" > "$out/merged/calib_files.txt"

@@ -89,6 +89,7 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(r.capture_sigma_xy_m, d.capture_sigma_xy_m);
   EXPECT_EQ(r.capture_sigma_yaw_deg, d.capture_sigma_yaw_deg);
   EXPECT_EQ(r.lost_after_rejections, d.lost_after_rejections);
+  EXPECT_EQ(r.search_interval_m, d.search_interval_m);
   EXPECT_EQ(r.passes, d.passes);
   EXPECT_EQ(r.search_sigma_cross_m, d.search_sigma_cross_m);
   EXPECT_EQ(r.search_sigma_along_m, d.search_sigma_along_m);

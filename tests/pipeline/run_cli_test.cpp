@@ -32,10 +32,10 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
       runPidloc("run --quiet --sequence " + pipelineData().drive.string() + " --model " +
                 pipelineData().model.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* name :
-       {"fused.txt", "fused.tum", "online.txt", "online.tum", "odometry.txt", "odometry.tum",
-        "ground_truth.txt", "ground_truth.tum", "fixes.csv", "gravity.csv", "searches.csv",
-        "metrics.json", "graph.g2o", "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
+  for (const char* name : {"fused.txt", "fused.tum", "online.txt", "online.tum", "odometry.txt",
+                           "odometry.tum", "ground_truth.txt", "ground_truth.tum", "fixes.csv",
+                           "gravity.csv", "searches.csv", "online.csv", "metrics.json", "graph.g2o",
+                           "plots/trajectory_map.png", "plots/ape_over_distance.png"}) {
     EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
   }
   for (const auto& e : fs::directory_iterator(dir.path())) {

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# The drives behind the README's fusion tables (bench/run_report.sh), in one command:
+# calibration drives, on which every fusion parameter is chosen, and held-out drives, which are
+# only reported. Each drive is one simulated area of its own (its seed is its style) along a
+# stretch of a real KITTI trajectory, at a heading of its own.
+#
+#   calibration  c06, c06b (KITTI 06, 1101 frames, two headings) and c04 (04): the trajectories
+#                the networks were calibrated on and never trained on (scripts/cross_view_data.sh),
+#                so their fixes are as new to the networks as the held-out drives' are.
+#   reference    c05 (05 from frame 1000), c08 (08 from 1000, 3000 frames): training
+#                trajectories of the networks, in areas of their own. Their fixes are better than
+#                on unseen roads (c08: fused 0.43 m, online NEES 0.88), so they are not used to
+#                choose the fusion's parameters; they show what the fusion does with good fixes.
+#   held out     k07, k10, k09, k09b, k10b, k02 (KITTI 02, all 4661 frames): trajectories 02, 07,
+#                09 and 10, which neither the networks nor the fusion's parameters ever saw,
+#                with seeds no training or tuning used.
+#
+# A finished drive is kept, so an interrupted run continues. About 4 minutes per 1,000 frames
+# on 2 cores.
+#
+# Usage: [BUILD=build] [POSES=../shared/data/kitti_odometry_gt/poses] \
+#          bash bench/fusion_drives.sh OUT [NAME...]     (all drives when no NAME is given)
+set -euo pipefail
+[ $# -ge 1 ] || { echo "usage: [BUILD=build] $0 OUT [NAME...]" >&2; exit 2; }
+root=$(cd "$(dirname "$0")/.." && pwd)
+pidloc=${BUILD:-$root/build}/bin/pidloc
+[ -x "$pidloc" ] || { echo "fusion_drives: $pidloc not found; build first" >&2; exit 1; }
+poses=${POSES:-$root/../shared/data/kitti_odometry_gt/poses}
+out=$1
+shift
+mkdir -p "$out"
+
+# name KITTI_SEQ SEED START_FRAME HEADING_DEG FRAMES
+drives="c05 05 501 1000 0 1000
+c06 06 502 0 0 1000
+c06b 06 504 0 90 1101
+c04 04 505 0 -45 271
+c08 08 503 1000 45 3000
+k07 07 401 0 30 1101
+k10 10 403 0 -60 1201
+k09 09 402 0 120 1591
+k09b 09 405 500 -150 1000
+k10b 10 406 100 90 1100
+k02 02 404 0 0 4661"
+
+while read -r name seq seed start heading frames; do
+  if [ $# -gt 0 ] && [[ " $* " != *" $name "* ]]; then continue; fi
+  if [ -d "$out/$name/raw_data" ]; then
+    echo "fusion_drives: $out/$name is complete, kept"
+    continue
+  fi
+  rm -rf "$out/$name.tmp"
+  "$pidloc" simulate --out "$out/$name.tmp" --frames "$frames" --seed "$seed" \
+    --trajectory "$poses/$seq.txt" --start "$start" --heading "$heading" \
+    --same-area-drives 1 --cross-area-drives 0
+  mv "$out/$name.tmp" "$out/$name"
+done <<< "$drives"
