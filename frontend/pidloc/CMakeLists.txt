@@ -14,7 +14,12 @@ pidloc_add_component(pidloc
     trainer.cpp
     internal/checkpoint.cpp
     internal/data_parallel.cpp
+    internal/frame_batch.cpp
+    internal/heads.cpp
+    internal/losses.cpp
     internal/network.cpp
+    internal/projection.cpp
+    internal/unet.cpp
   PUBLIC_DEPS pidloc::io pidloc::geometry
   PRIVATE_DEPS ${TORCH_LIBRARIES} gloo fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)
 
