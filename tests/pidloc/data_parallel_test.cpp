@@ -25,9 +25,13 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// A port per test process, so that suites running side by side do not meet in one store.
+// A port per test process, so that suites running side by side do not meet in one store. The
+// ports stay below Linux's ephemeral range (32768-60999): a port in it can already be bound by
+// any outgoing connection on the machine, Gloo's own among them, and the store then fails to
+// start. (One failure of TwoRanksOfBatchTwo... under ctest -j2 beside other jobs, 2026-12-17,
+// whose log was lost, may have been this; it passed on every rerun.)
 int testPort(int k) {
-  return 20000 + int(getpid() % 15000) * 3 + k;
+  return 20000 + int(getpid() % 4000) * 3 + k;
 }
 
 std::string launcherVariables(int rank, int world, int port) {
