@@ -5,9 +5,12 @@
   run_report.py tables --drives RUN... [--kidnapped RUN...] [--gap RUN START_M LENGTH_M]
                        [--rate RUN...]
 
+The kidnapped and gap runs also get a table of their relocalization searches (searches.csv).
+
 Every figure is the horizontal (east, north) error against the run's ground truth.
 """
 import argparse
+import csv
 import json
 import math
 import statistics
@@ -120,6 +123,27 @@ def kidnapped_table(runs):
               f"{statistics.median(after) if after else math.nan:.2f} m |")
 
 
+def searches_table(runs):
+    """What the wide model's searches did while lost: a search is useful only if it lands closer
+    to the truth than it started, and the window takes it only if it passes the gate."""
+    print("\n| searches of | searches | accepted | start error (median) | found error (median) | "
+          "closer than their start | accepted but farther off than their start |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for run in runs:
+        rows = [r for r in csv.DictReader(open(f"{run}/searches.csv")) if r["found_error_m"]]
+        if not rows:
+            print(f"| {name(run)} | 0 | | | | | |")
+            continue
+        start = [float(r["start_error_m"]) for r in rows]
+        found = [float(r["found_error_m"]) for r in rows]
+        accepted = [r["decision"] == "accepted" for r in rows]
+        closer = sum(f < s0 for f, s0 in zip(found, start))
+        worse = sum(a and f > s0 for a, f, s0 in zip(accepted, found, start))
+        print(f"| {name(run)} | {len(rows)} | {sum(accepted)} | {statistics.median(start):.1f} m | "
+              f"{statistics.median(found):.1f} m | {closer / len(rows):.2f} | "
+              f"{worse / len(rows):.2f} |")
+
+
 def gap_table(run, start, length):
     m = json.load(open(f"{run}/metrics.json"))
     err, s = errors(run, "online")
@@ -176,6 +200,8 @@ def main():
         kidnapped_table(a.kidnapped)
     if a.gap:
         gap_table(a.gap[0], float(a.gap[1]), float(a.gap[2]))
+    if a.kidnapped or a.gap:
+        searches_table(a.kidnapped + ([a.gap[0]] if a.gap else []))
     if a.rate:
         rate_table(a.rate)
 
