@@ -45,13 +45,13 @@ k02 02 404 0 0 4661"
 
 while read -r name seq seed start heading frames; do
   if [ $# -gt 0 ] && [[ " $* " != *" $name "* ]]; then continue; fi
-  if [ -d "$out/$name/raw_data" ]; then
+  # pidloc simulate writes its folder atomically (<out>.partial<pid>, renamed when complete), so
+  # a folder that is there is a whole drive.
+  if [ -d "$out/$name" ]; then
     echo "fusion_drives: $out/$name is complete, kept"
     continue
   fi
-  rm -rf "$out/$name.tmp"
-  "$pidloc" simulate --out "$out/$name.tmp" --frames "$frames" --seed "$seed" \
+  "$pidloc" simulate --out "$out/$name" --frames "$frames" --seed "$seed" \
     --trajectory "$poses/$seq.txt" --start "$start" --heading "$heading" \
     --same-area-drives 1 --cross-area-drives 0
-  mv "$out/$name.tmp" "$out/$name"
 done <<< "$drives"
