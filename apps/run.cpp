@@ -186,8 +186,9 @@ void runRun(const RunOptions& options) {
     writeFileAtomically(staging / "fixes.csv", fixesCsv(results, &truth));
     writeFileAtomically(staging / "online.csv", onlineCsv(results, &truth));
     writeFileAtomically(staging / "gravity.csv", gravityCsv(results, &truth));
-    writeFileAtomically(staging / "searches.csv",
-                        searchesCsv(results, &truth, config.relocalization.passes));
+    writeFileAtomically(
+        staging / "searches.csv",
+        searchesCsv(results, &truth, config.relocalization.probes, config.relocalization.passes));
 
     const EstimateEvaluation fused_eval = evaluateEstimate(fused, truth, stamps);
     const EstimateEvaluation online_eval = evaluateEstimate(online, truth, stamps);
@@ -226,8 +227,7 @@ void runRun(const RunOptions& options) {
 
     std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, losses, recoveries;
     for (const FusionFrame& f : results) {
-      if (f.search && !f.search->passes.empty())
-        searches.push_back(f.search->passes.back().translation());
+      if (f.search && f.search->found) searches.push_back(f.search->found->pose.translation());
       for (const LockEvent& event : f.lock_events) {
         (event.kind == LockEvent::Kind::kLost ? losses : recoveries)
             .push_back(f.online_pose.translation().head<2>());

@@ -125,23 +125,33 @@ def kidnapped_table(runs):
 
 def searches_table(runs):
     """What the wide model's searches did while lost: a search is useful only if it lands closer
-    to the truth than it started, and the window takes it only if it passes the gate."""
+    to the truth than it started, and the window takes it only if it passes the gate. Across the
+    true heading is where the wide model is good; along it a search counts only where its probes
+    agreed (relocalization.h)."""
     print("\n| searches of | searches | accepted | start error (median) | found error (median) | "
-          "closer than their start | accepted but farther off than their start |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+          "across the road: start → found (median) | closer than their start | "
+          "accepted but farther off than their start | placed along the road (closer there) |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for run in runs:
         rows = [r for r in csv.DictReader(open(f"{run}/searches.csv")) if r["found_error_m"]]
         if not rows:
-            print(f"| {name(run)} | 0 | | | | | |")
+            print(f"| {name(run)} | 0 | | | | | | | |")
             continue
         start = [float(r["start_error_m"]) for r in rows]
         found = [float(r["found_error_m"]) for r in rows]
+        across = [(abs(float(r["start_across_error_m"])), abs(float(r["found_across_error_m"])))
+                  for r in rows]
         accepted = [r["decision"] == "accepted" for r in rows]
         closer = sum(f < s0 for f, s0 in zip(found, start))
         worse = sum(a and f > s0 for a, f, s0 in zip(accepted, found, start))
+        placed = [r for r in rows if r["along_observed"] == "1"]
+        placed_closer = sum(abs(float(r["found_along_error_m"])) < abs(float(r["start_along_error_m"]))
+                            for r in placed)
         print(f"| {name(run)} | {len(rows)} | {sum(accepted)} | {statistics.median(start):.1f} m | "
-              f"{statistics.median(found):.1f} m | {closer / len(rows):.2f} | "
-              f"{worse / len(rows):.2f} |")
+              f"{statistics.median(found):.1f} m | "
+              f"{statistics.median(a for a, _ in across):.1f} → "
+              f"{statistics.median(b for _, b in across):.1f} m | {closer / len(rows):.2f} | "
+              f"{worse / len(rows):.2f} | {len(placed)} ({placed_closer}) |")
 
 
 def gap_table(run, start, length):

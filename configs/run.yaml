@@ -55,10 +55,19 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
   lost_after_rejections: 3      # ... or this many fixes in a row failed the gate
   search_interval_m: 10.0       # metres travelled between searches while lost (the tracker's
                                 # fixes keep localization.interval_m)
-  passes: 2                     # wide-model refinements per search, each from the last's output
+  probes: 1                     # wide-model starts per search, spread along the predicted heading;
+                                # 1: the search says nothing along the road (with today's wide
+                                # model 3 probes agreed along it only by chance: relocalization.h)
+  probe_spacing_m: 10.0         # m between them; the middle one is the window's prediction
+  passes: 2                     # wide-model refinements per probe, each from the last's output
+  agree_probes: 2               # the search places the car along the road only when this many
+  agree_along_m: 4.0            # probes end within this many metres of each other along it
+                                # (else the wide model only echoes, or the road is featureless)
   search_sigma_cross_m: 2.0     # m; 1 sigma of a search as a fix in the window: across the
                                 # predicted heading (the wide model is good across the road) ...
-  search_sigma_along_m: 10.0    # m; ... along it (it is poor, and can be biased, along the road)
+  search_sigma_along_m: 4.0     # m; ... along it, where the probes agreed ...
+  search_sigma_along_unobserved_m: 1000.0  # m; ... where they did not (the fix then keeps the
+                                # prediction's along-road position: it says nothing along it)
   search_sigma_yaw_deg: 4.0     # deg; ... and heading
   agree_searches: 3             # searches in a row that must pass the window's gate (agree through
                                 # the odometry with those before), with the window back in the

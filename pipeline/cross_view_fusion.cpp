@@ -304,12 +304,11 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
     std::string warning;
     if (lock_.lost()) {
       out->search = search(next_, odometry.scan, predicted, &gap, &warning);
-      if (int(out->search->passes.size()) == config_.relocalization.passes) {
+      if (out->search->found) {
         // The search enters the window as a wide fix: the searches, the start prior and the
         // odometry together are the estimate the next search starts from.
         due.absolute =
-            AbsoluteMeasurement{out->search->passes.back(),
-                                searchCovariance(config_.relocalization, out->search->start.yaw)};
+            AbsoluteMeasurement{out->search->found->pose, out->search->found->covariance};
       }
     } else {
       out->fix = attemptFix(next_, odometry.scan, toPose2(predicted), localizer_, &gap, &warning);
@@ -400,14 +399,35 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
 SearchAttempt CrossViewFusion::search(std::size_t frame, const std::optional<PointCloud>& scan,
                                       const Pose3& predicted, GapKind* gap,
                                       std::string* warning) const {
+  const RelocalizationConfig& c = config_.relocalization;
   SearchAttempt attempt;
   attempt.start = toPose2(predicted);
-  Pose2 current = attempt.start;
-  for (int pass = 0; pass < config_.relocalization.passes; ++pass) {
-    const FixAttempt fix = attemptFix(frame, scan, current, *wide_, gap, warning);
-    if (!fix.measured) return attempt;  // a gap: no result, the search waits for the next fix
-    current = *fix.measured;
-    attempt.passes.push_back(current);
+  std::vector<Pose2> outputs;  // of the probes that completed
+  for (const Pose2& start : probeStarts(c, attempt.start)) {
+    SearchProbe probe{start, {}};
+    Pose2 current = start;
+    for (int pass = 0; pass < c.passes; ++pass) {
+      GapKind probe_gap = GapKind::kNone;
+      std::string probe_warning;
+      const FixAttempt fix = attemptFix(frame, scan, current, *wide_, &probe_gap, &probe_warning);
+      if (!fix.measured) {  // a gap (its tile off the map, say): this probe ends here
+        if (*gap == GapKind::kNone) {
+          *gap = probe_gap;
+          *warning = probe_warning;
+        }
+        break;
+      }
+      current = *fix.measured;
+      probe.passes.push_back(current);
+    }
+    if (int(probe.passes.size()) == c.passes) outputs.push_back(current);
+    attempt.probes.push_back(std::move(probe));
+  }
+  if (!outputs.empty()) {
+    attempt.found = combineProbes(c, attempt.start, outputs);
+    // A frame's gap is what kept it from a measurement; the search gave one.
+    *gap = GapKind::kNone;
+    warning->clear();
   }
   return attempt;
 }

@@ -25,7 +25,8 @@
 //
 // Relocalization (pipeline/relocalization.h): when the prediction is beyond the tracker's
 // capture range or its fixes keep failing the gate, the tracker's fixes stop; the wide
-// single-frame model searches at every fix, each search a wide fix in the window, until the
+// single-frame model searches every search_interval_m from several starts along the road, each
+// search a wide fix in the window (along the road only where its probes agreed), until the
 // searches pass the window's gate (agree through the odometry) and the window is back inside
 // the capture range. Every loss and recovery is a LockEvent of its frame.
 //
@@ -62,11 +63,18 @@ struct FixAttempt {
   double mahalanobis_squared = 0.0;  // the gate's statistic
 };
 
-// One relocalization search: the wide model's passes from `start` (map frame).
-struct SearchAttempt {
+// One probe of a relocalization search: the wide model's passes from `start` (map frame).
+struct SearchProbe {
   Pose2 start;
   std::vector<Pose2> passes;  // each pass's output; fewer than configured when one failed
-  GateDecision decision = GateDecision::kNone;  // of the last pass's output as a wide fix
+};
+
+// One relocalization search from the window's prediction `start` (relocalization.h).
+struct SearchAttempt {
+  Pose2 start;
+  std::vector<SearchProbe> probes;
+  std::optional<SearchFix> found;  // the completed probes' consensus; none when no probe completed
+  GateDecision decision = GateDecision::kNone;  // of `found` as a wide fix
 };
 
 struct LockEvent {

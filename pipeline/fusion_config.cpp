@@ -84,9 +84,15 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   q.lost_after_rejections =
       int(r.integer("lost_after_rejections", q.lost_after_rejections, 1, 1000000));
   q.search_interval_m = r.number("search_interval_m", q.search_interval_m, 0.1, 1e4);
+  q.probes = int(r.integer("probes", q.probes, 1, 15));
+  q.probe_spacing_m = r.number("probe_spacing_m", q.probe_spacing_m, 0.0, 100.0);
   q.passes = int(r.integer("passes", q.passes, 1, 10));
+  q.agree_probes = int(r.integer("agree_probes", q.agree_probes, 2, 15));
+  q.agree_along_m = r.number("agree_along_m", q.agree_along_m, 0.0, 100.0);
   q.search_sigma_cross_m = r.number("search_sigma_cross_m", q.search_sigma_cross_m, 1e-3, 1e4);
   q.search_sigma_along_m = r.number("search_sigma_along_m", q.search_sigma_along_m, 1e-3, 1e4);
+  q.search_sigma_along_unobserved_m =
+      r.number("search_sigma_along_unobserved_m", q.search_sigma_along_unobserved_m, 1e-3, 1e6);
   q.search_sigma_yaw_deg = r.number("search_sigma_yaw_deg", q.search_sigma_yaw_deg, 1e-3, 180.0);
   q.agree_searches = int(r.integer("agree_searches", q.agree_searches, 1, 100));
   return c;

@@ -4,7 +4,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace pidloc {
 namespace {
@@ -68,14 +70,70 @@ std::optional<std::string> LockMonitor::afterSearch(bool accepted,
   return how;
 }
 
-Eigen::Matrix3d searchCovariance(const RelocalizationConfig& c, double yaw) {
+Eigen::Matrix3d searchCovariance(const RelocalizationConfig& c, double yaw, bool along_observed) {
+  const double along = along_observed ? c.search_sigma_along_m : c.search_sigma_along_unobserved_m;
   const Eigen::Matrix2d R = Eigen::Rotation2Dd(yaw).toRotationMatrix();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   covariance.topLeftCorner<2, 2>() =
-      R * Eigen::Vector2d(c.search_sigma_along_m, c.search_sigma_cross_m).cwiseAbs2().asDiagonal() *
-      R.transpose();
+      R * Eigen::Vector2d(along, c.search_sigma_cross_m).cwiseAbs2().asDiagonal() * R.transpose();
   covariance(2, 2) = std::pow(c.search_sigma_yaw_deg * kDegree, 2);
   return covariance;
+}
+
+std::vector<Pose2> probeStarts(const RelocalizationConfig& c, const Pose2& prediction) {
+  const Eigen::Vector2d along(std::cos(prediction.yaw), std::sin(prediction.yaw));
+  std::vector<Pose2> starts;
+  for (int k = 0; k < c.probes; ++k) {
+    const Eigen::Vector2d p =
+        prediction.translation() + (k - 0.5 * (c.probes - 1)) * c.probe_spacing_m * along;
+    starts.push_back({p.x(), p.y(), prediction.yaw});
+  }
+  return starts;
+}
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+}  // namespace
+
+SearchFix combineProbes(const RelocalizationConfig& c, const Pose2& prediction,
+                        const std::vector<Pose2>& outputs) {
+  if (outputs.empty()) throw std::invalid_argument("combineProbes: no probe output");
+  // Offsets from the prediction in its heading's frame; yaw as a wrapped difference.
+  const Eigen::Vector2d along(std::cos(prediction.yaw), std::sin(prediction.yaw));
+  const Eigen::Vector2d across(-along.y(), along.x());
+  std::vector<double> a, x, yaw;
+  for (const Pose2& o : outputs) {
+    const Eigen::Vector2d d = o.translation() - prediction.translation();
+    a.push_back(d.dot(along));
+    x.push_back(d.dot(across));
+    yaw.push_back(wrapAngle(o.yaw - prediction.yaw));
+  }
+  SearchFix fix;
+  std::vector<double> sorted = a;
+  std::sort(sorted.begin(), sorted.end());
+  fix.along_spread_m = sorted.back() - sorted.front();
+  // The largest run of outputs within agree_along_m of each other along the road; of equal runs,
+  // the first (the one farthest behind).
+  double cluster_along = 0.0;
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    std::size_t j = i;
+    double sum = 0.0;
+    while (j < sorted.size() && sorted[j] - sorted[i] <= c.agree_along_m) sum += sorted[j++];
+    if (int(j - i) > fix.agreeing) {
+      fix.agreeing = int(j - i);
+      cluster_along = sum / double(j - i);
+    }
+  }
+  fix.along_observed = fix.agreeing >= c.agree_probes && outputs.size() >= 2;
+  const double offset_along = fix.along_observed ? cluster_along : 0.0;
+  const Eigen::Vector2d p = prediction.translation() + offset_along * along + median(x) * across;
+  fix.pose = {p.x(), p.y(), wrapAngle(prediction.yaw + median(yaw))};
+  fix.covariance = searchCovariance(c, prediction.yaw, fix.along_observed);
+  return fix;
 }
 
 }  // namespace pidloc

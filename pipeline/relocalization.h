@@ -12,22 +12,39 @@
 // kidnapped start, a long map gap), or `lost_after_rejections` fixes in a row failed the gate
 // (the prediction is confidently wrong, as after KITTI 02's odometry burst).
 //
-// How it searches. Every search_interval_m while lost the wide model refines the window's
-// prediction `passes` times, each pass from the previous one's output with the tile cut around that
-// output (the honest protocol: no pass sees a tile centred on anything but its own start). The last
-// pass's output enters the window as a wide fix (searchCovariance), so the next search starts
-// from the start prior, the odometry and every search so far together. A search result alone
-// is not trusted: lock is found again once `agree_searches` searches in a row passed the
-// window's gate, i.e. agreed through the odometry with the searches before them, and the
-// window's prediction is back inside the capture range. The tracker's fixes then take over.
+// How it searches. Every search_interval_m while lost the wide model probes from `probes` starts
+// spread probe_spacing_m apart along the predicted heading, the middle one at the window's
+// prediction; each probe refines its start `passes` times, each pass from the previous one's
+// output with the tile cut around that output (the honest protocol: no pass sees a tile centred
+// on anything but its own start). combineProbes() turns the probes into one wide fix:
+//  - across the heading the wide model is good (lateral R@1m 0.67 on test2; on the calibration
+//    drives c06b and c04 every search from 15 m off ended within 2 m across the road), so the
+//    fix takes the probes' median offset across it, with sigma search_sigma_cross_m;
+//  - along the road it is poor and can be biased (on c04 a search 15 m ahead of the truth
+//    ended 22 m ahead, one 15 m behind on c06b 19 m behind: it pushed the error further, search
+//    after search, and a window fed those walked 30-50 m off). So the along-road offset counts
+//    only when it is observed: when at least agree_probes probes, started probe_spacing_m or more
+//    apart along the road, ended within agree_along_m of each other. Their mean is then the fix's
+//    along-road position, with sigma search_sigma_along_m. When they do not agree (an echo, a
+//    straight road with nothing to place the car along it), the fix keeps the prediction's
+//    along-road position with sigma search_sigma_along_unobserved_m, i.e. it says nothing along
+//    the road, and the along-road position comes from the start prior and the odometry until a
+//    bend, where the old along-road direction is seen across, or a place the probes agree on.
+// Every search starts from the window's prediction, so nothing a search got wrong along the road
+// can add up from search to search.
 //
-// The wide model's errors are not round: across the road it is good (lateral R@1m 0.67 on
-// test2), along it it is not (longitudinal R@5m 0.44), and on a straight road it can be biased
-// along the road from frame to frame (calibration drive c06: 5 to 20 m behind the truth, every
-// search). So a search is a fix with sigma_cross across the predicted heading and sigma_along
-// along it: along-road position comes from the next bend, where the old along-track direction
-// is seen across. Starting each search from the previous search's result instead let that bias
-// add up (a walk of 200 m on c06).
+// With today's wide model (models/pidloc_cpu_pid.pt) one probe is best, i.e. searches say
+// nothing along the road. Measured on the kidnapped calibration drives c06, c06b and c04 (15 m /
+// 8 deg off): of the 12 searches where 2 of 3 probes agreed within 4 m, 3 ended closer to the
+// truth along the road than they started; with all 3 required, 4 of 9. A false agreement, given
+// search_sigma_along_m, pulls the window into the capture range at the wrong place (c04: lock
+// "found" after 21 m, 36 m off). With one probe c06 and c06b were within 1.5 m from 305 m (their
+// first bend, at 300 m); c04 is straight and stays 15 m off along the road, honestly so (its
+// along-road sigma stays wide, and it stays lost). The probes are there for a wide model that is
+// good along the road. A search result alone is not trusted: lock is found again
+// once `agree_searches` searches in a row passed the window's gate, i.e. agreed through the
+// odometry with the searches before them, and the window's prediction is back inside the capture
+// range. The tracker's fixes then take over.
 //
 // Not detected: a tracker that is off but whose fixes pass the gate because they echo an
 // equally-off prediction. Nothing online separates that from good tracking without a second,
@@ -35,6 +52,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pidloc/geometry/lie.h"
 #include "pidloc/geometry/pose.h"
@@ -48,11 +66,16 @@ struct RelocalizationConfig {
   double capture_sigma_yaw_deg = 2.5;  // ... or its yaw 1-sigma exceeds this
   int lost_after_rejections = 3;       // ... or this many fixes in a row failed the gate
   double search_interval_m = 10.0;     // metres travelled between searches while lost
-  int passes = 2;                      // wide-model refinements per search, each from the last
+  int probes = 1;                      // wide-model starts per search, along the heading ...
+  double probe_spacing_m = 10.0;       // ... this far apart, the middle one at the prediction
+  int passes = 2;                      // wide-model refinements per probe, each from the last
+  int agree_probes = 2;                // probes that must end within agree_along_m along the road
+  double agree_along_m = 4.0;          // ... for the search to place the car along it
   double search_sigma_cross_m = 2.0;   // 1 sigma of a search as a fix: across the heading,
-  double search_sigma_along_m = 10.0;  // ... along it
-  double search_sigma_yaw_deg = 4.0;   // ... and in yaw
-  int agree_searches = 3;              // searches in a row that must pass the window's gate
+  double search_sigma_along_m = 4.0;   // ... along it when the probes agreed there,
+  double search_sigma_along_unobserved_m = 1000.0;  // ... when they did not,
+  double search_sigma_yaw_deg = 4.0;                // ... and in yaw
+  int agree_searches = 3;  // searches in a row that must pass the window's gate
 };
 
 // Whether the tracker has lock: the state, the streaks that change it, and the reasons.
@@ -82,7 +105,25 @@ class LockMonitor {
   int searches_in_row_ = 0;    // searches that passed the gate, while lost
 };
 
-// A search's (x, y, yaw) covariance in the map frame at heading `yaw`.
-Eigen::Matrix3d searchCovariance(const RelocalizationConfig& config, double yaw);
+// A search's (x, y, yaw) covariance in the map frame at heading `yaw`; `along_observed` picks
+// search_sigma_along_m over search_sigma_along_unobserved_m.
+Eigen::Matrix3d searchCovariance(const RelocalizationConfig& config, double yaw,
+                                 bool along_observed);
+
+// Where a search's probes start: `probes` poses probe_spacing_m apart along `prediction`'s
+// heading, centred on it, each with its heading.
+std::vector<Pose2> probeStarts(const RelocalizationConfig& config, const Pose2& prediction);
+
+// A search as a fix for the window: the probes' consensus (see above).
+struct SearchFix {
+  Pose2 pose;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  bool along_observed = false;  // enough probes agreed along the road
+  int agreeing = 0;             // the largest number of probes within agree_along_m along it
+  double along_spread_m = 0.0;  // the probes' outputs' spread along the road (max - min)
+};
+// `outputs` are the probes' last passes, in the map frame (at least one).
+SearchFix combineProbes(const RelocalizationConfig& config, const Pose2& prediction,
+                        const std::vector<Pose2>& outputs);
 
 }  // namespace pidloc

@@ -264,17 +264,16 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                                     const RelocalizationConfig& config) {
   const std::vector<double> distance = eval::travelledDistances(truth);
   nlohmann::json losses = nlohmann::json::array(), recoveries = nlohmann::json::array();
-  std::size_t searches = 0, searches_since_loss = 0, frames_lost = 0;
+  std::size_t searches = 0, searches_along = 0, searches_since_loss = 0, frames_lost = 0;
   double lost_at_m = 0.0;
-  // A search counts when every pass had a fix (else it gave the window nothing).
-  const auto complete = [&](const FusionFrame& f) {
-    return f.search && int(f.search->passes.size()) == config.passes;
-  };
+  // A search counts when it found something (else it gave the window nothing).
+  const auto complete = [&](const FusionFrame& f) { return f.search && f.search->found; };
   for (const FusionFrame& f : frames) {
     if (f.index >= truth.size()) break;
     if (complete(f)) {
       ++searches;
       ++searches_since_loss;
+      searches_along += f.search->found->along_observed;
     }
     frames_lost += f.lost;
     const double error =
@@ -297,6 +296,7 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
   }
   return {{"enabled", config.enabled},
           {"searches", searches},
+          {"searches_along_observed", searches_along},
           {"frames_lost", frames_lost},
           {"losses", losses},
           {"recoveries", recoveries}};
@@ -415,25 +415,36 @@ std::string onlineCsv(const std::vector<FusionFrame>& frames, const std::vector<
 }
 
 std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,
-                        int passes) {
+                        int probes, int passes) {
   const double deg = 180.0 / M_PI;
-  std::string csv = "frame,time,start_x,start_y,start_yaw_deg";
-  for (int p = 1; p <= passes; ++p) csv += fmt::format(",pass{0}_x,pass{0}_y,pass{0}_yaw_deg", p);
+  std::string csv =
+      "frame,time,start_x,start_y,start_yaw_deg,found_x,found_y,found_yaw_deg,along_observed,"
+      "agreeing,along_spread_m";
+  for (int p = 1; p <= probes; ++p)
+    csv += fmt::format(",probe{0}_x,probe{0}_y,probe{0}_yaw_deg", p);
   csv += ",decision,gap";
-  if (truth) csv += ",start_error_m,start_yaw_error_deg,found_error_m,found_yaw_error_deg";
+  if (truth) {
+    csv +=
+        ",start_error_m,start_yaw_error_deg,found_error_m,found_yaw_error_deg,"
+        "start_along_error_m,start_across_error_m,found_along_error_m,found_across_error_m";
+  }
   csv += "\n";
+  const auto pose = [&](const Pose2& p) {
+    return fmt::format(",{:.3f},{:.3f},{:.3f}", p.x, p.y, p.yaw * deg);
+  };
   for (const FusionFrame& f : frames) {
     if (!f.search) continue;
     const SearchAttempt& s = *f.search;
-    csv += fmt::format("{},{:.6f},{:.3f},{:.3f},{:.3f}", f.index, f.time, s.start.x, s.start.y,
-                       s.start.yaw * deg);
-    for (int p = 0; p < passes; ++p) {
-      if (p < int(s.passes.size())) {
-        csv += fmt::format(",{:.3f},{:.3f},{:.3f}", s.passes[p].x, s.passes[p].y,
-                           s.passes[p].yaw * deg);
-      } else {
-        csv += ",,,";
-      }
+    csv += fmt::format("{},{:.6f}", f.index, f.time) + pose(s.start);
+    if (s.found) {
+      csv += pose(s.found->pose) + fmt::format(",{},{},{:.3f}", int(s.found->along_observed),
+                                               s.found->agreeing, s.found->along_spread_m);
+    } else {
+      csv += ",,,,,,";
+    }
+    for (int p = 0; p < probes; ++p) {
+      const bool complete = p < int(s.probes.size()) && int(s.probes[p].passes.size()) == passes;
+      csv += complete ? pose(s.probes[p].passes.back()) : std::string(",,,");
     }
     csv += fmt::format(",{},{}", decisionName(s.decision), gapName(f.gap));
     if (truth && f.index < truth->size()) {
@@ -442,8 +453,12 @@ std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vecto
         return fmt::format(",{:.3f},{:.3f}", (p.translation() - t.translation()).norm(),
                            std::abs(wrapAngle(p.yaw - t.yaw)) * deg);
       };
-      csv += errors(s.start);
-      csv += s.passes.empty() ? std::string(",,") : errors(s.passes.back());
+      auto axes = [&](const Pose2& p) {
+        const Eigen::Vector3d e = toHeadingFrame(t.yaw) * planarError(p, t);
+        return fmt::format(",{:.3f},{:.3f}", e.x(), e.y());
+      };
+      csv += errors(s.start) + (s.found ? errors(s.found->pose) : std::string(",,"));
+      csv += axes(s.start) + (s.found ? axes(s.found->pose) : std::string(",,"));
     }
     csv += "\n";
   }

@@ -45,9 +45,10 @@ nlohmann::json fixErrorCorrelationToJson(const std::vector<FusionFrame>& frames,
                                          const std::vector<Pose3>& truth, int max_lag = 20);
 
 // Losses of lock and relocalizations (pipeline/relocalization.h): {enabled, searches,
-// frames_lost, losses: [{frame, distance_m, reason, error_m}], recoveries: [{frame, distance_m,
-// reason, lost_for_m, searches, error_m}]}: distance_m is travelled from the start (by the
-// truth), error_m the online estimate's horizontal error against `truth` after the frame.
+// searches_along_observed (those whose probes placed the car along the road), frames_lost, losses:
+// [{frame, distance_m, reason, error_m}], recoveries: [{frame, distance_m, reason, lost_for_m,
+// searches, error_m}]}: distance_m is travelled from the start (by the truth), error_m the online
+// estimate's horizontal error against `truth` after the frame.
 nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                                     const std::vector<Pose3>& truth,
                                     const RelocalizationConfig& config);
@@ -68,11 +69,13 @@ nlohmann::json onlineConsistencyToJson(const std::vector<FusionFrame>& frames,
 // correlated, so a covariance honest frame to frame can be over-confident over 100 frames.
 nlohmann::json odometryConsistencyToJson(const std::vector<FusionFrame>& frames,
                                          const std::vector<Pose3>& truth);
-// One line per relocalization search: frame, time, start, each pass's output (pass1_x, ...,
-// up to `passes`), whether it completed the agreement; with `truth` the start's and the last
-// pass's errors.
+// One line per relocalization search: frame, time, start (the window's prediction), what it
+// found (the probes' consensus: pose, whether the probes placed the car along the road, how many
+// agreed, their spread along it), each of up to `probes` probes' last pass (probe1_x, ...; empty
+// when a probe ended before its `passes` passes), the window's decision and the frame's gap; with
+// `truth` the start's and the found pose's errors, also along and across the true heading.
 std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vector<Pose3>* truth,
-                        int passes);
+                        int probes, int passes);
 
 // One line per frame: the online (causal) estimate and its 1-sigma in x, y (map frame) and yaw;
 // with `truth` also its error along and across the true heading, in yaw, and its x-y-yaw NEES.

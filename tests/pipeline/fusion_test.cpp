@@ -90,9 +90,14 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(r.capture_sigma_yaw_deg, d.capture_sigma_yaw_deg);
   EXPECT_EQ(r.lost_after_rejections, d.lost_after_rejections);
   EXPECT_EQ(r.search_interval_m, d.search_interval_m);
+  EXPECT_EQ(r.probes, d.probes);
+  EXPECT_EQ(r.probe_spacing_m, d.probe_spacing_m);
   EXPECT_EQ(r.passes, d.passes);
+  EXPECT_EQ(r.agree_probes, d.agree_probes);
+  EXPECT_EQ(r.agree_along_m, d.agree_along_m);
   EXPECT_EQ(r.search_sigma_cross_m, d.search_sigma_cross_m);
   EXPECT_EQ(r.search_sigma_along_m, d.search_sigma_along_m);
+  EXPECT_EQ(r.search_sigma_along_unobserved_m, d.search_sigma_along_unobserved_m);
   EXPECT_EQ(r.search_sigma_yaw_deg, d.search_sigma_yaw_deg);
   EXPECT_EQ(r.agree_searches, d.agree_searches);
 }

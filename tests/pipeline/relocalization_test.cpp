@@ -86,17 +86,81 @@ TEST(SearchCovariance, IsNarrowAcrossTheHeadingAndWideAlongIt) {
   RelocalizationConfig config;
   config.search_sigma_cross_m = 2.0;
   config.search_sigma_along_m = 10.0;
+  config.search_sigma_along_unobserved_m = 500.0;
   config.search_sigma_yaw_deg = 4.0;
-  const Eigen::Matrix3d north = searchCovariance(config, M_PI / 2);  // heading north
-  EXPECT_NEAR(north(0, 0), 4.0, 1e-9);                               // across: east
-  EXPECT_NEAR(north(1, 1), 100.0, 1e-9);                             // along: north
+  const Eigen::Matrix3d north = searchCovariance(config, M_PI / 2, true);  // heading north
+  EXPECT_NEAR(north(0, 0), 4.0, 1e-9);                                     // across: east
+  EXPECT_NEAR(north(1, 1), 100.0, 1e-9);                                   // along: north
   EXPECT_NEAR(north(0, 1), 0.0, 1e-9);
   EXPECT_NEAR(north(2, 2), std::pow(4.0 * kDegree, 2), 1e-12);
-  const Eigen::Matrix3d diagonal = searchCovariance(config, M_PI / 4);
+  const Eigen::Matrix3d diagonal = searchCovariance(config, M_PI / 4, true);
   const Eigen::Vector2d along(std::sqrt(0.5), std::sqrt(0.5)),
       across(-std::sqrt(0.5), std::sqrt(0.5));
   EXPECT_NEAR(along.dot(diagonal.topLeftCorner<2, 2>() * along), 100.0, 1e-9);
   EXPECT_NEAR(across.dot(diagonal.topLeftCorner<2, 2>() * across), 4.0, 1e-9);
+  const Eigen::Matrix3d unobserved = searchCovariance(config, M_PI / 4, false);
+  EXPECT_NEAR(along.dot(unobserved.topLeftCorner<2, 2>() * along), 500.0 * 500.0, 1e-6);
+  EXPECT_NEAR(across.dot(unobserved.topLeftCorner<2, 2>() * across), 4.0, 1e-9);
+}
+
+TEST(ProbeStarts, AreSpreadAlongTheHeadingAroundThePrediction) {
+  RelocalizationConfig config;
+  config.probes = 3;
+  config.probe_spacing_m = 10.0;
+  const Pose2 prediction{100.0, 50.0, M_PI / 2};  // heading north
+  const std::vector<Pose2> starts = probeStarts(config, prediction);
+  ASSERT_EQ(starts.size(), 3u);
+  EXPECT_NEAR(starts[0].x, 100.0, 1e-9);
+  EXPECT_NEAR(starts[0].y, 40.0, 1e-9);
+  EXPECT_NEAR(starts[1].y, 50.0, 1e-9);
+  EXPECT_NEAR(starts[2].y, 60.0, 1e-9);
+  for (const Pose2& s : starts) EXPECT_EQ(s.yaw, prediction.yaw);
+  config.probes = 1;
+  ASSERT_EQ(probeStarts(config, prediction).size(), 1u);
+  EXPECT_NEAR(probeStarts(config, prediction)[0].y, 50.0, 1e-9);
+}
+
+TEST(CombineProbes, PlacesTheCarAlongTheRoadOnlyWhereTheProbesAgree) {
+  RelocalizationConfig config;
+  config.agree_probes = 2;
+  config.agree_along_m = 4.0;
+  const Pose2 prediction{0.0, 0.0, M_PI / 2};  // heading north: along = +y, across = -x
+  // Three probes that started 10 m apart along the road ended within 3 m of each other, 6 m
+  // ahead and 1.5 m to the right (east) of the prediction: observed along the road.
+  const SearchFix agreed = combineProbes(
+      config, prediction,
+      {{1.4, 5.0, M_PI / 2 + 0.01}, {1.5, 6.0, M_PI / 2}, {1.6, 7.0, M_PI / 2 - 0.01}});
+  EXPECT_TRUE(agreed.along_observed);
+  EXPECT_EQ(agreed.agreeing, 3);
+  EXPECT_NEAR(agreed.along_spread_m, 2.0, 1e-9);
+  EXPECT_NEAR(agreed.pose.x, 1.5, 1e-9);
+  EXPECT_NEAR(agreed.pose.y, 6.0, 1e-9);
+  EXPECT_NEAR(agreed.pose.yaw, M_PI / 2, 1e-9);
+  EXPECT_NEAR(agreed.covariance(1, 1), std::pow(config.search_sigma_along_m, 2), 1e-9);
+
+  // The probes kept their spacing (each echoed its start): across the road they still agree,
+  // so the fix moves across it, but along it the fix stays at the prediction and says nothing.
+  const SearchFix echoed = combineProbes(
+      config, prediction, {{1.0, -12.0, M_PI / 2}, {2.0, 1.0, M_PI / 2}, {1.5, 13.0, M_PI / 2}});
+  EXPECT_FALSE(echoed.along_observed);
+  EXPECT_EQ(echoed.agreeing, 1);
+  EXPECT_NEAR(echoed.along_spread_m, 25.0, 1e-9);
+  EXPECT_NEAR(echoed.pose.x, 1.5, 1e-9);  // the median across
+  EXPECT_NEAR(echoed.pose.y, 0.0, 1e-9);
+  EXPECT_NEAR(echoed.covariance(1, 1), std::pow(config.search_sigma_along_unobserved_m, 2), 1e-6);
+
+  // Two of three agree: their mean along the road; the outlier does not pull it.
+  const SearchFix two = combineProbes(
+      config, prediction, {{0.0, -20.0, M_PI / 2}, {0.0, 3.0, M_PI / 2}, {0.0, 5.0, M_PI / 2}});
+  EXPECT_TRUE(two.along_observed);
+  EXPECT_EQ(two.agreeing, 2);
+  EXPECT_NEAR(two.pose.y, 4.0, 1e-9);
+
+  // One probe alone never places the car along the road.
+  const SearchFix single = combineProbes(config, prediction, {{0.0, 3.0, M_PI / 2}});
+  EXPECT_FALSE(single.along_observed);
+  EXPECT_NEAR(single.pose.y, 0.0, 1e-9);
+  EXPECT_THROW(combineProbes(config, prediction, {}), std::invalid_argument);
 }
 
 struct KidnappedRun {
@@ -120,6 +184,7 @@ KidnappedRun runKidnapped(bool relocalization) {
   config.initial_fix.sigma_xy_m = 20.0;
   config.initial_fix.sigma_yaw_deg = 10.0;
   config.relocalization.enabled = relocalization;
+  config.relocalization.probes = 3;  // the probes' consensus is exercised as well
   const LocalEnuFrame enu(*map.origin());
   KidnappedRun run;
   for (const OxtsPacket& packet : *sequence->oxts()) run.truth.push_back(enu.poseOf(packet));
@@ -138,20 +203,31 @@ TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
   EXPECT_EQ(first.lock_events[0].kind, LockEvent::Kind::kLost);
   EXPECT_NE(first.lock_events[0].reason.find("capture range"), std::string::npos);
 
-  // While lost there are searches and no tracker fixes; each search is two passes whose output
-  // went to the window's gate; once found, the tracker's fixes come back.
+  // While lost there are searches and no tracker fixes; each search is three probes of two
+  // passes whose consensus went to the window's gate; once found, the tracker's fixes come back.
   bool lost = false;
-  std::size_t searches = 0, recoveries = 0;
+  std::size_t searches = 0, along_observed = 0, recoveries = 0;
   for (const FusionFrame& f : run.frames) {
     for (const LockEvent& e : f.lock_events) {
       if (e.kind == LockEvent::Kind::kRecovered) ++recoveries;
     }
     if (f.search) {
       EXPECT_FALSE(f.fix) << "frame " << f.index;
-      if (f.search->passes.size() == 2u) {
+      ASSERT_EQ(f.search->probes.size(), 3u) << "frame " << f.index;
+      if (f.search->found) {
         ++searches;
+        along_observed += f.search->found->along_observed;
         EXPECT_NE(f.search->decision, GateDecision::kNone) << "frame " << f.index;
-      } else {  // a pass with no fix (its tile off the map, say) ends the search there
+        for (const SearchProbe& p : f.search->probes) EXPECT_LE(p.passes.size(), 2u);
+        // Where the probes did not agree along the road, the search does not move the car along it.
+        const Pose2& start = f.search->start;
+        const Eigen::Vector2d along(std::cos(start.yaw), std::sin(start.yaw));
+        if (!f.search->found->along_observed) {
+          EXPECT_NEAR(along.dot(f.search->found->pose.translation() - start.translation()), 0.0,
+                      1e-9)
+              << "frame " << f.index;
+        }
+      } else {  // no probe completed (their tiles off the map, say): nothing for the window
         EXPECT_NE(f.gap, GapKind::kNone) << "frame " << f.index;
         EXPECT_EQ(f.search->decision, GateDecision::kNone) << "frame " << f.index;
       }
@@ -166,6 +242,7 @@ TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
   EXPECT_EQ(report["losses"].size(), 1u);
   EXPECT_EQ(report["recoveries"].size(), recoveries);
   EXPECT_EQ(report["searches"], searches);
+  EXPECT_EQ(report["searches_along_observed"], along_observed);
 
   // Relocalization off: the tracker's fixes from the first frame on, and nothing else.
   const KidnappedRun tracker_only = runKidnapped(false);
