@@ -28,6 +28,16 @@ Matrix6d diagonalCovariance(double sigma_translation, double sigma_rotation) {
   return variances.asDiagonal();
 }
 
+// The floor added to every registered frame's covariance: translation, roll and pitch (about the
+// LiDAR's x and y axes), heading (about its up axis, z).
+Matrix6d floorCovariance(const LidarOdometryConfig& c) {
+  Vector6d sigma;
+  const double tilt = c.floor_sigma_rotation_deg * kDegree;
+  sigma << Eigen::Vector3d::Constant(c.floor_sigma_translation), tilt, tilt,
+      c.floor_sigma_yaw_deg * kDegree;
+  return sigma.cwiseAbs2().asDiagonal();
+}
+
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("odometry configuration: " + what);
 }
@@ -52,7 +62,8 @@ void validate(const LidarOdometryConfig& c) {
   require(c.plane_sigma_scale > 0.0, "plane_sigma_scale must be positive");
   require(c.prediction_sigma_translation > 0.0 && c.prediction_sigma_rotation_deg > 0.0,
           "the prediction sigmas must be positive");
-  require(c.floor_sigma_translation > 0.0 && c.floor_sigma_rotation_deg > 0.0,
+  require(c.floor_sigma_translation > 0.0 && c.floor_sigma_rotation_deg > 0.0 &&
+              c.floor_sigma_yaw_deg > 0.0,
           "the covariance floor must be positive");
   require(c.failed_sigma_translation > 0.0 && c.failed_sigma_rotation_deg > 0.0,
           "the failed-frame sigmas must be positive");
@@ -146,8 +157,7 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
     if (restarted) frame.flags |= kOdometryFailed;
     frame.covariance = restarted ? diagonalCovariance(config_.failed_sigma_translation,
                                                       config_.failed_sigma_rotation_deg * kDegree)
-                                 : diagonalCovariance(config_.floor_sigma_translation,
-                                                      config_.floor_sigma_rotation_deg * kDegree);
+                                 : floorCovariance(config_);
     frame.sigma = config_.initial_threshold;
     consecutive_failures_ = 0;
     const Pose3 seeded_motion = last_motion_;
@@ -302,8 +312,7 @@ LidarOdometry::Refined LidarOdometry::refine(const Pose3& registered,
   Matrix6d A = Matrix6d::Identity();
   A.topLeftCorner<3, 3>() = last_pose_.linear().transpose();
   out.covariance = A * pose_covariance * A.transpose();
-  out.covariance += diagonalCovariance(config_.floor_sigma_translation,
-                                       config_.floor_sigma_rotation_deg * kDegree);
+  out.covariance += floorCovariance(config_);
   out.covariance = 0.5 * (out.covariance + out.covariance.transpose());
   return out;
 }

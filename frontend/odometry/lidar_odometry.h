@@ -66,7 +66,8 @@ struct LidarOdometryConfig {
   // stands.
   double remap_information_ratio = 10.0;
   double floor_sigma_translation = 0.02;   // m
-  double floor_sigma_rotation_deg = 0.05;  // deg
+  double floor_sigma_rotation_deg = 0.05;  // deg, roll and pitch (about the LiDAR's x and y)
+  double floor_sigma_yaw_deg = 0.01;       // deg, heading (about its z, up): see configs/run.yaml
   double failed_sigma_translation = 1.0;   // m; a failed frame's prediction, and the most a
                                            // registered frame's direction gets
   double failed_sigma_rotation_deg = 5.0;  // deg

@@ -47,6 +47,7 @@ LidarOdometryConfig readOdometryConfig(ConfigSection s, const LidarOdometryConfi
       v.number("floor_sigma_translation", c.floor_sigma_translation, 1e-9, 100.0);
   c.floor_sigma_rotation_deg =
       v.number("floor_sigma_rotation_deg", c.floor_sigma_rotation_deg, 1e-9, 180.0);
+  c.floor_sigma_yaw_deg = v.number("floor_sigma_yaw_deg", c.floor_sigma_yaw_deg, 1e-9, 180.0);
   c.failed_sigma_translation =
       v.number("failed_sigma_translation", c.failed_sigma_translation, 1e-9, 1e6);
   c.failed_sigma_rotation_deg =

@@ -75,6 +75,25 @@ TEST(LidarOdometry, RecoversAKnownMotionOfARealScan) {
   EXPECT_LT(rotationErrorDeg(frame.motion, motion), 0.1);
 }
 
+TEST(LidarOdometry, TheHeadingFloorIsItsOwn) {
+  // The same two real scans with two heading floors: the registered frame's covariance differs
+  // by the floors' variances in the heading (about the LiDAR's z), and nowhere else.
+  const auto secondFrame = [](double floor_yaw_deg) {
+    LidarOdometryConfig config;
+    config.floor_sigma_rotation_deg = 0.05;
+    config.floor_sigma_yaw_deg = floor_yaw_deg;
+    LidarOdometry odometry(config);
+    odometry.registerFrame(realScans()[0], 0.0);
+    return odometry.registerFrame(realScans()[1], 0.1);
+  };
+  const OdometryFrame low = secondFrame(0.01), high = secondFrame(0.2);
+  ASSERT_EQ(low.flags, 0u) << low.reason;
+  ASSERT_TRUE(low.motion.isApprox(high.motion, 1e-12));
+  Matrix6d expected = Matrix6d::Zero();
+  expected(5, 5) = std::pow(0.2 * M_PI / 180.0, 2) - std::pow(0.01 * M_PI / 180.0, 2);
+  EXPECT_LT((high.covariance - low.covariance - expected).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(LidarOdometry, AThreePointScanIsAFailedFrameNotACrash) {
   LidarOdometry odometry;
   odometry.registerFrame(realScans()[0], 0.0);
@@ -182,6 +201,8 @@ TEST(OdometryConfig, TheShippedFileHoldsTheDefaultsAndEveryKey) {
   EXPECT_EQ(read.registration.max_iterations, defaults.registration.max_iterations);
   EXPECT_EQ(read.degenerate_ratio, defaults.degenerate_ratio);
   EXPECT_EQ(read.floor_sigma_translation, defaults.floor_sigma_translation);
+  EXPECT_EQ(read.floor_sigma_rotation_deg, defaults.floor_sigma_rotation_deg);
+  EXPECT_EQ(read.floor_sigma_yaw_deg, defaults.floor_sigma_yaw_deg);
   EXPECT_EQ(read.failed_sigma_rotation_deg, defaults.failed_sigma_rotation_deg);
 }
 
