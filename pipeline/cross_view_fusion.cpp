@@ -385,8 +385,9 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   out->online_covariance = smoother_.currentCovariance();
   if (out->search) {
     out->search->decision = update.absolute;
-    if (auto how =
-            lock_.afterSearch(update.absolute == GateDecision::kAccepted, out->online_covariance)) {
+    const bool confirmed = update.absolute == GateDecision::kAccepted &&
+                           lock_.confirms(out->search->found->pose, out->search->start);
+    if (auto how = lock_.afterSearch(confirmed, out->online_covariance)) {
       out->lock_events.push_back({LockEvent::Kind::kRecovered, std::move(*how)});
     }
   }

@@ -56,15 +56,23 @@ std::optional<std::string> LockMonitor::afterFix(bool accepted) {
   return lose(fmt::format("{} fixes in a row failed the gate", rejections_in_row_));
 }
 
-std::optional<std::string> LockMonitor::afterSearch(bool accepted,
+bool LockMonitor::confirms(const Pose2& found, const Pose2& predicted) const {
+  return (found.translation() - predicted.translation()).norm() <=
+             2.0 * config_.capture_sigma_xy_m &&
+         std::abs(wrapAngle(found.yaw - predicted.yaw)) <=
+             2.0 * config_.capture_sigma_yaw_deg * kDegree;
+}
+
+std::optional<std::string> LockMonitor::afterSearch(bool confirmed,
                                                     const Matrix6d& window_covariance) {
-  searches_in_row_ = accepted ? searches_in_row_ + 1 : 0;
+  searches_in_row_ = confirmed ? searches_in_row_ + 1 : 0;
   if (searches_in_row_ < config_.agree_searches || beyondCapture(window_covariance)) {
     return std::nullopt;
   }
-  const std::string how =
-      fmt::format("{} searches in a row passed the gate and the window is inside the capture range",
-                  searches_in_row_);
+  const std::string how = fmt::format(
+      "{} searches in a row passed the gate within the tracker's range of the prediction, and "
+      "the window is inside the capture range",
+      searches_in_row_);
   lost_ = false;
   rejections_in_row_ = searches_in_row_ = 0;
   return how;

@@ -41,10 +41,16 @@
 // "found" after 21 m, 36 m off). With one probe c06 and c06b were within 1.5 m from 305 m (their
 // first bend, at 300 m); c04 is straight and stays 15 m off along the road, honestly so (its
 // along-road sigma stays wide, and it stays lost). The probes are there for a wide model that is
-// good along the road. A search result alone is not trusted: lock is found again
-// once `agree_searches` searches in a row passed the window's gate, i.e. agreed through the
-// odometry with the searches before them, and the window's prediction is back inside the capture
-// range. The tracker's fixes then take over.
+// good along the road.
+//
+// A search result alone is not trusted: lock is found again once `agree_searches` searches in a
+// row confirmed the window's prediction, each passing the window's gate (agreeing through the
+// odometry with the searches before it) and landing within the tracker's trained range of the
+// prediction (2 capture sigmas: +-5 m, +-5 deg), and the window is back inside the capture
+// range. The tracker's fixes then take over. The gate alone passes anything while the window is
+// wide: on the kidnapped calibration drives, lock was "found" 11-39 m off after searches that each
+// moved the window 9-16 m (c04 and c06 with the searches of the previous design, c04 with 3
+// probes); within the tracker's range none of those would have counted.
 //
 // Not detected: a tracker that is off but whose fixes pass the gate because they echo an
 // equally-off prediction. Nothing online separates that from good tracking without a second,
@@ -91,10 +97,13 @@ class LockMonitor {
   std::optional<std::string> beforeFix(const Matrix6d& predicted_covariance);
   // After a tracker fix reached the gate: loses lock, and says why, once enough failed in a row.
   std::optional<std::string> afterFix(bool accepted);
+  // Whether a search's `found` pose confirms the window's `predicted` one: within the tracker's
+  // trained range of it (2 x capture_sigma_xy_m in x-y, 2 x capture_sigma_yaw_deg in yaw).
+  bool confirms(const Pose2& found, const Pose2& predicted) const;
   // After a search reached the gate while lost: finds lock again, and says how, once
-  // agree_searches in a row passed it and the window (`window_covariance`, after the search)
-  // is inside the capture range.
-  std::optional<std::string> afterSearch(bool accepted, const Matrix6d& window_covariance);
+  // agree_searches in a row passed it and confirmed the prediction (`confirmed`), and the window
+  // (`window_covariance`, after the search) is inside the capture range.
+  std::optional<std::string> afterSearch(bool confirmed, const Matrix6d& window_covariance);
 
  private:
   std::optional<std::string> lose(std::optional<std::string> reason);

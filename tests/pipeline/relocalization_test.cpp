@@ -82,6 +82,18 @@ TEST(LockMonitor, FoundAgainAfterEnoughSearchesInARowInsideTheCaptureRange) {
   EXPECT_FALSE(fresh.lost());
 }
 
+TEST(LockMonitor, ASearchConfirmsThePredictionWithinTheTrackersRange) {
+  RelocalizationConfig config;
+  config.capture_sigma_xy_m = 2.5;     // the tracker is trained within +-5 m ...
+  config.capture_sigma_yaw_deg = 2.5;  // ... and +-5 deg
+  const LockMonitor lock(config);
+  const Pose2 predicted{10.0, 20.0, 0.5};
+  EXPECT_TRUE(lock.confirms({13.0, 24.0, 0.5 + 4.9 * kDegree}, predicted));
+  EXPECT_FALSE(lock.confirms({13.0, 24.1, 0.5}, predicted));  // 5.08 m away
+  EXPECT_FALSE(lock.confirms({10.0, 20.0, 0.5 - 5.1 * kDegree}, predicted));
+  EXPECT_TRUE(lock.confirms({10.0, 20.0, 0.5 + 2 * M_PI}, predicted));  // yaw wraps
+}
+
 TEST(SearchCovariance, IsNarrowAcrossTheHeadingAndWideAlongIt) {
   RelocalizationConfig config;
   config.search_sigma_cross_m = 2.0;
