@@ -70,8 +70,9 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
                                 # prediction's along-road position: it says nothing along it)
   search_sigma_yaw_deg: 4.0     # deg; ... and heading
   agree_searches: 3             # searches in a row that must pass the window's gate (agree through
-                                # the odometry with those before), with the window back in the
-                                # capture range, before the tracker's fixes take over again
+                                # the odometry with those before) and land within the tracker's
+                                # range (2 capture sigmas) of the prediction, with the window back
+                                # in the capture range, before the tracker's fixes take over again
 
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
   window_size: 40               # keyframes optimized together; older ones are marginalized

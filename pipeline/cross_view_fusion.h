@@ -25,10 +25,11 @@
 //
 // Relocalization (pipeline/relocalization.h): when the prediction is beyond the tracker's
 // capture range or its fixes keep failing the gate, the tracker's fixes stop; the wide
-// single-frame model searches every search_interval_m from several starts along the road, each
-// search a wide fix in the window (along the road only where its probes agreed), until the
-// searches pass the window's gate (agree through the odometry) and the window is back inside
-// the capture range. Every loss and recovery is a LockEvent of its frame.
+// single-frame model searches every search_interval_m from one or more starts along the road,
+// each search a wide fix in the window (along the road only where its probes agreed), until the
+// searches pass the window's gate (agree through the odometry) within the tracker's range of the
+// prediction and the window is back inside the capture range. Every loss and recovery is a
+// LockEvent of its frame.
 //
 // Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
 // constant-velocity prediction with failed_sigma_*), a missing image, a tile outside the map or

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "pidloc/frontend/pidloc/localization_metrics.h"  // median
+
 namespace pidloc {
 namespace {
 constexpr double kDegree = M_PI / 180.0;
@@ -99,14 +101,6 @@ std::vector<Pose2> probeStarts(const RelocalizationConfig& c, const Pose2& predi
   return starts;
 }
 
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-}  // namespace
-
 SearchFix combineProbes(const RelocalizationConfig& c, const Pose2& prediction,
                         const std::vector<Pose2>& outputs) {
   if (outputs.empty()) throw std::invalid_argument("combineProbes: no probe output");
@@ -121,16 +115,15 @@ SearchFix combineProbes(const RelocalizationConfig& c, const Pose2& prediction,
     yaw.push_back(wrapAngle(o.yaw - prediction.yaw));
   }
   SearchFix fix;
-  std::vector<double> sorted = a;
-  std::sort(sorted.begin(), sorted.end());
-  fix.along_spread_m = sorted.back() - sorted.front();
+  std::sort(a.begin(), a.end());
+  fix.along_spread_m = a.back() - a.front();
   // The largest run of outputs within agree_along_m of each other along the road; of equal runs,
   // the first (the one farthest behind).
   double cluster_along = 0.0;
-  for (std::size_t i = 0; i < sorted.size(); ++i) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
     std::size_t j = i;
     double sum = 0.0;
-    while (j < sorted.size() && sorted[j] - sorted[i] <= c.agree_along_m) sum += sorted[j++];
+    while (j < a.size() && a[j] - a[i] <= c.agree_along_m) sum += a[j++];
     if (int(j - i) > fix.agreeing) {
       fix.agreeing = int(j - i);
       cluster_along = sum / double(j - i);

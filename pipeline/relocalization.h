@@ -81,7 +81,7 @@ struct RelocalizationConfig {
   double search_sigma_along_m = 4.0;   // ... along it when the probes agreed there,
   double search_sigma_along_unobserved_m = 1000.0;  // ... when they did not,
   double search_sigma_yaw_deg = 4.0;                // ... and in yaw
-  int agree_searches = 3;  // searches in a row that must pass the window's gate
+  int agree_searches = 3;  // searches in a row that must pass the gate and confirm the prediction
 };
 
 // Whether the tracker has lock: the state, the streaks that change it, and the reasons.
@@ -111,7 +111,7 @@ class LockMonitor {
   RelocalizationConfig config_;
   bool lost_ = false;
   int rejections_in_row_ = 0;  // tracker fixes, while locked
-  int searches_in_row_ = 0;    // searches that passed the gate, while lost
+  int searches_in_row_ = 0;    // searches that passed the gate and confirmed, while lost
 };
 
 // A search's (x, y, yaw) covariance in the map frame at heading `yaw`; `along_observed` picks
