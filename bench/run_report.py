@@ -127,15 +127,17 @@ def searches_table(runs):
     """What the wide model's searches did while lost: a search is useful only if it lands closer
     to the truth than it started, and the window takes it only if it passes the gate. Across the
     true heading is where the wide model is good; along it a search counts only where its probes
-    agreed (relocalization.h)."""
+    agreed (relocalization.h). A search taken for a look-alike is not given to the window; the
+    table says how many of those really were more than 4 m off across the road."""
     print("\n| searches of | searches | accepted | start error (median) | found error (median) | "
           "across the road: start → found (median) | closer than their start | "
-          "accepted but farther off than their start | placed along the road (closer there) |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+          "accepted but farther off than their start | placed along the road (closer there) | "
+          "look-alikes (> 4 m off across) |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for run in runs:
         rows = [r for r in csv.DictReader(open(f"{run}/searches.csv")) if r["found_error_m"]]
         if not rows:
-            print(f"| {name(run)} | 0 | | | | | | | |")
+            print(f"| {name(run)} | 0 | | | | | | | | |")
             continue
         start = [float(r["start_error_m"]) for r in rows]
         found = [float(r["found_error_m"]) for r in rows]
@@ -147,11 +149,14 @@ def searches_table(runs):
         placed = [r for r in rows if r["along_observed"] == "1"]
         placed_closer = sum(abs(float(r["found_along_error_m"])) < abs(float(r["start_along_error_m"]))
                             for r in placed)
+        lookalikes = [b for r, (_, b) in zip(rows, across)
+                      if r["decision"] == "rejected_as_lookalike"]
         print(f"| {name(run)} | {len(rows)} | {sum(accepted)} | {statistics.median(start):.1f} m | "
               f"{statistics.median(found):.1f} m | "
               f"{statistics.median(a for a, _ in across):.1f} → "
               f"{statistics.median(b for _, b in across):.1f} m | {closer / len(rows):.2f} | "
-              f"{worse / len(rows):.2f} | {len(placed)} ({placed_closer}) |")
+              f"{worse / len(rows):.2f} | {len(placed)} ({placed_closer}) | "
+              f"{len(lookalikes)} ({sum(b > 4.0 for b in lookalikes)}) |")
 
 
 def gap_table(run, start, length):

@@ -69,6 +69,12 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
   search_sigma_along_unobserved_m: 1000.0  # m; ... where they did not (the fix then keeps the
                                 # prediction's along-road position: it says nothing along it)
   search_sigma_yaw_deg: 4.0     # deg; ... and heading
+  lookalike_core_sigma_m: 0.96  # m; a search's error across the road is N(0, this^2) ...
+  lookalike_sigma_m: 9.85       # m; ... or, on a look-alike place, N(0, this^2) ...
+  lookalike_weight: 0.17        # ... with this probability (0: no test). A search that the
+                                # look-alike explains better, given the window's own doubt, is
+                                # not fed (relocalization.h); bench/search_error_model.py fits
+                                # the three on calibration runs' searches.csv
   agree_searches: 3             # searches in a row that must pass the window's gate (agree through
                                 # the odometry with those before) and land within the tracker's
                                 # range (2 capture sigmas) of the prediction, with the window back

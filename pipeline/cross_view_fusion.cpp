@@ -305,6 +305,13 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
     if (lock_.lost()) {
       out->search = search(next_, odometry.scan, predicted, &gap, &warning);
       if (out->search->found) {
+        const Matrix6d predicted_covariance =
+            next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
+        out->search->lookalike_log_odds =
+            lookalikeLogOdds(config_.relocalization, out->search->start,
+                             predicted_covariance.topLeftCorner<2, 2>(), out->search->found->pose);
+      }
+      if (out->search->found && !out->search->lookalike()) {
         // The search enters the window as a wide fix: the searches, the start prior and the
         // odometry together are the estimate the next search starts from.
         due.absolute =

@@ -37,6 +37,7 @@
 // in the frame's `gap` and `warning`.
 
 #include <future>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -75,7 +76,11 @@ struct SearchAttempt {
   Pose2 start;
   std::vector<SearchProbe> probes;
   std::optional<SearchFix> found;  // the completed probes' consensus; none when no probe completed
-  GateDecision decision = GateDecision::kNone;  // of `found` as a wide fix
+  // Log odds that `found` is a look-alike (relocalization.h); > 0: it was not given to the window.
+  double lookalike_log_odds = -std::numeric_limits<double>::infinity();
+  GateDecision decision = GateDecision::kNone;  // of `found` as a wide fix, when it was given
+
+  bool lookalike() const { return found && lookalike_log_odds > 0.0; }
 };
 
 struct LockEvent {

@@ -94,6 +94,10 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   q.search_sigma_along_unobserved_m =
       r.number("search_sigma_along_unobserved_m", q.search_sigma_along_unobserved_m, 1e-3, 1e6);
   q.search_sigma_yaw_deg = r.number("search_sigma_yaw_deg", q.search_sigma_yaw_deg, 1e-3, 180.0);
+  q.lookalike_core_sigma_m =
+      r.number("lookalike_core_sigma_m", q.lookalike_core_sigma_m, 1e-3, 1e4);
+  q.lookalike_sigma_m = r.number("lookalike_sigma_m", q.lookalike_sigma_m, 1e-3, 1e4);
+  q.lookalike_weight = r.number("lookalike_weight", q.lookalike_weight, 0.0, 0.999);
   q.agree_searches = int(r.integer("agree_searches", q.agree_searches, 1, 100));
   return c;
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "pidloc/frontend/pidloc/localization_metrics.h"  // median
@@ -88,6 +89,19 @@ Eigen::Matrix3d searchCovariance(const RelocalizationConfig& c, double yaw, bool
       R * Eigen::Vector2d(along, c.search_sigma_cross_m).cwiseAbs2().asDiagonal() * R.transpose();
   covariance(2, 2) = std::pow(c.search_sigma_yaw_deg * kDegree, 2);
   return covariance;
+}
+
+double lookalikeLogOdds(const RelocalizationConfig& c, const Pose2& prediction,
+                        const Eigen::Matrix2d& predicted_xy_covariance, const Pose2& found) {
+  if (c.lookalike_weight <= 0.0) return -std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d across(-std::sin(prediction.yaw), std::cos(prediction.yaw));
+  const double nu = across.dot(found.translation() - prediction.translation());
+  const double p = std::max(0.0, across.dot(predicted_xy_covariance * across));
+  // log N(nu; 0, s) up to the constant both components share.
+  const auto logNormal = [nu](double s) { return -0.5 * (nu * nu / s + std::log(s)); };
+  const double w = c.lookalike_weight;
+  return std::log(w) + logNormal(p + c.lookalike_sigma_m * c.lookalike_sigma_m) -
+         std::log(1.0 - w) - logNormal(p + c.lookalike_core_sigma_m * c.lookalike_core_sigma_m);
 }
 
 std::vector<Pose2> probeStarts(const RelocalizationConfig& c, const Pose2& prediction) {

@@ -43,6 +43,37 @@
 // along-road sigma stays wide, and it stays lost). The probes are there for a wide model that is
 // good along the road.
 //
+// Look-alikes. A search's error across the road is mostly small, but now and then the wide
+// model ends on a look-alike place metres away, and such searches come in runs (held-out k09
+// after a 1.2 km map gap: four in a row 11-13 m across the road, from a window 0.5 m off; the
+// calibration drive c06 from a start 0.5 m off: six in a row 11 m off). As fixes they pass the
+// gate while the window is wide, and they drag a window that was right (k09: 10 m, where the
+// good searches after them then failed the gate). So before a search enters the window it is
+// tested against a two-component model of its across-road error: a core N(0, sigma_c^2) with
+// probability 1 - w, a look-alike N(0, sigma_l^2) with probability w. With the window's
+// predicted across-road variance p (the prediction's x-y covariance on the axis across its
+// heading) and the search's across-road offset from the prediction nu, the innovation is
+// N(0, p + sigma^2) under either component, and the search is a look-alike when that component
+// explains nu better:
+//     w N(nu; 0, p + sigma_l^2) > (1 - w) N(nu; 0, p + sigma_c^2).
+// The test weighs the offset against the window's own doubt: 11 m from a window that is 2.8 m
+// sure is a look-alike, 15 m from one that is 20 m unsure (a kidnapped start) or 16 m at a bend
+// from one that is 6.5 m unsure along the old road is not. A look-alike is not given to the
+// window (searches.csv says so) and counts as a search that did not confirm. The window, left
+// alone, grows its own doubt with the odometry, so a window that is wrong and sure of itself is
+// not locked out for good. bench/search_error_model.py fits sigma_c, sigma_l and w
+// (lookalike_*) by expectation-maximization on calibration runs' searches.csv; on the kidnapped
+// calibration drives c06, c06b and c04 (114 searches) it gave 0.96 m, 9.85 m and 0.17.
+// Measured on the calibration drives from a start 0.5 m off but 3 m / 1 deg unsure (lost from
+// the start, as after a long gap): c06 fused 6.26 -> 0.50 m (odometry 0.51), c06b 1.39 ->
+// 2.13 m, c04 unchanged; kidnapped, every look-alike set aside was more than 4 m off across
+// the road (6 of 6). Its weakness: it trusts the window's doubt. A window made sure of itself by
+// a few searches (they are correlated, and each is a 2 m fix) but still wrong takes the good
+// searches that would correct it for look-alikes until the odometry widens it again (held-out
+// k10 kidnapped: 8 good searches set aside, within 1.5 m after 609 m instead of 198 m).
+// Inflating the searches' sigmas by their correlation time (about 12 searches) was tried on
+// the calibration drives and not adopted: kidnapped c06 never recovered (77 set aside).
+//
 // A search result alone is not trusted: lock is found again once `agree_searches` searches in a
 // row confirmed the window's prediction, each passing the window's gate (agreeing through the
 // odometry with the searches before it) and landing within the tracker's trained range of the
@@ -81,6 +112,9 @@ struct RelocalizationConfig {
   double search_sigma_along_m = 4.0;   // ... along it when the probes agreed there,
   double search_sigma_along_unobserved_m = 1000.0;  // ... when they did not,
   double search_sigma_yaw_deg = 4.0;                // ... and in yaw
+  double lookalike_core_sigma_m = 0.96;  // a search's across-road error: the core's 1 sigma,
+  double lookalike_sigma_m = 9.85;       // ... a look-alike's,
+  double lookalike_weight = 0.17;        // ... and how often it is one; 0: no test
   int agree_searches = 3;  // searches in a row that must pass the gate and confirm the prediction
 };
 
@@ -118,6 +152,11 @@ class LockMonitor {
 // search_sigma_along_m over search_sigma_along_unobserved_m.
 Eigen::Matrix3d searchCovariance(const RelocalizationConfig& config, double yaw,
                                  bool along_observed);
+
+// The log odds that a search `found` from `prediction` is a look-alike (see above), given the
+// prediction's x-y covariance; > 0: it is. -infinity when lookalike_weight is 0.
+double lookalikeLogOdds(const RelocalizationConfig& config, const Pose2& prediction,
+                        const Eigen::Matrix2d& predicted_xy_covariance, const Pose2& found);
 
 // Where a search's probes start: `probes` poses probe_spacing_m apart along `prediction`'s
 // heading, centred on it, each with its heading.

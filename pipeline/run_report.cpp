@@ -264,7 +264,8 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                                     const RelocalizationConfig& config) {
   const std::vector<double> distance = eval::travelledDistances(truth);
   nlohmann::json losses = nlohmann::json::array(), recoveries = nlohmann::json::array();
-  std::size_t searches = 0, searches_along = 0, searches_since_loss = 0, frames_lost = 0;
+  std::size_t searches = 0, searches_along = 0, searches_lookalike = 0, searches_since_loss = 0,
+              frames_lost = 0;
   double lost_at_m = 0.0;
   // A search counts when it found something (else it gave the window nothing).
   const auto complete = [&](const FusionFrame& f) { return f.search && f.search->found; };
@@ -274,6 +275,7 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
       ++searches;
       ++searches_since_loss;
       searches_along += f.search->found->along_observed;
+      searches_lookalike += f.search->lookalike();
     }
     frames_lost += f.lost;
     const double error =
@@ -297,6 +299,7 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
   return {{"enabled", config.enabled},
           {"searches", searches},
           {"searches_along_observed", searches_along},
+          {"searches_lookalike", searches_lookalike},
           {"frames_lost", frames_lost},
           {"losses", losses},
           {"recoveries", recoveries}};
@@ -422,7 +425,7 @@ std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vecto
       "agreeing,along_spread_m";
   for (int p = 1; p <= probes; ++p)
     csv += fmt::format(",probe{0}_x,probe{0}_y,probe{0}_yaw_deg", p);
-  csv += ",decision,gap";
+  csv += ",lookalike_log_odds,decision,gap";
   if (truth) {
     csv +=
         ",start_error_m,start_yaw_error_deg,found_error_m,found_yaw_error_deg,"
@@ -446,7 +449,11 @@ std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vecto
       const bool complete = p < int(s.probes.size()) && int(s.probes[p].passes.size()) == passes;
       csv += complete ? pose(s.probes[p].passes.back()) : std::string(",,,");
     }
-    csv += fmt::format(",{},{}", decisionName(s.decision), gapName(f.gap));
+    csv += s.found && std::isfinite(s.lookalike_log_odds)
+               ? fmt::format(",{:.2f}", s.lookalike_log_odds)
+               : std::string(",");
+    csv += fmt::format(",{},{}", s.lookalike() ? "rejected_as_lookalike" : decisionName(s.decision),
+                       gapName(f.gap));
     if (truth && f.index < truth->size()) {
       const Pose2 t = toPose2((*truth)[f.index]);
       auto errors = [&](const Pose2& p) {

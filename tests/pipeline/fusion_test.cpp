@@ -99,6 +99,9 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(r.search_sigma_along_m, d.search_sigma_along_m);
   EXPECT_EQ(r.search_sigma_along_unobserved_m, d.search_sigma_along_unobserved_m);
   EXPECT_EQ(r.search_sigma_yaw_deg, d.search_sigma_yaw_deg);
+  EXPECT_EQ(r.lookalike_core_sigma_m, d.lookalike_core_sigma_m);
+  EXPECT_EQ(r.lookalike_sigma_m, d.lookalike_sigma_m);
+  EXPECT_EQ(r.lookalike_weight, d.lookalike_weight);
   EXPECT_EQ(r.agree_searches, d.agree_searches);
 }
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "pidloc/frontend/io/geodesy.h"
 #include "pidloc/pipeline/cross_view_fusion.h"
 #include "pidloc/pipeline/run_report.h"
@@ -113,6 +115,34 @@ TEST(SearchCovariance, IsNarrowAcrossTheHeadingAndWideAlongIt) {
   const Eigen::Matrix3d unobserved = searchCovariance(config, M_PI / 4, false);
   EXPECT_NEAR(along.dot(unobserved.topLeftCorner<2, 2>() * along), 500.0 * 500.0, 1e-6);
   EXPECT_NEAR(across.dot(unobserved.topLeftCorner<2, 2>() * across), 4.0, 1e-9);
+}
+
+// The look-alike test weighs a search's offset across the road against the window's own doubt
+// there (the cases of relocalization.h, with the shipped mixture).
+TEST(Lookalike, WeighsTheOffsetAcrossTheRoadAgainstTheWindowsDoubt) {
+  const RelocalizationConfig config;          // 0.96 m core, 9.85 m look-alike, weight 0.17
+  const Pose2 north{100.0, 200.0, M_PI / 2};  // heading north: across the road is x
+  const auto odds = [&](double across, double along, double sigma_x, double sigma_y) {
+    const Eigen::Matrix2d p = Eigen::Vector2d(sigma_x * sigma_x, sigma_y * sigma_y).asDiagonal();
+    return lookalikeLogOdds(config, north, p, {north.x - across, north.y + along, north.yaw});
+  };
+  EXPECT_GT(odds(11.0, 0.0, 2.8, 1.5), 0.0);    // 11 m from a window 2.8 m sure across
+  EXPECT_LT(odds(0.8, 0.0, 2.8, 1.5), 0.0);     // a good search from the same window
+  EXPECT_LT(odds(15.0, 0.0, 20.0, 20.0), 0.0);  // a kidnapped start, 20 m unsure
+  EXPECT_LT(odds(14.0, 0.0, 6.5, 1.0), 0.0);    // at a bend, 6.5 m unsure across the new road
+  EXPECT_LT(odds(0.5, 25.0, 2.8, 1.5), 0.0);    // along the road the search says nothing
+  // The same offset is less of a look-alike the wider the window.
+  EXPECT_GT(odds(8.0, 0.0, 1.0, 1.0), odds(8.0, 0.0, 4.0, 1.0));
+  // Rotating the window's covariance with the heading: across is y when heading east.
+  const Pose2 east{0.0, 0.0, 0.0};
+  const Eigen::Matrix2d p = Eigen::Vector2d(400.0, 2.8 * 2.8).asDiagonal();
+  EXPECT_GT(lookalikeLogOdds(config, east, p, {0.0, 11.0, 0.0}), 0.0);
+  EXPECT_LT(lookalikeLogOdds(config, east, p, {11.0, 0.0, 0.0}), 0.0);
+  RelocalizationConfig off = config;
+  off.lookalike_weight = 0.0;
+  EXPECT_EQ(
+      lookalikeLogOdds(off, north, Eigen::Matrix2d::Identity(), {north.x - 50.0, north.y, 0.0}),
+      -std::numeric_limits<double>::infinity());
 }
 
 TEST(ProbeStarts, AreSpreadAlongTheHeadingAroundThePrediction) {
