@@ -225,9 +225,13 @@ void runRun(const RunOptions& options) {
     writeFileAtomically(staging / "metrics.json", metrics.dump(2) + "\n");
     writeG2o(fusion.smoother().window().driveGraph(), (staging / "graph.g2o").string());
 
-    std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, losses, recoveries;
+    std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, lookalikes, losses,
+        recoveries;
     for (const FusionFrame& f : results) {
-      if (f.search && f.search->found) searches.push_back(f.search->found->pose.translation());
+      if (f.search && f.search->found) {
+        (f.search->lookalike() ? lookalikes : searches)
+            .push_back(f.search->found->pose.translation());
+      }
       for (const LockEvent& event : f.lock_events) {
         (event.kind == LockEvent::Kind::kLost ? losses : recoveries)
             .push_back(f.online_pose.translation().head<2>());
@@ -244,6 +248,7 @@ void runRun(const RunOptions& options) {
         {{"PIDLoc fix, accepted", accepted_fixes, cv::Scalar(0, 255, 255)},
          {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)},
          {"relocalization search", searches, cv::Scalar(255, 255, 255)},
+         {"search set aside (look-alike)", lookalikes, cv::Scalar(0, 140, 255)},
          {"lock lost", losses, cv::Scalar(0, 0, 255)},
          {"relocalized", recoveries, cv::Scalar(0, 160, 0)}},
         sequence->path().filename().string());
