@@ -293,9 +293,10 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
   if (next_ == 0 || distance_since_fix_ >= interval) {
     distance_since_fix_ = 0.0;
     const auto started = std::chrono::steady_clock::now();
+    // Whether the prediction is beyond the tracker's range, and how far from it a search may land.
+    const Matrix6d predicted_covariance =
+        next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
     if (wide_ && !lock_.lost()) {
-      const Matrix6d predicted_covariance =
-          next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
       if (auto why = lock_.beforeFix(predicted_covariance)) {
         out->lock_events.push_back({LockEvent::Kind::kLost, std::move(*why)});
       }
@@ -305,8 +306,6 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
     if (lock_.lost()) {
       out->search = search(next_, odometry.scan, predicted, &gap, &warning);
       if (out->search->found) {
-        const Matrix6d predicted_covariance =
-            next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
         out->search->lookalike_log_odds =
             lookalikeLogOdds(config_.relocalization, out->search->start,
                              predicted_covariance.topLeftCorner<2, 2>(), out->search->found->pose);

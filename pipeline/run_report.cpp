@@ -449,9 +449,8 @@ std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vecto
       const bool complete = p < int(s.probes.size()) && int(s.probes[p].passes.size()) == passes;
       csv += complete ? pose(s.probes[p].passes.back()) : std::string(",,,");
     }
-    csv += s.found && std::isfinite(s.lookalike_log_odds)
-               ? fmt::format(",{:.2f}", s.lookalike_log_odds)
-               : std::string(",");
+    csv += std::isfinite(s.lookalike_log_odds) ? fmt::format(",{:.2f}", s.lookalike_log_odds)
+                                               : std::string(",");
     csv += fmt::format(",{},{}", s.lookalike() ? "rejected_as_lookalike" : decisionName(s.decision),
                        gapName(f.gap));
     if (truth && f.index < truth->size()) {
