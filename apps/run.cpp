@@ -216,12 +216,17 @@ void runRun(const RunOptions& options) {
         {"relocalization", relocalizationToJson(results, truth, config.relocalization)},
         {"gaps", gapsToJson(results)},
         {"gravity", gravityToJson(results, &truth)},
+        {"odometry_check", odometryCheckToJson(results, &truth)},
         {"height", heightToJson(results, &truth, config.elevation.body_height_m)},
         {"timings", timingsToJson(results, wall)},
         {"initial_fix",
          {{"error_x_m", config.initial_fix.error_x_m},
           {"error_y_m", config.initial_fix.error_y_m},
-          {"error_yaw_deg", config.initial_fix.error_yaw_deg}}}};
+          {"error_yaw_deg", config.initial_fix.error_yaw_deg}}},
+        {"odometry_fault",
+         {{"first_frame", config.odometry_fault.first_frame},
+          {"frames", config.odometry_fault.frames},
+          {"along_m", config.odometry_fault.along_m}}}};
     writeFileAtomically(staging / "metrics.json", metrics.dump(2) + "\n");
     writeG2o(fusion.smoother().window().driveGraph(), (staging / "graph.g2o").string());
 

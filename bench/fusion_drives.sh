@@ -14,6 +14,11 @@
 #   held out     k07, k10, k09, k09b, k10b, k02 (KITTI 02, all 4661 frames): trajectories 02, 07,
 #                09 and 10, which neither the networks nor the fusion's parameters ever saw,
 #                with seeds no training or tuning used.
+#   held out, second set (2026-12-17): h07, h10, h09, h09b, h10b, h02 (KITTI 02, all 4661
+#                frames): the same four trajectories from other starts and headings, seeds
+#                701-706. The first set had prompted two design choices (the confirm rule, the
+#                look-alike test); this one had been seen by nothing when the README's table was
+#                made of it.
 #
 # A finished drive is kept, so an interrupted run continues. About 4 minutes per 1,000 frames
 # on 2 cores.
@@ -41,7 +46,13 @@ k10 10 403 0 -60 1201
 k09 09 402 0 120 1591
 k09b 09 405 500 -150 1000
 k10b 10 406 100 90 1100
-k02 02 404 0 0 4661"
+k02 02 404 0 0 4661
+h07 07 701 0 60 1101
+h10 10 702 0 150 1201
+h09 09 703 100 45 1400
+h09b 09 704 300 -100 1200
+h10b 10 706 200 -150 1000
+h02 02 705 0 -135 4661"
 
 while read -r name seq seed start heading frames; do
   if [ $# -gt 0 ] && [[ " $* " != *" $name "* ]]; then continue; fi

@@ -3,7 +3,7 @@
 
   run_report.py override CONFIG OUT section.key=value ...   a copy of CONFIG with keys replaced
   run_report.py tables --drives RUN... [--kidnapped RUN...] [--gap RUN START_M LENGTH_M]
-                       [--rate RUN...]
+                       [--burst RUN...] [--rate RUN...]
 
 The kidnapped and gap runs also get a table of their relocalization searches (searches.csv).
 
@@ -175,6 +175,38 @@ def gap_table(run, start, length):
           f"{len(r['losses'])} / {len(r['recoveries'])} |")
 
 
+def burst_table(runs):
+    """Runs with an odometry fault injected (metrics.json's odometry_fault): how far the burst
+    moved the odometry, how far the online estimate went, and how soon it was back."""
+    print("\n| odometry burst | frames, per frame | online before (median 100 m) | "
+          "odometry error across it | online at its end | online worst after | "
+          "online < 1.5 m (for 50 m) after its end | "
+          "fixes after it: accepted / gated out (100 m) | losses / recoveries |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | :---: |")
+    for run in runs:
+        m = json.load(open(f"{run}/metrics.json"))
+        fault = m["odometry_fault"]
+        first, last = fault["first_frame"], fault["first_frame"] + fault["frames"] - 1
+        err, s = errors(run, "online")
+        odo, _ = errors(run, "odometry")
+        if last >= len(err):
+            print(f"| {name(run)} | not reached ({len(err)} frames) | | | | | | | |")
+            continue
+        start, end = s[first], s[last]
+        before = [e for e, d in zip(err, s) if start - 100.0 <= d < start]
+        after = err[last:]
+        fixes = [r for r in csv.DictReader(open(f"{run}/fixes.csv"))
+                 if last < int(r["frame"]) and s[int(r["frame"])] < end + 100.0]
+        decided = lambda d: sum(r["decision"] == d for r in fixes)
+        r = m["relocalization"]
+        print(f"| {name(run)}: frame {first} | {fault['frames']} × {fault['along_m']:.1f} m | "
+              f"{statistics.median(before):.2f} m | {odo[first - 1]:.2f} → {odo[last]:.2f} m | "
+              f"{err[last]:.2f} m | {max(after):.2f} m | "
+              f"{distance(first_within(err, s, 1.5, end))} | "
+              f"{decided('accepted')} / {decided('rejected_by_gate')} | "
+              f"{len(r['losses'])} / {len(r['recoveries'])} |")
+
+
 def rate_table(runs):
     print("\n| rate run | frames/s | PIDLoc per fix (median) | longest PIDLoc stall |")
     print("| --- | ---: | ---: | ---: |")
@@ -208,6 +240,7 @@ def main():
     p.add_argument("--drives", nargs="+", required=True)
     p.add_argument("--kidnapped", nargs="*", default=[])
     p.add_argument("--gap", nargs=3)
+    p.add_argument("--burst", nargs="*", default=[])
     p.add_argument("--rate", nargs="*", default=[])
     a = p.parse_args()
     drives_table(a.drives)
@@ -217,6 +250,8 @@ def main():
         gap_table(a.gap[0], float(a.gap[1]), float(a.gap[2]))
     if a.kidnapped or a.gap:
         searches_table(a.kidnapped + ([a.gap[0]] if a.gap else []))
+    if a.burst:
+        burst_table(a.burst)
     if a.rate:
         rate_table(a.rate)
 

@@ -9,6 +9,10 @@
 #  - the last drive with the satellite map blanked over GAP_LENGTH metres from GAP_START
 #    (bench/blank_map_stretch): the error before, at the end of the gap and how far after it
 #    the error is back below 1.5 m;
+#  - the last drive again with an odometry burst injected (odometry_fault in configs/run.yaml):
+#    BURST_FRAMES frames from BURST_FRAME, each BURST_ALONG metres too long (one run per value),
+#    as KITTI 02's odometry over-tracked at frames 929-935: how far the online estimate went and
+#    how far after the burst it is back below 1.5 m;
 #  - per run, the longest PIDLoc stall (the relocalization searches included).
 # Each drive's one-line summary (gravity, height, fixes, timings) comes first.
 #
@@ -16,6 +20,8 @@
 #   MODEL=... (default: the shipped tracker)  CONFIG=... (default: configs/run.yaml)
 #   KIDNAPPED=3 (drives run from a kidnapped start; 0 skips)
 #   GAP_START=300 GAP_LENGTH=1200 (metres along the last drive; GAP_LENGTH=0 skips the gap run)
+#   BURST_FRAME=929 BURST_FRAMES=7 BURST_ALONG="0.3 1.5" (metres per frame; "" skips the bursts)
+#   BURST_MAX_FRAMES=0 (stop the burst runs after this many frames; 0: the whole drive)
 #   RATE_FRAMES=0: also time the first drive's first RATE_FRAMES frames with PIDLoc at every
 #   keyframe (localization.interval_m = smoother.keyframe_distance_m = 1 m), on 1 and on 2
 #   LibTorch threads   OUT=... (kept runs)
@@ -109,9 +115,23 @@ if [ "$gap_length" != 0 ]; then
   gap_args=(--gap "$out/$name" "$gap_start" "$gap_length")
 fi
 
+burst_runs=()
+burst_max=()
+[ "${BURST_MAX_FRAMES:-0}" != 0 ] && burst_max=(--max-frames "$BURST_MAX_FRAMES")
+for along in ${BURST_ALONG-0.3 1.5}; do
+  drive=${!#}
+  name=$(drive_name "$drive")_burst_$along
+  python3 "$tables" override "$config" "$out/$name.yaml" \
+    odometry_fault.first_frame="${BURST_FRAME:-929}" odometry_fault.frames="${BURST_FRAMES:-7}" \
+    odometry_fault.along_m="$along"
+  echo "== $drive with its odometry ${BURST_FRAMES:-7} x $along m too long from frame ${BURST_FRAME:-929}"
+  run_drive "$name" "$out/$name.yaml" "$drive" "${burst_max[@]}"
+  burst_runs+=("$out/$name")
+done
+
 echo
 python3 "$tables" tables --drives "${runs[@]}" --kidnapped "${kidnapped_runs[@]}" "${gap_args[@]}" \
-  --rate "${runs[@]}" "${kidnapped_runs[@]}" ${gap_args[1]:+"${gap_args[1]}"}
+  --burst "${burst_runs[@]}" --rate "${runs[@]}" "${kidnapped_runs[@]}" ${gap_args[1]:+"${gap_args[1]}"}
 
 rate_frames=${RATE_FRAMES:-0}
 if [ "$rate_frames" != 0 ]; then

@@ -33,6 +33,19 @@ initial_fix:                    # the one coarse fix at the start (no GNSS after
   sigma_roll_pitch_deg: 0.5     # deg, tilt (from an INS or the car being level)
   use_velocity: true            # also take the start's velocity (first OXTS packet) to seed odometry
 
+odometry_check:                 # each frame's odometry against the accelerometers (pipeline/odometry_check.h)
+  enabled: true                 # a frame whose velocity the accelerometers contradict takes theirs
+  acceleration_sigma: 0.5       # m/s^2, 1 sigma of the accelerometers' acceleration per axis
+  gate_confidence: 0.9999       # chi-square(3) probability that a consistent frame passes
+  initial_velocity_sigma: 0.1   # m/s, of the start fix's velocity (initial_fix.use_velocity)
+  max_rejections_in_row: 10     # then the filter, not the odometry, is taken to be wrong: it restarts
+
+odometry_fault:                 # a fault injected on purpose (bench/run_report.sh's burst); off by default
+  first_frame: 0                # first frame whose odometry motion is made too long
+  frames: 0                     # how many frames in a row (0 = no fault)
+  along_m: 0.0                  # m added forward to each of their motions, covariance unchanged
+                                # (KITTI 02's odometry over-tracked ~0.3 m per frame at 929-935)
+
 gravity:                        # roll and pitch from the accelerometers (pipeline/gravity_estimator.h)
   enabled: true                 # a GravityFactor every window_s; needs the drive's OXTS packets
   window_s: 4.0                 # s of accelerometer readings per measurement; the vehicle's own

@@ -6,6 +6,7 @@ pidloc_add_component(pipeline
     gravity_estimator.cpp
     fusion_config.cpp
     map_plot.cpp
+    odometry_check.cpp
     relocalization.cpp
     run_evaluation.cpp
     run_report.cpp

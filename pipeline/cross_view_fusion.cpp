@@ -92,6 +92,7 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
       odometry_(config.odometry),
       smoother_(config.smoother),
       gravity_(config.gravity),
+      odometry_check_(config.odometry_check),
       lock_(config.relocalization) {
   if (!sequence.vehicleFromLidar()) {
     throw DataError(sequence.path().string(), "",
@@ -137,9 +138,11 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
           fmt::format("({:.9f}, {:.9f}, {:.3f})", a.lat, a.lon, a.alt));
     }
   }
-  if (config.gravity.enabled && (!sequence.oxts() || sequence.oxts()->size() < sequence.size())) {
+  const bool accelerometers = config.gravity.enabled || config.odometry_check.enabled;
+  if (accelerometers && (!sequence.oxts() || sequence.oxts()->size() < sequence.size())) {
     throw DataError(sequence.path().string() + "/oxts", "",
-                    "one OXTS packet per scan for the accelerometers (or gravity.enabled: false)",
+                    "one OXTS packet per scan for the accelerometers (or gravity.enabled and "
+                    "odometry_check.enabled: false)",
                     fmt::format("{} packets for {} scans",
                                 sequence.oxts() ? sequence.oxts()->size() : 0, sequence.size()));
   }
@@ -153,6 +156,7 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
     vehicle_motion.translation() = initial_twist->head<3>() * dt;
     odometry_.setInitialMotion(vehicle_from_lidar_.inverse() * vehicle_motion * vehicle_from_lidar_,
                                dt);
+    odometry_check_.setInitialVelocity(initial_twist->head<3>());
   }
   prefetch_ = std::async(std::launch::async, [this] { return sequence_.scan(0); });
 }
@@ -273,10 +277,43 @@ CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
   const Pose3& V = vehicle_from_lidar_;
   step.motion = V * odo.motion * V.inverse();
   step.covariance = conjugatedMotionCovariance(V, odo.motion, odo.covariance);
-  out->odometry_pose = initial_pose_ * V * odo.pose * V.inverse();
-  out->odometry_covariance = step.covariance;
+  if (config_.odometry_fault.applies(next_)) {
+    step.motion.translation().x() += config_.odometry_fault.along_m;  // forward, vehicle frame
+  }
+  // Chained from the vehicle's motions rather than read from the odometry's pose, so that an
+  // injected fault stays in the odometry-only trajectory as it does in the fused one.
+  odometry_pose_ =
+      next_ == 0 ? initial_pose_ * V * odo.pose * V.inverse() : odometry_pose_ * step.motion;
+  out->odometry_pose = odometry_pose_;
+  out->odometry_covariance = step.covariance;  // the odometry's own, as its pose
+  if (config_.odometry_check.enabled && next_ > 0) {
+    checkAgainstAccelerometers(odo.flags, &step, out);
+  }
   out->odometry_ms = millisecondsSince(started);
   return step;
+}
+
+void CrossViewFusion::checkAgainstAccelerometers(unsigned flags, OdometryStep* step,
+                                                 FusionFrame* out) {
+  // The window's orientation gives the up axis the accelerometers' gravity is taken out along.
+  const Eigen::Vector3d up =
+      smoother_.currentPose().linear().transpose() * Eigen::Vector3d::UnitZ();
+  const OxtsPacket& previous = (*sequence_.oxts())[next_ - 1];
+  const OxtsPacket& current = (*sequence_.oxts())[next_];
+  const bool measured = !(flags & (odometry::kOdometryFailed | odometry::kOdometryInitial));
+  out->odometry_check = odometry_check_.check(
+      step->motion, step->covariance, sequence_.time(next_) - sequence_.time(next_ - 1),
+      Eigen::Vector3d(previous.ax, previous.ay, previous.az),
+      Eigen::Vector3d(current.ax, current.ay, current.az), up, measured);
+  step->motion = out->odometry_check.motion;
+  step->covariance = out->odometry_check.covariance;
+  if (!out->odometry_check.consistent && out->warning.empty()) {
+    out->warning = fmt::format(
+        "frame {}: the odometry's speed {:.2f} m/s disagrees with the accelerometers' {:.2f} m/s "
+        "(NIS {:.0f}); the accelerometers' motion is used",
+        next_, out->odometry_check.odometry_velocity.norm(),
+        out->odometry_check.predicted_velocity.norm(), out->odometry_check.nis);
+  }
 }
 
 CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& odometry,
@@ -308,7 +345,8 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
       if (out->search->found) {
         out->search->lookalike_log_odds =
             lookalikeLogOdds(config_.relocalization, out->search->start,
-                             predicted_covariance.topLeftCorner<2, 2>(), out->search->found->pose);
+                             lock_.doubtForSearches(predicted_covariance.topLeftCorner<2, 2>()),
+                             out->search->found->pose);
       }
       if (out->search->found && !out->search->lookalike()) {
         // The search enters the window as a wide fix: the searches, the start prior and the
@@ -326,7 +364,9 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
     }
     if (out->gap == GapKind::kNone) {
       out->gap = gap;
-      out->warning = warning;
+      // The odometry check's warning, if any, stays beside the fix's.
+      out->warning = out->warning.empty() || warning.empty() ? out->warning + warning
+                                                             : out->warning + "; " + warning;
     }
     out->pidloc_ms = millisecondsSince(started);
   }

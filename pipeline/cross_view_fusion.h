@@ -15,6 +15,11 @@
 // t_v = R_V t_l + t_V - R_V R_l a), so Sigma_v = J Sigma_l J^T with
 //   J = [ R_V  R_V R_l [a]x ; 0  R_V ].
 //
+// Each frame's odometry is checked against the accelerometers (pipeline/odometry_check.h): a
+// frame whose velocity they contradict (KITTI 02's burst of over-tracking, an under-tracked
+// start-up) enters the window with the accelerometers' motion instead. The odometry-only
+// trajectory keeps the odometry's own.
+//
 // Roll and pitch come from the accelerometers: every gravity.window_s a GravityEstimator
 // reading (the OXTS packets' specific force fitted to the odometry's positions, which takes the
 // vehicle's own acceleration out) enters the window as a GravityFactor.
@@ -101,7 +106,8 @@ struct FusionFrame {
   Matrix6d online_covariance = Matrix6d::Zero();  // its covariance (lie.h tangent)
   bool keyframe = false;
   unsigned odometry_flags = 0;
-  std::optional<FixAttempt> fix;          // the tracker's, while it has lock
+  OdometryCheckResult odometry_check;  // the odometry against the accelerometers (odometry_check.h)
+  std::optional<FixAttempt> fix;       // the tracker's, while it has lock
   std::optional<SearchAttempt> search;    // the wide model's, while it has not
   std::vector<LockEvent> lock_events;     // lock lost and/or found at this frame
   bool lost = false;                      // no lock after this frame
@@ -168,6 +174,8 @@ class CrossViewFusion {
   };
   // step()'s named steps, in order.
   OdometryStep trackOdometry(FusionFrame* out);
+  // trackOdometry's last step: the frame's motion against the accelerometers (odometry_check.h).
+  void checkAgainstAccelerometers(unsigned odometry_flags, OdometryStep* step, FusionFrame* out);
   DueMeasurements measure(const OdometryStep& odometry, const Pose3& predicted, FusionFrame* out);
   void updateWindow(const OdometryStep& odometry, const DueMeasurements& due, FusionFrame* out);
   void keepAnchor(const Pose3& motion, bool keyframe);
@@ -186,6 +194,7 @@ class CrossViewFusion {
   const PidlocLocalizer& localizer_;
   Pose3 vehicle_from_lidar_;
   Pose3 initial_pose_;
+  Pose3 odometry_pose_;  // the odometry's alone, faults included, anchored at the initial fix
   odometry::LidarOdometry odometry_;
   KeyframeSmoother smoother_;
   std::size_t next_ = 0;
@@ -194,6 +203,7 @@ class CrossViewFusion {
   double distance_since_fix_ = 0.0;
   double distance_since_height_ = 0.0;
   GravityEstimator gravity_;
+  OdometryCheck odometry_check_;
   const PidlocLocalizer* wide_ = nullptr;  // relocalization on when set
   LockMonitor lock_;
   // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.

@@ -61,6 +61,22 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   i.sigma_roll_pitch_deg = f.number("sigma_roll_pitch_deg", i.sigma_roll_pitch_deg, 1e-3, 90.0);
   i.use_velocity = f.flag("use_velocity", i.use_velocity);
 
+  ConfigSection o = root.section("odometry_fault");
+  OdometryFaultConfig& of = c.odometry_fault;
+  of.first_frame = o.integer("first_frame", of.first_frame, 0, 100000000);
+  of.frames = int(o.integer("frames", of.frames, 0, 100000000));
+  of.along_m = o.number("along_m", of.along_m, -100.0, 100.0);
+
+  ConfigSection k = root.section("odometry_check");
+  OdometryCheckConfig& oc = c.odometry_check;
+  oc.enabled = k.flag("enabled", oc.enabled);
+  oc.acceleration_sigma = k.number("acceleration_sigma", oc.acceleration_sigma, 1e-3, 100.0);
+  oc.gate_confidence = k.number("gate_confidence", oc.gate_confidence, 0.5, 0.9999999);
+  oc.initial_velocity_sigma =
+      k.number("initial_velocity_sigma", oc.initial_velocity_sigma, 1e-3, 100.0);
+  oc.max_rejections_in_row =
+      int(k.integer("max_rejections_in_row", oc.max_rejections_in_row, 1, 1000000));
+
   ConfigSection g = root.section("gravity");
   GravityConfig& a = c.gravity;
   a.enabled = g.flag("enabled", a.enabled);

@@ -10,6 +10,7 @@
 #include "pidloc/frontend/odometry/lidar_odometry.h"
 #include "pidloc/pipeline/fix_error_model.h"
 #include "pidloc/pipeline/gravity_estimator.h"
+#include "pidloc/pipeline/odometry_check.h"
 #include "pidloc/pipeline/relocalization.h"
 
 namespace pidloc {
@@ -48,6 +49,22 @@ struct InitialFixConfig {
   bool use_velocity = true;
 };
 
+// An odometry fault injected on purpose, to show what the fusion does with one (bench/
+// run_report.sh's burst): frames [first_frame, first_frame + frames) report a motion along_m
+// longer along the vehicle's heading than the odometry measured, with the odometry's covariance
+// unchanged, as KITTI 02's odometry over-tracked by about 0.3 m per frame at frames 929-935 while
+// claiming its usual confidence. Both the fused and the odometry-only trajectories carry it.
+// Off (frames 0) unless a benchmark asks for it.
+struct OdometryFaultConfig {
+  long first_frame = 0;
+  int frames = 0;
+  double along_m = 0.0;  // per faulty frame; positive: over-tracking
+
+  bool applies(std::size_t frame) const {
+    return frames > 0 && long(frame) >= first_frame && long(frame) < first_frame + frames;
+  }
+};
+
 // The height factor: the vehicle a known height above a terrain model (a DEM/DTM GeoTIFF,
 // frontend/io/elevation_map.h), every interval_m metres, at the smoother's predicted position.
 struct ElevationConfig {
@@ -74,7 +91,9 @@ struct FusionConfig {
   }();
   LocalizationConfig localization;
   InitialFixConfig initial_fix;
-  GravityConfig gravity;  // roll and pitch from the accelerometers (OXTS ax, ay, az)
+  OdometryFaultConfig odometry_fault;
+  OdometryCheckConfig odometry_check;  // each frame's odometry against the accelerometers
+  GravityConfig gravity;               // roll and pitch from the accelerometers (OXTS ax, ay, az)
   ElevationConfig elevation;
   RelocalizationConfig relocalization;  // when the tracker loses lock (pipeline/relocalization.h)
 };

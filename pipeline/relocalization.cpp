@@ -50,13 +50,25 @@ std::optional<std::string> LockMonitor::lose(std::optional<std::string> reason) 
 }
 
 std::optional<std::string> LockMonitor::beforeFix(const Matrix6d& predicted_covariance) {
-  return lose(beyondCapture(predicted_covariance));
+  auto reason = lose(beyondCapture(predicted_covariance));
+  if (reason) disproved_ = false;
+  return reason;
 }
 
 std::optional<std::string> LockMonitor::afterFix(bool accepted) {
   rejections_in_row_ = accepted ? 0 : rejections_in_row_ + 1;
   if (rejections_in_row_ < config_.lost_after_rejections) return std::nullopt;
+  disproved_ = true;
   return lose(fmt::format("{} fixes in a row failed the gate", rejections_in_row_));
+}
+
+Eigen::Matrix2d LockMonitor::doubtForSearches(const Eigen::Matrix2d& window_xy) const {
+  if (!windowDisproved()) return window_xy;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(0.5 *
+                                                             (window_xy + window_xy.transpose()));
+  const double floor = std::pow(2.0 * config_.capture_sigma_xy_m, 2);
+  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(floor).asDiagonal() *
+         eigen.eigenvectors().transpose();
 }
 
 bool LockMonitor::confirms(const Pose2& found, const Pose2& predicted) const {
@@ -76,7 +88,7 @@ std::optional<std::string> LockMonitor::afterSearch(bool confirmed,
       "{} searches in a row passed the gate within the tracker's range of the prediction, and "
       "the window is inside the capture range",
       searches_in_row_);
-  lost_ = false;
+  lost_ = disproved_ = false;
   rejections_in_row_ = searches_in_row_ = 0;
   return how;
 }

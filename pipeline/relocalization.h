@@ -74,6 +74,19 @@
 // Inflating the searches' sigmas by their correlation time (about 12 searches) was tried on
 // the calibration drives and not adopted: kidnapped c06 never recovered (77 set aside).
 //
+// A window the gate disproved. The test trusts the window's doubt, which is right when lock was
+// lost because that doubt grew past the capture range (a kidnapped start, a map gap: the
+// covariance is wide and honest). When lock was lost because lost_after_rejections fixes in a
+// row failed the gate, the window's covariance is the thing the gate found wrong: the fixes lay
+// farther from the prediction than it allows. Weighed against it, the searches that would
+// correct the window look like look-alikes: on held-out k02 with KITTI 02's odometry burst
+// injected 5x (7 frames, 1.5 m each: bench/run_report.sh's burst), lock was lost 9.8 m off with
+// the window sure of itself, and 30 of 33 searches, 0-3 m off across the road, were set aside,
+// for good. So after such a loss the test takes the window to be at least as unsure as the
+// tracker's trained range (2 capture sigmas, +-5 m: the fixes failed because the truth lies
+// about that far off or more) on every axis, until lock is found again. The value is the
+// tracker's range, not fitted. The window's gate is left as it is.
+//
 // A search result alone is not trusted: lock is found again once `agree_searches` searches in a
 // row confirmed the window's prediction, each passing the window's gate (agreeing through the
 // odometry with the searches before it) and landing within the tracker's trained range of the
@@ -138,6 +151,13 @@ class LockMonitor {
   // agree_searches in a row passed it and confirmed the prediction (`confirmed`), and the window
   // (`window_covariance`, after the search) is inside the capture range.
   std::optional<std::string> afterSearch(bool confirmed, const Matrix6d& window_covariance);
+  // The window's x-y covariance as the look-alike test should weigh a search against it (see
+  // "A window the gate disproved" above): the window's own while that can be believed; after
+  // lock was lost because fixes kept failing the gate, at least the tracker's trained range
+  // (2 capture sigmas) on every axis until lock is found again.
+  Eigen::Matrix2d doubtForSearches(const Eigen::Matrix2d& window_xy_covariance) const;
+  // Whether lock was lost because fixes kept failing the gate (and is not found again yet).
+  bool windowDisproved() const { return lost_ && disproved_; }
 
  private:
   std::optional<std::string> lose(std::optional<std::string> reason);
@@ -146,6 +166,7 @@ class LockMonitor {
   bool lost_ = false;
   int rejections_in_row_ = 0;  // tracker fixes, while locked
   int searches_in_row_ = 0;    // searches that passed the gate and confirmed, while lost
+  bool disproved_ = false;     // lost because fixes kept failing the gate
 };
 
 // A search's (x, y, yaw) covariance in the map frame at heading `yaw`; `along_observed` picks

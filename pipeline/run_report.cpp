@@ -80,6 +80,41 @@ bool isFixGap(GapKind k) {
 }
 }  // namespace
 
+nlohmann::json odometryCheckToJson(const std::vector<FusionFrame>& frames,
+                                   const std::vector<Pose3>* truth) {
+  std::size_t checked = 0;
+  std::vector<double> nis, odometry_errors, used_errors;
+  nlohmann::json rejected = nlohmann::json::array();
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    const OdometryCheckResult& c = frames[k].odometry_check;
+    if (!c.checked) continue;
+    ++checked;
+    nis.push_back(c.nis);
+    if (c.consistent) continue;
+    rejected.push_back({{"frame", frames[k].index},
+                        {"nis", c.nis},
+                        {"odometry_speed_m_s", c.odometry_velocity.norm()},
+                        {"accelerometer_speed_m_s", c.predicted_velocity.norm()}});
+    const std::size_t i = frames[k].index;
+    if (truth && i < truth->size() && i > 0) {
+      const Eigen::Vector3d true_step = ((*truth)[i - 1].inverse() * (*truth)[i]).translation();
+      const Eigen::Vector3d odometry_step =
+          (frames[k - 1].odometry_pose.inverse() * frames[k].odometry_pose).translation();
+      odometry_errors.push_back((odometry_step - true_step).norm());
+      used_errors.push_back((c.motion.translation() - true_step).norm());
+    }
+  }
+  nlohmann::json out = {{"checked", checked},
+                        {"rejected", rejected.size()},
+                        {"nis", statistics(nis)},
+                        {"rejected_frames", rejected}};
+  if (truth) {
+    out["odometry_error_m"] = statistics(odometry_errors);
+    out["used_error_m"] = statistics(used_errors);
+  }
+  return out;
+}
+
 nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
                              const std::vector<Pose3>* truth) {
   std::size_t readings = 0, accepted = 0, rejected = 0;

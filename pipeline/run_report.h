@@ -24,6 +24,12 @@ nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall
 // accepted readings (tilt_error_deg) and of those the gate rejected (rejected_tilt_error_deg).
 nlohmann::json gravityToJson(const std::vector<FusionFrame>& frames,
                              const std::vector<Pose3>* truth);
+// The odometry against the accelerometers (odometry_check.h): {checked, rejected, rejected_frames
+// [{frame, nis, odometry_speed_m_s, accelerometer_speed_m_s}], nis statistics}; with `truth`
+// also, over the rejected frames, the translation error (m) of the odometry's motion and of the
+// motion used instead (odometry_error_m, used_error_m statistics).
+nlohmann::json odometryCheckToJson(const std::vector<FusionFrame>& frames,
+                                   const std::vector<Pose3>* truth);
 // Whether the fixes refine the prediction they start from (frontend/pidloc/refinement.h): every
 // measured fix against its prediction, both against `truth` (vehicle poses in the map frame).
 nlohmann::json fixRefinementToJson(const std::vector<FusionFrame>& frames,

@@ -78,6 +78,16 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(read.smoother.absolute_loss.threshold(), defaults.smoother.absolute_loss.threshold());
   EXPECT_EQ(read.smoother.gate_confidence, defaults.smoother.gate_confidence);
   EXPECT_EQ(read.odometry.initial_threshold, defaults.odometry.initial_threshold);
+  EXPECT_EQ(read.odometry_fault.first_frame, defaults.odometry_fault.first_frame);
+  EXPECT_EQ(read.odometry_fault.frames, defaults.odometry_fault.frames);
+  EXPECT_EQ(read.odometry_fault.along_m, defaults.odometry_fault.along_m);
+  EXPECT_EQ(read.odometry_check.enabled, defaults.odometry_check.enabled);
+  EXPECT_EQ(read.odometry_check.acceleration_sigma, defaults.odometry_check.acceleration_sigma);
+  EXPECT_EQ(read.odometry_check.gate_confidence, defaults.odometry_check.gate_confidence);
+  EXPECT_EQ(read.odometry_check.initial_velocity_sigma,
+            defaults.odometry_check.initial_velocity_sigma);
+  EXPECT_EQ(read.odometry_check.max_rejections_in_row,
+            defaults.odometry_check.max_rejections_in_row);
   EXPECT_EQ(read.gravity.enabled, defaults.gravity.enabled);
   EXPECT_EQ(read.gravity.window_s, defaults.gravity.window_s);
   EXPECT_EQ(read.gravity.sigma_deg, defaults.gravity.sigma_deg);
@@ -234,6 +244,7 @@ TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
                       real.metresPerPixel(), Eigen::Vector2d(2000.0, 2000.0));
   FusionConfig config = fixesEvery(5.0);
   config.gravity.enabled = false;
+  config.odometry_check.enabled = false;
   const FusionRun run = runFusion(pipelineData().drive, far, config);
   std::size_t attempts = 0;
   for (const FusionFrame& f : run.frames) {
@@ -244,13 +255,58 @@ TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
     EXPECT_NE(f.warning.find("does not cover"), std::string::npos) << f.warning;
   }
   EXPECT_GE(attempts, 2u);
-  // Nothing but the initial prior and odometry (gravity is off here): the smoothed trajectory is
-  // the odometry chain.
+  // Nothing but the initial prior and odometry (gravity and the accelerometers' check are off
+  // here): the smoothed trajectory is the odometry chain.
   for (std::size_t i = 0; i < run.frames.size(); ++i) {
     EXPECT_LT((run.smoothed[i].translation() - run.frames[i].odometry_pose.translation()).norm(),
               1e-3)
         << "frame " << i;
   }
+}
+
+TEST(CrossViewFusion, TheAccelerometersCatchAnInjectedOdometryBurst) {
+  ScratchDir dir;
+  const SatelliteMap real = SatelliteMap::open(pipelineData().map);
+  const fs::path far = dir / "far.tif";  // no fixes: only odometry and the accelerometers
+  SatelliteMap::write(far, cv::Mat(600, 600, CV_8UC3, cv::Scalar(90, 120, 100)), *real.origin(),
+                      real.metresPerPixel(), Eigen::Vector2d(2000.0, 2000.0));
+  FusionConfig config = fixesEvery(5.0);
+  config.gravity.enabled = false;
+  const FusionRun clean = runFusion(pipelineData().drive, far, config);
+  config.odometry_fault = OdometryFaultConfig{20, 7, 1.0};
+  EXPECT_TRUE(config.odometry_fault.applies(26));
+  EXPECT_FALSE(config.odometry_fault.applies(27));
+  const FusionRun caught = runFusion(pipelineData().drive, far, config);
+  config.odometry_check.enabled = false;
+  const FusionRun absorbed = runFusion(pipelineData().drive, far, config);
+  ASSERT_EQ(clean.frames.size(), caught.frames.size());
+  const std::size_t last = clean.frames.size() - 1;
+  for (std::size_t i = 0; i < clean.frames.size(); ++i) {
+    const Pose3& a = clean.frames[i].odometry_pose;
+    const Pose3& b = caught.frames[i].odometry_pose;
+    // The odometry-only trajectory keeps the fault: after it, 7 x 1 m further forward.
+    const Eigen::Vector3d ahead = a.linear().transpose() * (b.translation() - a.translation());
+    const double expected = 1.0 * double(std::clamp<long>(long(i) - 19, 0, 7));
+    EXPECT_NEAR(ahead.x(), expected, 0.3) << "frame " << i;  // along the heading of 20-26
+    EXPECT_NEAR(ahead.head<2>().norm(), expected, 0.05) << "frame " << i;
+    const bool burst = i >= 20 && i < 27;
+    if (burst) {
+      EXPECT_FALSE(caught.frames[i].odometry_check.consistent) << "frame " << i;
+      EXPECT_NE(caught.frames[i].warning.find("accelerometers"), std::string::npos)
+          << caught.frames[i].warning;
+    }
+  }
+  // Caught, the fused trajectory ends near the clean run's; absorbed, it carries the 7 m. (The
+  // fixture's sparse LiDAR leaves its odometry unsure along the road, so KITTI 02's 0.3 m per
+  // frame is within its own doubt here; the unit test has that one.)
+  const double caught_off =
+      (caught.smoothed[last].translation() - clean.smoothed[last].translation()).norm();
+  const double absorbed_off =
+      (absorbed.smoothed[last].translation() - clean.smoothed[last].translation()).norm();
+  EXPECT_LT(caught_off, 1.0);
+  EXPECT_GT(absorbed_off, 6.5);
+  const nlohmann::json report = odometryCheckToJson(caught.frames, nullptr);
+  EXPECT_GE(report["rejected"].get<int>(), 7) << report.dump();
 }
 
 TEST(CrossViewFusion, GravityReadingsTheOdometrySpoilsAreGatedOut) {

@@ -56,6 +56,40 @@ TEST(LockMonitor, LostAfterEnoughFixesInARowFailTheGate) {
   EXPECT_TRUE(lock.lost());
 }
 
+TEST(LockMonitor, AWindowTheGateDisprovedIsTakenToBeAtLeastTheTrackersRangeUnsure) {
+  RelocalizationConfig config;  // capture 2.5 m: the tracker's range is 5 m
+  const Eigen::Matrix2d sure = Eigen::Vector2d(0.5, 0.04).asDiagonal();
+  LockMonitor gated(config);
+  EXPECT_TRUE(gated.doubtForSearches(sure).isApprox(sure));  // with lock: its own
+  for (int i = 0; i < config.lost_after_rejections; ++i) gated.afterFix(false);
+  ASSERT_TRUE(gated.windowDisproved());
+  const Eigen::Matrix2d doubt = gated.doubtForSearches(sure);
+  EXPECT_NEAR(doubt(0, 0), 25.0, 1e-9);
+  EXPECT_NEAR(doubt(1, 1), 25.0, 1e-9);
+  const Eigen::Matrix2d wide = Eigen::Vector2d(100.0, 1.0).asDiagonal();
+  EXPECT_NEAR(gated.doubtForSearches(wide)(0, 0), 100.0, 1e-9);  // a wider one stays as it is
+  // Weighed against the window's doubt, a correction 8 m across the road is a look-alike;
+  // against a disproved window's, it is not.
+  const Pose2 east{0.0, 0.0, 0.0};
+  EXPECT_GT(lookalikeLogOdds(config, east, sure, {0.0, 8.0, 0.0}), 0.0);
+  EXPECT_LT(lookalikeLogOdds(config, east, doubt, {0.0, 8.0, 0.0}), 0.0);
+
+  // Lost because the doubt grew past the capture range: the window's covariance stands.
+  LockMonitor wide_lost(config);
+  Matrix6d covariance = Matrix6d::Identity() * 1e-4;
+  covariance(0, 0) = 16.0;
+  ASSERT_TRUE(wide_lost.beforeFix(covariance));
+  EXPECT_FALSE(wide_lost.windowDisproved());
+  EXPECT_TRUE(wide_lost.doubtForSearches(sure).isApprox(sure));
+
+  // Found again: the window is believed again.
+  Matrix6d inside = Matrix6d::Identity() * 1e-4;
+  for (int i = 0; i < config.agree_searches; ++i) gated.afterSearch(true, inside);
+  EXPECT_FALSE(gated.lost());
+  EXPECT_FALSE(gated.windowDisproved());
+  EXPECT_TRUE(gated.doubtForSearches(sure).isApprox(sure));
+}
+
 TEST(LockMonitor, FoundAgainAfterEnoughSearchesInARowInsideTheCaptureRange) {
   RelocalizationConfig config;
   config.agree_searches = 3;
