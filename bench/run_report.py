@@ -208,12 +208,18 @@ def burst_table(runs):
 
 
 def rate_table(runs):
-    print("\n| rate run | frames/s | PIDLoc per fix (median) | longest PIDLoc stall |")
-    print("| --- | ---: | ---: | ---: |")
+    """The longest stall is a tracker fix or a relocalization search, whichever took longest
+    (runs from before metrics.json had longest_pidloc_stall_ms count the fixes only)."""
+    print("\n| rate run | frames/s | PIDLoc per fix (median) | per search (median) | "
+          "longest PIDLoc stall |")
+    print("| --- | ---: | ---: | ---: | ---: |")
+    ms = lambda s, k: "-" if not s or s.get(k) is None else f"{s[k]:.0f} ms"
     for run in runs:
         t = json.load(open(f"{run}/metrics.json"))["timings"]
-        print(f"| {name(run)} | {t['frames_per_second']:.1f} | {t['pidloc_ms']['median']:.0f} ms | "
-              f"{t['pidloc_ms']['max']:.0f} ms |")
+        longest = t.get("longest_pidloc_stall_ms", (t["pidloc_ms"] or {}).get("max"))
+        print(f"| {name(run)} | {t['frames_per_second']:.1f} | {ms(t['pidloc_ms'], 'median')} | "
+              f"{ms(t.get('search_ms'), 'median')} | "
+              f"{'-' if longest is None else '%.0f ms' % longest} |")
 
 
 def override(config, out, assignments):

@@ -281,14 +281,19 @@ nlohmann::json fixErrorCorrelationToJson(const std::vector<FusionFrame>& frames,
 }
 
 nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall_seconds) {
-  std::vector<double> odometry, pidloc, backend;
+  std::vector<double> odometry, pidloc, search, backend;
+  double longest = 0.0;
   for (const FusionFrame& f : frames) {
     odometry.push_back(f.odometry_ms);
     backend.push_back(f.backend_ms);
     if (f.fix && f.fix->measured) pidloc.push_back(f.pidloc_ms);
+    if (f.search) search.push_back(f.pidloc_ms);
+    longest = std::max(longest, f.pidloc_ms);
   }
   return {{"odometry_ms", statistics(odometry)},
           {"pidloc_ms", statistics(pidloc)},
+          {"search_ms", statistics(search)},
+          {"longest_pidloc_stall_ms", longest},
           {"backend_ms", statistics(backend)},
           {"wall_s", wall_seconds},
           {"frames_per_second", wall_seconds > 0 ? double(frames.size()) / wall_seconds : 0.0}};

@@ -16,8 +16,9 @@ namespace pidloc {
 nlohmann::json gapsToJson(const std::vector<FusionFrame>& frames);
 // {attempted, accepted, rejected_by_gate, skipped}.
 nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames);
-// {odometry, pidloc, backend: {median, mean, max} in ms over the frames that ran the stage},
-// frames_per_second = frames / wall_seconds.
+// {odometry, pidloc (the tracker's fixes), search (relocalization searches), backend: {median,
+// mean, max} in ms over the frames that ran the stage}, longest_pidloc_stall_ms (a fix or a
+// search, whichever took longest), frames_per_second = frames / wall_seconds.
 nlohmann::json timingsToJson(const std::vector<FusionFrame>& frames, double wall_seconds);
 // {readings, accepted, rejected_by_gate, discarded (|g| off), magnitude_m_s2 statistics}; with
 // `truth` also the angle to the true up direction (median, mean, max, count), in degrees, of the
