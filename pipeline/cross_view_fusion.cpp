@@ -68,6 +68,10 @@ Vector6d twistOf(const OxtsPacket& p) {
   return twist;
 }
 
+Eigen::Vector3d specificForceOf(const OxtsPacket& p) {
+  return {p.ax, p.ay, p.az};
+}
+
 Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
                                     const Matrix6d& covariance) {
   const Eigen::Matrix3d R_V = V.linear();
@@ -298,13 +302,11 @@ void CrossViewFusion::checkAgainstAccelerometers(unsigned flags, OdometryStep* s
   // The window's orientation gives the up axis the accelerometers' gravity is taken out along.
   const Eigen::Vector3d up =
       smoother_.currentPose().linear().transpose() * Eigen::Vector3d::UnitZ();
-  const OxtsPacket& previous = (*sequence_.oxts())[next_ - 1];
-  const OxtsPacket& current = (*sequence_.oxts())[next_];
   const bool measured = !(flags & (odometry::kOdometryFailed | odometry::kOdometryInitial));
   out->odometry_check = odometry_check_.check(
       step->motion, step->covariance, sequence_.time(next_) - sequence_.time(next_ - 1),
-      Eigen::Vector3d(previous.ax, previous.ay, previous.az),
-      Eigen::Vector3d(current.ax, current.ay, current.az), up, measured);
+      specificForceOf((*sequence_.oxts())[next_ - 1]), specificForceOf((*sequence_.oxts())[next_]),
+      up, measured);
   step->motion = out->odometry_check.motion;
   step->covariance = out->odometry_check.covariance;
   if (!out->odometry_check.consistent && out->warning.empty()) {
@@ -376,8 +378,7 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
     const OxtsPacket& imu = (*sequence_.oxts())[next_];
     const bool tracked =
         !(odometry.flags & (odometry::kOdometryFailed | odometry::kOdometryInitial));
-    out->gravity = gravity_.addFrame(out->time, Eigen::Vector3d(imu.ax, imu.ay, imu.az),
-                                     odometry.motion, tracked);
+    out->gravity = gravity_.addFrame(out->time, specificForceOf(imu), odometry.motion, tracked);
     if (out->gravity && out->gravity->accepted) {
       due.gravity = GravityMeasurement{out->gravity->up, config_.gravity.sigma_deg * kDegree};
     }

@@ -128,6 +128,8 @@ Matrix6d initialFixCovariance(const InitialFixConfig& config);
 
 // The twist of OXTS packet (vf, vl, vu, wf, wl, wu).
 Vector6d twistOf(const OxtsPacket& packet);
+// The accelerometers' specific force (ax, ay, az) of an OXTS packet, vehicle frame, m/s^2.
+Eigen::Vector3d specificForceOf(const OxtsPacket& packet);
 
 // Covariance of V M V^-1 from that of M (see above).
 Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,

@@ -25,7 +25,7 @@
 //  - inconsistent: the frame's translation is the filter's, t = m dt with covariance P_m dt^2
 //    (the rotation, and its covariance, stay the odometry's), and the frame is reported.
 // Then v = R^T (m + a_bar dt / 2), P = R^T (P_m + s^2 (dt / 2)^2 I) R for the next frame.
-// The filter's own doubt grows by only s^2 dt^2 / 2 a frame (0.16 m/s after a second), so a
+// The filter's own doubt grows by only s^2 dt^2 / 2 a frame (0.11 m/s after a second), so a
 // filter that is wrong (a start velocity that was not the car's) would reject good odometry for
 // a long time. So, as the smoother's gate does, after max_rejections_in_row frames in a row the
 // filter is the one taken to be wrong: it restarts from the odometry's velocity, with the
@@ -33,8 +33,6 @@
 //
 // Frames the odometry failed (the constant-velocity prediction) or that restarted its map are
 // not measurements: the filter predicts through them, and their motion stays the odometry's.
-
-#include <optional>
 
 #include "pidloc/geometry/lie.h"
 #include "pidloc/geometry/pose.h"

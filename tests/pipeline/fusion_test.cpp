@@ -235,13 +235,19 @@ TEST(CrossViewFusion, GoesOnThroughACorruptScanAndAMissingImageAndNamesThem) {
   EXPECT_EQ(gaps[1]["kind"], "image");
 }
 
-TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
-  ScratchDir dir;
-  // A real GeoTIFF of the same origin and resolution, 2 km away from the drive.
+// A real GeoTIFF of the fixture map's origin and resolution, 2 km away from the drive: a run
+// with it gets no fix.
+fs::path mapFarFromTheDrive(const ScratchDir& dir) {
   const SatelliteMap real = SatelliteMap::open(pipelineData().map);
   const fs::path far = dir / "far.tif";
   SatelliteMap::write(far, cv::Mat(600, 600, CV_8UC3, cv::Scalar(90, 120, 100)), *real.origin(),
                       real.metresPerPixel(), Eigen::Vector2d(2000.0, 2000.0));
+  return far;
+}
+
+TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
+  ScratchDir dir;
+  const fs::path far = mapFarFromTheDrive(dir);
   FusionConfig config = fixesEvery(5.0);
   config.gravity.enabled = false;
   config.odometry_check.enabled = false;
@@ -266,10 +272,7 @@ TEST(CrossViewFusion, WithoutMapCoverageItIsOdometryAlone) {
 
 TEST(CrossViewFusion, TheAccelerometersCatchAnInjectedOdometryBurst) {
   ScratchDir dir;
-  const SatelliteMap real = SatelliteMap::open(pipelineData().map);
-  const fs::path far = dir / "far.tif";  // no fixes: only odometry and the accelerometers
-  SatelliteMap::write(far, cv::Mat(600, 600, CV_8UC3, cv::Scalar(90, 120, 100)), *real.origin(),
-                      real.metresPerPixel(), Eigen::Vector2d(2000.0, 2000.0));
+  const fs::path far = mapFarFromTheDrive(dir);  // no fixes: only odometry and the accelerometers
   FusionConfig config = fixesEvery(5.0);
   config.gravity.enabled = false;
   const FusionRun clean = runFusion(pipelineData().drive, far, config);
