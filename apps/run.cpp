@@ -230,9 +230,10 @@ void runRun(const RunOptions& options) {
     writeFileAtomically(staging / "metrics.json", metrics.dump(2) + "\n");
     writeG2o(fusion.smoother().window().driveGraph(), (staging / "graph.g2o").string());
 
-    std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, lookalikes, losses,
-        recoveries;
+    std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, lookalikes, overrules,
+        losses, recoveries;
     for (const FusionFrame& f : results) {
+      if (f.search && f.search->overruled) overrules.push_back(f.search->grid->pose.translation());
       if (f.search && f.search->found) {
         (f.search->lookalike() ? lookalikes : searches)
             .push_back(f.search->found->pose.translation());
@@ -254,6 +255,7 @@ void runRun(const RunOptions& options) {
          {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)},
          {"relocalization search", searches, cv::Scalar(255, 255, 255)},
          {"search set aside (look-alike)", lookalikes, cv::Scalar(0, 140, 255)},
+         {"window overruled by the grid", overrules, cv::Scalar(255, 0, 0)},
          {"lock lost", losses, cv::Scalar(0, 0, 255)},
          {"relocalized", recoveries, cv::Scalar(0, 160, 0)}},
         sequence->path().filename().string());

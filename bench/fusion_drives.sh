@@ -18,7 +18,12 @@
 #                frames): the same four trajectories from other starts and headings, seeds
 #                701-706. The first set had prompted two design choices (the confirm rule, the
 #                look-alike test); this one had been seen by nothing when the README's table was
-#                made of it.
+#                made of it. Its kidnapped h07 failed and prompted the hypothesis grid
+#                (pipeline/hypothesis_grid.h), so it is no longer held out for relocalization.
+#   held out, third set (2026-12-17): t07, t10, t09, t02, t09b: the same four trajectories from
+#                starts and headings of their own, seeds 801-805, simulated before the grid was
+#                written (its one number was chosen on calibration drives and the first set's
+#                k10 and k07) and run once after, with the second set's h02.
 #
 # A finished drive is kept, so an interrupted run continues. About 4 minutes per 1,000 frames
 # on 2 cores.
@@ -52,7 +57,12 @@ h10 10 702 0 150 1201
 h09 09 703 100 45 1400
 h09b 09 704 300 -100 1200
 h10b 10 706 200 -150 1000
-h02 02 705 0 -135 4661"
+h02 02 705 0 -135 4661
+t07 07 801 100 -120 1000
+t10 10 802 150 30 1000
+t09 09 803 400 -45 1000
+t02 02 804 1200 100 1200
+t09b 09 805 200 -170 1100"
 
 while read -r name seq seed start heading frames; do
   if [ $# -gt 0 ] && [[ " $* " != *" $name "* ]]; then continue; fi

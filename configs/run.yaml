@@ -92,6 +92,30 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
                                 # the odometry with those before) and land within the tracker's
                                 # range (2 capture sigmas) of the prediction, with the window back
                                 # in the capture range, before the tracker's fixes take over again
+  grid:                         # every search since the loss against every place the vehicle may
+                                # be: rigid corrections (x, y, yaw) of the odometry's chain since
+                                # the first search (pipeline/hypothesis_grid.h)
+    enabled: true               # false: the window alone judges the searches
+    cell_m: 1.0                 # m between hypotheses in x and y (a search's core error is 0.96 m)
+    cell_yaw_deg: 0.5           # deg between them in yaw
+    extent_sigmas: 3.0          # the grid spans this many of the window's sigmas at the loss ...
+    min_extent_m: 20.0          # ... at least this far either way in x and y (a look-alike's
+                                # sigma is 9.85 m; a window the gate disproved is floored at 5 m)
+    max_extent_m: 45.0          # ... at most this far (a kidnapped start's 20 m sigma: 3 sigmas)
+    min_extent_yaw_deg: 5.0     # ... and in yaw, at least ...
+    max_extent_yaw_deg: 15.0    # ... at most
+    odometry_drift: 0.01        # the odometry's 1-sigma drift per metre since the first search
+                                # (measured t_err 0.5-0.7 %, rounded up)
+    confidence: 0.9             # the mode's component must hold this much of the posterior ...
+    min_searches: 3             # ... after at least this many searches ...
+    component_m: 4.0            # m; (the component: within this across the mode's heading ...
+    component_yaw_deg: 2.5      # deg; ... and this in yaw; all along the road)
+    overrule_gate_confidence: 0.99  # ... and the window's prediction must fail this chi-square(3)
+                                # gate against the grid's estimate for the grid to overrule it:
+                                # the window then forgets its past at that frame (its odometry
+                                # as unsure as the window was at the loss) and takes the estimate.
+                                # 0.99 rather than the window's 0.999: on the first set's k10,
+                                # kidnapped, the grid was 0.8 m off, the window 10 m, at 13.2
 
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
   window_size: 40               # keyframes optimized together; older ones are marginalized

@@ -4,6 +4,7 @@ pidloc_add_component(pipeline
     cross_view_fusion.cpp
     fix_error_model.cpp
     gravity_estimator.cpp
+    hypothesis_grid.cpp
     fusion_config.cpp
     map_plot.cpp
     odometry_check.cpp

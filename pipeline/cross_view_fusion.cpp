@@ -5,6 +5,7 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
+#include "pidloc/factors/chi_square.h"
 #include "pidloc/frontend/io/data_error.h"
 #include "pidloc/geometry/lie.h"
 
@@ -327,6 +328,11 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
   // PIDLoc at the first frame and then every interval_m metres, from the predicted pose: the
   // tracker while it has lock, else a relocalization search with the wide model.
   distance_since_fix_ += travelled;
+  if (!lock_.lost()) {
+    grid_.reset();  // a loss starts its hypotheses afresh
+  } else if (grid_) {
+    grid_->addMotion(toPose2(odometry.motion));
+  }
   const double interval =
       lock_.lost() ? config_.relocalization.search_interval_m : config_.localization.interval_m;
   if (next_ == 0 || distance_since_fix_ >= interval) {
@@ -349,8 +355,10 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
             lookalikeLogOdds(config_.relocalization, out->search->start,
                              lock_.doubtForSearches(predicted_covariance.topLeftCorner<2, 2>()),
                              out->search->found->pose);
+        weighInGrid(predicted, predicted_covariance, &*out->search, &due);
       }
-      if (out->search->found && !out->search->lookalike()) {
+      // Overruled, the window takes the grid's estimate (weighInGrid) instead of the search.
+      if (out->search->found && !out->search->lookalike() && !out->search->overruled) {
         // The search enters the window as a wide fix: the searches, the start prior and the
         // odometry together are the estimate the next search starts from.
         due.absolute =
@@ -413,8 +421,8 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
     if (due.absolute) update = smoother_.addAbsolute(key, *due.absolute);
     update.keyframe = true;
   } else {
-    update = smoother_.addFrame(key, odometry.motion, odometry.covariance, due.absolute,
-                                due.gravity, due.height);
+    update = smoother_.addFrame(key, odometry.motion, odometry.covariance + due.forget,
+                                due.absolute, due.gravity, due.height);
   }
   out->backend_ms = millisecondsSince(started);
   if (out->fix) {
@@ -432,7 +440,7 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   out->online_covariance = smoother_.currentCovariance();
   if (out->search) {
     out->search->decision = update.absolute;
-    const bool confirmed = update.absolute == GateDecision::kAccepted &&
+    const bool confirmed = !out->search->overruled && update.absolute == GateDecision::kAccepted &&
                            lock_.confirms(out->search->found->pose, out->search->start);
     if (auto how = lock_.afterSearch(confirmed, out->online_covariance)) {
       out->lock_events.push_back({LockEvent::Kind::kRecovered, std::move(*how)});
@@ -442,6 +450,32 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   out->gravity_decision = update.gravity;
   out->height_decision = update.height;
   out->keyframe = update.keyframe;
+}
+
+void CrossViewFusion::weighInGrid(const Pose3& predicted, const Matrix6d& predicted_covariance,
+                                  SearchAttempt* attempt, DueMeasurements* due) {
+  const RelocalizationConfig& c = config_.relocalization;
+  if (!c.grid.enabled) return;
+  const Pose2 prediction = toPose2(predicted);
+  Eigen::Matrix3d doubt = planarCovariance(predicted_covariance);
+  doubt.topLeftCorner<2, 2>() = lock_.doubtForSearches(doubt.topLeftCorner<2, 2>());
+  if (!grid_) grid_.emplace(c.grid, searchErrorModel(c), prediction, doubt);
+  grid_->addSearch(attempt->found->pose, attempt->start.yaw);
+  const HypothesisGrid::Estimate estimate = grid_->estimate();
+  attempt->grid = estimate;
+  const Eigen::Vector3d e(prediction.x - estimate.pose.x, prediction.y - estimate.pose.y,
+                          wrapAngle(prediction.yaw - estimate.pose.yaw));
+  attempt->grid_mahalanobis_squared = e.dot((doubt + estimate.covariance).ldlt().solve(e));
+  attempt->overruled =
+      grid_->searches() >= c.grid.min_searches && estimate.mass >= c.grid.confidence &&
+      attempt->grid_mahalanobis_squared > chiSquareQuantile(3, c.grid.overrule_gate_confidence);
+  if (!attempt->overruled) return;
+  // The window forgets what it took since the loss: its motion into this frame is as unsure as
+  // the window was at the loss, so the grid's estimate, not the past, places it.
+  const Eigen::Matrix3d& prior = grid_->prior();
+  const double xy = std::max(prior(0, 0), prior(1, 1));
+  due->forget.diagonal() << xy, xy, 0.0, 0.0, 0.0, prior(2, 2);
+  due->absolute = AbsoluteMeasurement{estimate.pose, estimate.covariance};
 }
 
 SearchAttempt CrossViewFusion::search(std::size_t frame, const std::optional<PointCloud>& scan,

@@ -33,8 +33,12 @@
 // single-frame model searches every search_interval_m from one or more starts along the road,
 // each search a wide fix in the window (along the road only where its probes agreed), until the
 // searches pass the window's gate (agree through the odometry) within the tracker's range of the
-// prediction and the window is back inside the capture range. Every loss and recovery is a
-// LockEvent of its frame.
+// prediction and the window is back inside the capture range. Every search since the loss is also
+// weighed against every place the vehicle may be (a grid of rigid corrections to the odometry:
+// hypothesis_grid.h); when the grid is sure and the window's prediction fails its gate against the
+// grid, the window forgets its past at that frame (its odometry covariance grows by the doubt it
+// had at the loss) and takes the grid's estimate. Every loss and recovery is a LockEvent of its
+// frame.
 //
 // Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
 // constant-velocity prediction with failed_sigma_*), a missing image, a tile outside the map or
@@ -83,6 +87,10 @@ struct SearchAttempt {
   std::optional<SearchFix> found;  // the completed probes' consensus; none when no probe completed
   // Log odds that `found` is a look-alike (relocalization.h); > 0: it was not given to the window.
   double lookalike_log_odds = -std::numeric_limits<double>::infinity();
+  // The hypothesis grid's verdict after this search (hypothesis_grid.h), when it is on.
+  std::optional<HypothesisGrid::Estimate> grid;
+  double grid_mahalanobis_squared = 0.0;  // of the window's prediction against the grid's estimate
+  bool overruled = false;  // the window was overruled: it forgot its past and took the grid's
   GateDecision decision = GateDecision::kNone;  // of `found` as a wide fix, when it was given
 
   bool lookalike() const { return found && lookalike_log_odds > 0.0; }
@@ -170,6 +178,7 @@ class CrossViewFusion {
     unsigned flags = 0;
   };
   struct DueMeasurements {
+    Matrix6d forget = Matrix6d::Zero();  // added to the frame's odometry covariance
     std::optional<AbsoluteMeasurement> absolute;
     std::optional<GravityMeasurement> gravity;
     std::optional<HeightMeasurement> height;
@@ -189,6 +198,10 @@ class CrossViewFusion {
                         std::string* warning) const;
   SearchAttempt search(std::size_t frame, const std::optional<PointCloud>& scan,
                        const Pose3& predicted, GapKind* gap, std::string* warning) const;
+  // Weighs a found search in the hypothesis grid and says whether the grid overrules the window
+  // (hypothesis_grid.h); when it does, `due` gets the grid's estimate and the window's forgetting.
+  void weighInGrid(const Pose3& predicted, const Matrix6d& predicted_covariance,
+                   SearchAttempt* attempt, DueMeasurements* due);
 
   FusionConfig config_;
   const Sequence& sequence_;
@@ -208,6 +221,7 @@ class CrossViewFusion {
   OdometryCheck odometry_check_;
   const PidlocLocalizer* wide_ = nullptr;  // relocalization on when set
   LockMonitor lock_;
+  std::optional<HypothesisGrid> grid_;  // while lost, from the first search
   // For the smoothed trajectory: each frame's last keyframe and its vehicle motion since then.
   std::vector<std::pair<Key, Pose3>> anchors_;
   Pose3 since_keyframe_ = Pose3::Identity();

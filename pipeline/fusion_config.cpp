@@ -115,6 +115,24 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   q.lookalike_sigma_m = r.number("lookalike_sigma_m", q.lookalike_sigma_m, 1e-3, 1e4);
   q.lookalike_weight = r.number("lookalike_weight", q.lookalike_weight, 0.0, 0.999);
   q.agree_searches = int(r.integer("agree_searches", q.agree_searches, 1, 100));
+  ConfigSection rg = r.section("grid");
+  HypothesisGridConfig& grid = q.grid;
+  grid.enabled = rg.flag("enabled", grid.enabled);
+  grid.cell_m = rg.number("cell_m", grid.cell_m, 0.05, 10.0);
+  grid.cell_yaw_deg = rg.number("cell_yaw_deg", grid.cell_yaw_deg, 0.01, 10.0);
+  grid.extent_sigmas = rg.number("extent_sigmas", grid.extent_sigmas, 0.5, 10.0);
+  grid.min_extent_m = rg.number("min_extent_m", grid.min_extent_m, 0.0, 500.0);
+  grid.max_extent_m = rg.number("max_extent_m", grid.max_extent_m, grid.min_extent_m, 500.0);
+  grid.min_extent_yaw_deg = rg.number("min_extent_yaw_deg", grid.min_extent_yaw_deg, 0.0, 90.0);
+  grid.max_extent_yaw_deg =
+      rg.number("max_extent_yaw_deg", grid.max_extent_yaw_deg, grid.min_extent_yaw_deg, 90.0);
+  grid.odometry_drift = rg.number("odometry_drift", grid.odometry_drift, 0.0, 1.0);
+  grid.confidence = rg.number("confidence", grid.confidence, 0.5, 1.0);
+  grid.min_searches = int(rg.integer("min_searches", grid.min_searches, 1, 1000));
+  grid.component_m = rg.number("component_m", grid.component_m, 0.1, 100.0);
+  grid.component_yaw_deg = rg.number("component_yaw_deg", grid.component_yaw_deg, 0.01, 90.0);
+  grid.overrule_gate_confidence =
+      rg.number("overrule_gate_confidence", grid.overrule_gate_confidence, 0.5, 0.999999);
   return c;
 }
 

@@ -163,4 +163,8 @@ SearchFix combineProbes(const RelocalizationConfig& c, const Pose2& prediction,
   return fix;
 }
 
+SearchErrorModel searchErrorModel(const RelocalizationConfig& c) {
+  return {c.lookalike_core_sigma_m, c.lookalike_sigma_m, c.lookalike_weight};
+}
+
 }  // namespace pidloc

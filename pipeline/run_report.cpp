@@ -14,19 +14,10 @@
 #include "pidloc/frontend/pidloc/localization_metrics.h"
 #include "pidloc/frontend/pidloc/refinement.h"
 #include "pidloc/geometry/lie.h"
+#include "pidloc/pipeline/hypothesis_grid.h"
 
 namespace pidloc {
 namespace {
-// The x, y, yaw block of a covariance in lie.h's tangent, symmetrized: x, y and the rotation
-// about z, which for a nearly level vehicle is the map's yaw.
-Eigen::Matrix3d planarCovariance(const Matrix6d& covariance) {
-  const int axes[] = {0, 1, 5};
-  Eigen::Matrix3d P;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) P(r, c) = covariance(axes[r], axes[c]);
-  return 0.5 * (P + P.transpose());
-}
-
 // The (x, y, yaw) error of `estimate` against `truth`, yaw wrapped.
 Eigen::Vector3d planarError(const Pose2& estimate, const Pose2& truth) {
   return {estimate.x - truth.x, estimate.y - truth.y, wrapAngle(estimate.yaw - truth.yaw)};
@@ -303,7 +294,8 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                                     const std::vector<Pose3>& truth,
                                     const RelocalizationConfig& config) {
   const std::vector<double> distance = eval::travelledDistances(truth);
-  nlohmann::json losses = nlohmann::json::array(), recoveries = nlohmann::json::array();
+  nlohmann::json losses = nlohmann::json::array(), recoveries = nlohmann::json::array(),
+                 overrules = nlohmann::json::array();
   std::size_t searches = 0, searches_along = 0, searches_lookalike = 0, searches_since_loss = 0,
               frames_lost = 0;
   double lost_at_m = 0.0;
@@ -316,6 +308,17 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
       ++searches_since_loss;
       searches_along += f.search->found->along_observed;
       searches_lookalike += f.search->lookalike();
+      if (f.search->overruled) {
+        overrules.push_back(
+            {{"frame", f.index},
+             {"distance_m", distance[f.index]},
+             {"mass", f.search->grid->mass},
+             {"error_before_m",
+              (f.search->start.translation() - truth[f.index].translation().head<2>()).norm()},
+             {"grid_error_m",
+              (f.search->grid->pose.translation() - truth[f.index].translation().head<2>())
+                  .norm()}});
+      }
     }
     frames_lost += f.lost;
     const double error =
@@ -340,6 +343,7 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
           {"searches", searches},
           {"searches_along_observed", searches_along},
           {"searches_lookalike", searches_lookalike},
+          {"grid_overrules", overrules},
           {"frames_lost", frames_lost},
           {"losses", losses},
           {"recoveries", recoveries}};
@@ -465,11 +469,15 @@ std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vecto
       "agreeing,along_spread_m";
   for (int p = 1; p <= probes; ++p)
     csv += fmt::format(",probe{0}_x,probe{0}_y,probe{0}_yaw_deg", p);
-  csv += ",lookalike_log_odds,decision,gap";
+  csv +=
+      ",lookalike_log_odds,grid_x,grid_y,"
+      "grid_yaw_deg,grid_sigma_x,grid_sigma_y,grid_mass,grid_window_mahalanobis_squared,"
+      "grid_overruled,decision,gap";
   if (truth) {
     csv +=
         ",start_error_m,start_yaw_error_deg,found_error_m,found_yaw_error_deg,"
-        "start_along_error_m,start_across_error_m,found_along_error_m,found_across_error_m";
+        "start_along_error_m,start_across_error_m,found_along_error_m,found_across_error_m,"
+        "grid_error_m";
   }
   csv += "\n";
   const auto pose = [&](const Pose2& p) {
@@ -491,8 +499,16 @@ std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vecto
     }
     csv += std::isfinite(s.lookalike_log_odds) ? fmt::format(",{:.2f}", s.lookalike_log_odds)
                                                : std::string(",");
-    csv += fmt::format(",{},{}", s.lookalike() ? "rejected_as_lookalike" : decisionName(s.decision),
-                       gapName(f.gap));
+    csv += s.grid
+               ? pose(s.grid->pose) + fmt::format(",{:.3f},{:.3f},{:.4f},{:.2f},{}",
+                                                  std::sqrt(s.grid->covariance(0, 0)),
+                                                  std::sqrt(s.grid->covariance(1, 1)), s.grid->mass,
+                                                  s.grid_mahalanobis_squared, int(s.overruled))
+               : std::string(",,,,,,,,");
+    // Overruled, the decision is the grid estimate's, which the window took instead.
+    const char* decision =
+        s.lookalike() && !s.overruled ? "rejected_as_lookalike" : decisionName(s.decision);
+    csv += fmt::format(",{},{}", decision, gapName(f.gap));
     if (truth && f.index < truth->size()) {
       const Pose2 t = toPose2((*truth)[f.index]);
       auto errors = [&](const Pose2& p) {
@@ -505,6 +521,8 @@ std::string searchesCsv(const std::vector<FusionFrame>& frames, const std::vecto
       };
       csv += errors(s.start) + (s.found ? errors(s.found->pose) : std::string(",,"));
       csv += axes(s.start) + (s.found ? axes(s.found->pose) : std::string(",,"));
+      csv += s.grid ? fmt::format(",{:.3f}", (s.grid->pose.translation() - t.translation()).norm())
+                    : std::string(",");
     }
     csv += "\n";
   }

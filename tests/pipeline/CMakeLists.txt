@@ -5,6 +5,7 @@ pidloc_add_test(test_pipeline
     fix_error_model_test.cpp
     fusion_test.cpp
     gravity_estimator_test.cpp
+    hypothesis_grid_test.cpp
     odometry_check_test.cpp
     relocalization_test.cpp
     run_cli_test.cpp

@@ -113,6 +113,22 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(r.lookalike_sigma_m, d.lookalike_sigma_m);
   EXPECT_EQ(r.lookalike_weight, d.lookalike_weight);
   EXPECT_EQ(r.agree_searches, d.agree_searches);
+  const HypothesisGridConfig& g = r.grid;
+  const HypothesisGridConfig& dg = d.grid;
+  EXPECT_EQ(g.enabled, dg.enabled);
+  EXPECT_EQ(g.cell_m, dg.cell_m);
+  EXPECT_EQ(g.cell_yaw_deg, dg.cell_yaw_deg);
+  EXPECT_EQ(g.extent_sigmas, dg.extent_sigmas);
+  EXPECT_EQ(g.min_extent_m, dg.min_extent_m);
+  EXPECT_EQ(g.max_extent_m, dg.max_extent_m);
+  EXPECT_EQ(g.min_extent_yaw_deg, dg.min_extent_yaw_deg);
+  EXPECT_EQ(g.max_extent_yaw_deg, dg.max_extent_yaw_deg);
+  EXPECT_EQ(g.odometry_drift, dg.odometry_drift);
+  EXPECT_EQ(g.confidence, dg.confidence);
+  EXPECT_EQ(g.min_searches, dg.min_searches);
+  EXPECT_EQ(g.component_m, dg.component_m);
+  EXPECT_EQ(g.component_yaw_deg, dg.component_yaw_deg);
+  EXPECT_EQ(g.overrule_gate_confidence, dg.overrule_gate_confidence);
 }
 
 TEST(FusionConfig, UnknownKeysAndBadValuesAreErrors) {

@@ -6,6 +6,7 @@
 
 #include <limits>
 
+#include "pidloc/factors/chi_square.h"
 #include "pidloc/frontend/io/geodesy.h"
 #include "pidloc/pipeline/cross_view_fusion.h"
 #include "pidloc/pipeline/run_report.h"
@@ -282,7 +283,7 @@ TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
   // While lost there are searches and no tracker fixes; each search is three probes of two
   // passes whose consensus went to the window's gate; once found, the tracker's fixes come back.
   bool lost = false;
-  std::size_t searches = 0, along_observed = 0, recoveries = 0;
+  std::size_t searches = 0, along_observed = 0, overrules = 0, recoveries = 0;
   for (const FusionFrame& f : run.frames) {
     for (const LockEvent& e : f.lock_events) {
       if (e.kind == LockEvent::Kind::kRecovered) ++recoveries;
@@ -293,7 +294,19 @@ TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
       if (f.search->found) {
         ++searches;
         along_observed += f.search->found->along_observed;
-        EXPECT_NE(f.search->decision, GateDecision::kNone) << "frame " << f.index;
+        // Every search is weighed in the hypothesis grid; where the grid overruled the window, it
+        // was sure and the window's prediction failed its gate against it.
+        ASSERT_TRUE(f.search->grid) << "frame " << f.index;
+        EXPECT_GT(f.search->grid->mass, 0.0);
+        EXPECT_LE(f.search->grid->mass, 1.0 + 1e-9);
+        if (f.search->overruled) {
+          ++overrules;
+          EXPECT_GE(f.search->grid->mass, HypothesisGridConfig{}.confidence);
+          EXPECT_GT(f.search->grid_mahalanobis_squared, chiSquareQuantile(3, 0.999));
+        }
+        EXPECT_EQ(f.search->decision == GateDecision::kNone,
+                  f.search->lookalike() && !f.search->overruled)
+            << "frame " << f.index;
         for (const SearchProbe& p : f.search->probes) EXPECT_LE(p.passes.size(), 2u);
         // Where the probes did not agree along the road, the search does not move the car along it.
         const Pose2& start = f.search->start;
@@ -319,6 +332,7 @@ TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
   EXPECT_EQ(report["recoveries"].size(), recoveries);
   EXPECT_EQ(report["searches"], searches);
   EXPECT_EQ(report["searches_along_observed"], along_observed);
+  EXPECT_EQ(report["grid_overrules"].size(), overrules);
 
   // Relocalization off: the tracker's fixes from the first frame on, and nothing else.
   const KidnappedRun tracker_only = runKidnapped(false);
