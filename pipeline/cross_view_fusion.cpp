@@ -468,6 +468,7 @@ void CrossViewFusion::weighInGrid(const Pose3& predicted, const Matrix6d& predic
   attempt->grid_mahalanobis_squared = e.dot((doubt + estimate.covariance).ldlt().solve(e));
   attempt->overruled =
       grid_->searches() >= c.grid.min_searches && estimate.mass >= c.grid.confidence &&
+      !estimate.at_edge &&
       attempt->grid_mahalanobis_squared > chiSquareQuantile(3, c.grid.overrule_gate_confidence);
   if (!attempt->overruled) return;
   // The window forgets what it took since the loss: its motion into this frame is as unsure as

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace pidloc {
 namespace {
@@ -52,8 +53,15 @@ HypothesisGrid::HypothesisGrid(const HypothesisGridConfig& config, const SearchE
                                   config.min_extent_yaw_deg, config.max_extent_yaw_deg),
                       config.cell_yaw_deg) +
         1;
+  const std::size_t cells = std::size_t(nx_) * ny_ * nk_;
+  if (cells > kMaxHypotheses) {
+    throw std::invalid_argument("HypothesisGrid: " + std::to_string(nx_) + " x " +
+                                std::to_string(ny_) + " x " + std::to_string(nk_) +
+                                " hypotheses exceed " + std::to_string(kMaxHypotheses) +
+                                "; make relocalization.grid's cells larger or its extent smaller");
+  }
   const Eigen::Matrix3d information = prior.inverse();
-  log_posterior_.resize(std::size_t(nx_) * ny_ * nk_);
+  log_posterior_.resize(cells);
   for (int k = 0; k < nk_; ++k) {
     for (int iy = 0; iy < ny_; ++iy) {
       for (int ix = 0; ix < nx_; ++ix) {
@@ -83,6 +91,7 @@ void HypothesisGrid::addMotion(const Pose2& motion) {
 }
 
 void HypothesisGrid::addSearch(const Pose2& found, double start_yaw) {
+  if (!std::isfinite(found.x) || !std::isfinite(found.y) || !std::isfinite(start_yaw)) return;
   const double lever = (reference_.translation() - anchor_.translation()).norm();
   const double extra =
       std::pow(config_.odometry_drift * travelled_, 2) +
@@ -119,6 +128,8 @@ HypothesisGrid::Estimate HypothesisGrid::estimate() const {
   const int mx = int(at % nx_), my = int((at / nx_) % ny_), mk = int(at / (std::size_t(nx_) * ny_));
   Estimate estimate;
   estimate.mode = poseOf({dx(mx), dy(my)}, psi(mk));
+  estimate.at_edge = mx == 0 || mx == nx_ - 1 || my == 0 || my == ny_ - 1 ||
+                     (nk_ > 1 && (mk == 0 || mk == nk_ - 1));
   const Eigen::Vector2d across(-std::sin(estimate.mode.yaw), std::cos(estimate.mode.yaw));
   double total = 0.0, mass = 0.0;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();  // offsets from the mode: x, y, yaw

@@ -11,7 +11,7 @@
 // every good search set aside, within 1.5 m only after 734 m; second held-out set's h07: one
 // search 21 m off and a bend, then 44 set aside, never). No single search can tell; the
 // searches together can, if each is weighed against every hypothesis rather than against the
-// window's one. With the grid: c06 306 m, h07 156 m.
+// window's one. With the grid: c06 305 m, h07 156 m.
 //
 // The hypotheses. From the first search after the loss, the odometry's own chain of motions is
 // a reference trajectory r_t, anchored at the window's prediction a there. The truth is r_t
@@ -43,10 +43,17 @@
 // by the grid's prior (the doubt at the loss), so the estimate, a fix with the component's
 // covariance, and not the window's past places it.
 //
+// A mode on the grid's edge (the truth may lie beyond it) never overrules.
+//
 // Not solved: where the window is wrong along a straight road only, the grid is as unsure there
 // as the window, and neither can tell (kidnapped c06 from (-9, -12) m: 13 m off to the end).
+// Approximations: the estimate carries the grid's prior and searches the window may have taken
+// too, so where it is given as a fix they count twice (the forgetting frees the window from its
+// past, not from those); and the drift is per metre travelled, whatever the odometry's own
+// covariance said of a frame (a failed frame's constant-velocity guess counts as a good one).
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <vector>
 
 #include "pidloc/geometry/lie.h"
@@ -84,14 +91,17 @@ struct SearchErrorModel {
 
 class HypothesisGrid {
  public:
+  static constexpr std::size_t kMaxHypotheses = 20'000'000;  // 80 MB of float
   // At the first search after a loss: the window's prediction `anchor` there, and its (x, y,
-  // yaw) covariance, the prior.
+  // yaw) covariance, the prior. std::invalid_argument when the cells are not positive or the
+  // grid would exceed kMaxHypotheses.
   HypothesisGrid(const HypothesisGridConfig& config, const SearchErrorModel& searches,
                  const Pose2& anchor, const Eigen::Matrix3d& covariance);
 
   // The odometry's motion since the previous frame, in the vehicle frame (x, y, yaw).
   void addMotion(const Pose2& motion);
-  // A search's consensus at the current frame, that started from heading `start_yaw`.
+  // A search's consensus at the current frame, that started from heading `start_yaw`. A
+  // non-finite one is ignored (it would make every hypothesis NaN).
   void addSearch(const Pose2& found, double start_yaw);
 
   struct Estimate {
@@ -99,6 +109,9 @@ class HypothesisGrid {
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // its (x, y, yaw) covariance
     double mass = 0.0;                                     // its posterior probability
     Pose2 mode;                                            // the most probable hypothesis, now
+    // The mode lies on the grid's edge: the truth may be outside it, and `mass` is then only
+    // the mass within the grid. CrossViewFusion does not overrule the window on such a verdict.
+    bool at_edge = false;
   };
   Estimate estimate() const;
 

@@ -95,22 +95,21 @@
 // weighed against every rigid correction of the odometry's chain since then, with the same
 // mixture, and when that grid is sure (90 % of its mass in one component) and the window's
 // prediction fails a chi-square(3) gate against the grid's estimate, the window forgets its past
-// at that frame and takes the estimate. On that run it did so at frames 81 and 156 (the window
-// 13 and 12 m off), and the run was within 1.5 m from 306 m. It changes nothing where the grid
-// agrees with the window: on the kidnapped dev runs (c06, c06b, k10 and k07 from four directions,
-// c04 from one; the first set's k10 and k07 are no longer held out) and the three unsure
-// calibration runs it overruled the window on that one run only. The gate is chi-square(3) at
-// 0.99: at the window's own 0.999 the same, except that on k10 from (12, -9) m it would not have
-// overruled a window 10 m off across the road when the grid was 0.8 m off and 95 % sure
-// (Mahalanobis squared 13.2; read off that run's searches.csv, the run was not repeated at 0.99).
-// Not solved by it: a window wrong only along a straight road, where the grid is as unsure as
-// the window (kidnapped c06 from (-9, -12) m: 13 m off along the road to the end, the grid
-// 3.4 m off with a 3.7 m sigma there).
-// Tried and not adopted: a search entering the window only when the search before it agreed
-// with it through the odometry (a chi-square(1) test across the road, counted only when the
-// pair could fail it). Look-alikes come in runs and agree with each other, and the first good
-// search was held back: kidnapped c06 and c06b never recovered (305 and 311 m without it), k07
-// 125 m instead of 10 m; only k10 gained (72 against 239 m).
+// at that frame and takes the estimate. On that run it did so at frames 108 and 212 (the window
+// 14.6 and 14.0 m off, the grid 6.4 and 3.1 m), and the run was within 1.5 m from 305 m. It changes
+// nothing where the grid agrees with the window: on the kidnapped dev runs (c06, c06b, k10 and k07
+// from four directions, c04 from one; the first set's k10 and k07 are no longer held out) and the
+// three unsure calibration runs it overruled the window on that one run only. The gate is
+// chi-square(3) at 0.99: at the window's own 0.999 the same, except that on k10 from (12, -9) m it
+// would not have overruled a window 10 m off across the road when the grid was 0.8 m off and 95 %
+// sure (Mahalanobis squared 13.2; read off that run's searches.csv, the run was not repeated at
+// 0.99). Not solved by it: a window wrong only along a straight road, where the grid is as unsure
+// as the window (kidnapped c06 from (-9, -12) m: 13 m off along the road to the end, the grid 3.4 m
+// off with a 3.7 m sigma there). Tried and not adopted: a search entering the window only when the
+// search before it agreed with it through the odometry (a chi-square(1) test across the road,
+// counted only when the pair could fail it). Look-alikes come in runs and agree with each other,
+// and the first good search was held back: kidnapped c06 and c06b never recovered (305 and 311 m
+// without it), k07 125 m instead of 10 m; only k10 gained (72 against 239 m).
 //
 // A search result alone is not trusted: lock is found again once `agree_searches` searches in a
 // row confirmed the window's prediction, each passing the window's gate (agreeing through the

@@ -122,9 +122,36 @@ TEST(HypothesisGrid, ABendPinsBothAxesAndTheYaw) {
   EXPECT_NEAR(estimate.pose.yaw, truth.yaw, 1.0 * kDegree);
   EXPECT_LT(std::sqrt(estimate.covariance(0, 0)), 1.5);
   EXPECT_LT(std::sqrt(estimate.covariance(1, 1)), 1.5);
-  // The reference itself, 14 m off, is far outside the estimate.
+  // The reference itself, about 21 m off, is far outside the estimate.
   const Eigen::Vector2d e = now.translation() - estimate.pose.translation();
   EXPECT_GT(e.dot(estimate.covariance.topLeftCorner<2, 2>().inverse() * e), 16.0);
+}
+
+// A truth beyond the grid puts the mode on its edge, and the verdict says so; a non-finite
+// search changes nothing; a grid too large to hold is refused.
+TEST(HypothesisGrid, SaysWhenItsModeIsOnItsEdgeAndIgnoresWhatItCannotHold) {
+  HypothesisGridConfig narrow;
+  narrow.min_extent_m = narrow.max_extent_m = 5.0;  // +-5 m, whatever the prior
+  Drive drive;
+  drive.d = {0.0, 12.0};  // 12 m across the road: outside
+  HypothesisGrid grid(narrow, {}, drive.anchor, kidnapped());
+  drive.run(&grid, straight(41), 10, [](int) { return 0.0; });
+  const HypothesisGrid::Estimate outside = grid.estimate();
+  EXPECT_TRUE(outside.at_edge);  // (rotations about the anchor bring part of the 12 m within)
+
+  HypothesisGrid inside(HypothesisGridConfig{}, {}, drive.anchor, kidnapped());
+  drive.run(&inside, straight(41), 10, [](int) { return 0.0; });
+  const HypothesisGrid::Estimate before = inside.estimate();
+  EXPECT_FALSE(before.at_edge);
+  inside.addSearch({std::nan(""), 0.0, 0.0}, 0.0);
+  EXPECT_EQ(inside.searches(), 5);
+  EXPECT_EQ(inside.estimate().pose.y, before.pose.y);
+
+  HypothesisGridConfig huge;
+  huge.cell_m = 0.05;
+  huge.max_extent_m = 500.0;
+  EXPECT_THROW(HypothesisGrid(huge, {}, {}, Eigen::Vector3d(1e6, 1e6, 0.1).asDiagonal()),
+               std::invalid_argument);
 }
 
 TEST(HypothesisGrid, PlanarCovarianceKeepsXYAndTheRotationAboutZ) {

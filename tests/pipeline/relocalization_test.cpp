@@ -302,7 +302,9 @@ TEST(CrossViewFusion, AKidnappedStartIsSearchedForWithTheWideModel) {
         if (f.search->overruled) {
           ++overrules;
           EXPECT_GE(f.search->grid->mass, HypothesisGridConfig{}.confidence);
-          EXPECT_GT(f.search->grid_mahalanobis_squared, chiSquareQuantile(3, 0.999));
+          EXPECT_FALSE(f.search->grid->at_edge);
+          EXPECT_GT(f.search->grid_mahalanobis_squared,
+                    chiSquareQuantile(3, HypothesisGridConfig{}.overrule_gate_confidence));
         }
         EXPECT_EQ(f.search->decision == GateDecision::kNone,
                   f.search->lookalike() && !f.search->overruled)
