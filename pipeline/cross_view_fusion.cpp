@@ -463,8 +463,7 @@ void CrossViewFusion::weighInGrid(const Pose3& predicted, const Matrix6d& predic
   grid_->addSearch(attempt->found->pose, attempt->start.yaw);
   const HypothesisGrid::Estimate estimate = grid_->estimate();
   attempt->grid = estimate;
-  const Eigen::Vector3d e(prediction.x - estimate.pose.x, prediction.y - estimate.pose.y,
-                          wrapAngle(prediction.yaw - estimate.pose.yaw));
+  const Eigen::Vector3d e = planarError(prediction, estimate.pose);
   attempt->grid_mahalanobis_squared = e.dot((doubt + estimate.covariance).ldlt().solve(e));
   attempt->overruled =
       grid_->searches() >= c.grid.min_searches && estimate.mass >= c.grid.confidence &&

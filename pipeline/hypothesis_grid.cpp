@@ -28,6 +28,11 @@ Eigen::Matrix3d planarCovariance(const Matrix6d& covariance) {
   return 0.5 * (P + P.transpose());
 }
 
+Eigen::Vector3d planarError(const Pose2& estimate, const Pose2& reference) {
+  return {estimate.x - reference.x, estimate.y - reference.y,
+          wrapAngle(estimate.yaw - reference.yaw)};
+}
+
 HypothesisGrid::HypothesisGrid(const HypothesisGridConfig& config, const SearchErrorModel& searches,
                                const Pose2& anchor, const Eigen::Matrix3d& covariance)
     : config_(config), model_(searches), anchor_(anchor), reference_(anchor) {

@@ -64,6 +64,8 @@ namespace pidloc {
 // The x, y, yaw block of a covariance in lie.h's tangent, symmetrized: x, y and the rotation
 // about z, which for a nearly level vehicle is the map's yaw.
 Eigen::Matrix3d planarCovariance(const Matrix6d& covariance);
+// The (x, y, yaw) error of `estimate` against `reference`, yaw wrapped.
+Eigen::Vector3d planarError(const Pose2& estimate, const Pose2& reference);
 
 struct HypothesisGridConfig {
   bool enabled = true;
@@ -82,7 +84,9 @@ struct HypothesisGridConfig {
   double overrule_gate_confidence = 0.99;  // the window is overruled when it fails this gate
 };
 
-// The mixture each search is weighed with (relocalization.h's look-alike model).
+// The mixture each search is weighed with (relocalization.h's look-alike model; these defaults
+// are RelocalizationConfig's, fitted by bench/search_error_model.py on the kidnapped calibration
+// runs c06, c06b and c04).
 struct SearchErrorModel {
   double core_sigma_m = 0.96;
   double lookalike_sigma_m = 9.85;

@@ -150,9 +150,10 @@ struct RelocalizationConfig {
   double search_sigma_along_m = 4.0;   // ... along it when the probes agreed there,
   double search_sigma_along_unobserved_m = 1000.0;  // ... when they did not,
   double search_sigma_yaw_deg = 4.0;                // ... and in yaw
-  double lookalike_core_sigma_m = 0.96;  // a search's across-road error: the core's 1 sigma,
-  double lookalike_sigma_m = 9.85;       // ... a look-alike's,
-  double lookalike_weight = 0.17;        // ... and how often it is one; 0: no test
+  // A search's across-road error (the defaults are SearchErrorModel's): the core's 1 sigma,
+  double lookalike_core_sigma_m = SearchErrorModel{}.core_sigma_m;
+  double lookalike_sigma_m = SearchErrorModel{}.lookalike_sigma_m;  // ... a look-alike's,
+  double lookalike_weight = SearchErrorModel{}.lookalike_weight;    // ... how often; 0: no test
   int agree_searches = 3;  // searches in a row that must pass the gate and confirm the prediction
   HypothesisGridConfig grid;  // every search since the loss against every place (hypothesis_grid.h)
 };

@@ -18,11 +18,6 @@
 
 namespace pidloc {
 namespace {
-// The (x, y, yaw) error of `estimate` against `truth`, yaw wrapped.
-Eigen::Vector3d planarError(const Pose2& estimate, const Pose2& truth) {
-  return {estimate.x - truth.x, estimate.y - truth.y, wrapAngle(estimate.yaw - truth.yaw)};
-}
-
 // Takes a map-frame (x, y, yaw) vector into the frame of a heading: along, across, yaw.
 Eigen::Matrix3d toHeadingFrame(double yaw) {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
