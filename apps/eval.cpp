@@ -21,7 +21,8 @@ namespace {
 struct EvalOptions {
   std::filesystem::path model, data, json, calibrate, plot;
   std::string split = "test2";
-  std::string tiles;  // empty: the model's data.tiles
+  std::string tiles;           // empty: the model's data.tiles
+  std::string point_sampling;  // empty: the model's data.point_sampling
   std::size_t max_frames = 0;
   int threads = 0;
 };
@@ -67,7 +68,10 @@ void writePlots(const std::filesystem::path& dir, const std::vector<FrameError>&
 }
 
 void runEval(const EvalOptions& options) {
-  PidlocLocalizer localizer = PidlocLocalizer::load(options.model);
+  PidlocConfig config = parsePidlocConfig(readCheckpointInfo(options.model).config_text,
+                                          options.model.string() + " (stored configuration)");
+  if (!options.point_sampling.empty()) config.data.point_sampling = options.point_sampling;
+  PidlocLocalizer localizer = PidlocLocalizer::load(options.model, config);
   const std::string tiles = options.tiles.empty() ? localizer.config().data.tiles : options.tiles;
   setPidlocThreads(options.threads > 0 ? options.threads : localizer.config().train.threads);
   std::vector<FrameError> errors =
@@ -90,6 +94,7 @@ void runEval(const EvalOptions& options) {
   // comparable to an around-start one.
   nlohmann::ordered_json report = nlohmann::ordered_json::parse(toJson(summarize(errors)));
   report["tiles"] = tiles;
+  report["point_sampling"] = localizer.config().data.point_sampling;
   report["split"] = options.split;
   const std::string json = report.dump(2) + "\n";
   writeFileAtomically(options.json, json);
@@ -115,15 +120,23 @@ CLI::App* registerEval(CLI::App& program) {
                       "folder for recall_position.png, recall_yaw.png and frame_errors.csv");
   command->add_option("--max-frames", options->max_frames,
                       "evaluate only the first N frames (0: all)");
-  command->add_option("--calibrate", options->calibrate,
-                      "fit the covariance scale on this split (mean NEES = 3) and write the "
-                      "calibrated model here; the JSON then reports the calibrated covariance");
+  CLI::Option* calibrate =
+      command->add_option("--calibrate", options->calibrate,
+                          "fit the covariance scale on this split (mean NEES = 3) and write the "
+                          "calibrated model here; the JSON then reports the calibrated covariance");
   command
       ->add_option("--tiles", options->tiles,
                    "around-start: cut each tile from the drive's GeoTIFF around the perturbed "
                    "start (honest; the default of shipped configs) | ground-truth: the "
                    "layout's truth-centred satmap/ tiles (comparison with published numbers)")
       ->check(CLI::IsMember({"around-start", "ground-truth"}));
+  command
+      ->add_option("--point-sampling", options->point_sampling,
+                   "uniform | range: draw the LiDAR points another way than the model was "
+                   "trained with (an ablation; default: the model's data.point_sampling)")
+      ->check(CLI::IsMember({"uniform", "range"}))
+      // A calibrated model saved from it would carry its stored sampling, not this one.
+      ->excludes(calibrate);
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");
   command->callback([options] { runEval(*options); });

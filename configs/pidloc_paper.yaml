@@ -16,6 +16,7 @@ data:                             # where the samples come from and how they are
   min_depth: 1.0                  # metres in front of the camera
   max_depth: 80.0                 # metres
   point_order: azimuth            # azimuth | random
+  point_sampling: uniform         # uniform | range (evenly over depth bins)
   shift_x_m: 20.0                 # +-20 m
   shift_y_m: 20.0                 # +-20 m
   shift_yaw_deg: 10.0             # +-10 deg

@@ -18,10 +18,11 @@ localization:                   # PIDLoc as an absolute pose factor
                                 # than leaving the echo in (README).
   echo_slope_xy: 0.0            # s for x and y, in [0, 0.95]; 0 = the fix is independent
   echo_slope_yaw: 0.0           # s for yaw
-  covariance_inflation: 2.4     # kappa tau >= 1: the residuals' scale times their correlation
+  covariance_inflation: 3.5     # kappa tau >= 1: the residuals' scale times their correlation
                                 # time in fixes (1 = independent fixes with honest sigmas).
-                                # 2.4 puts the online x-y-yaw NEES of the two calibration
-                                # drives at 3.0 (5.9 with 1)
+                                # 3.5 puts the online x-y-yaw NEES of the calibration drives
+                                # c06b, c04, c06 at 3.0 with the tracker of 2026-12-18 (3.7
+                                # at 2.4, the value fitted for the tracker before it)
 
 initial_fix:                    # the one coarse fix at the start (no GNSS after it)
   error_x_m: 1.5                # m, error applied to the first true pose, east

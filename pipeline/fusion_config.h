@@ -28,12 +28,13 @@ struct LocalizationConfig {
   // How each fix becomes a factor: its echo of the prediction taken out and its covariance
   // inflated for the fixes' correlation (fix_error_model.h). The echo is left in: the slopes
   // fitted on calibration data (s 0.52 / 0.56, with kappa tau 3.7) made 4 of 5 held-out drives
-  // worse. The covariance is inflated by 2.4, which brings the online estimate's x-y-yaw NEES
-  // on the two calibration drives (KITTI 05 / 06, seeds 501 / 502) from 5.9 to 3.0: fixes
-  // correlated over several neighbours, counted as independent, made the window overconfident.
+  // worse. The covariance is inflated by 3.5, which brings the online estimate's x-y-yaw NEES
+  // on the calibration drives (c06b, c04, c06 of bench/fusion_drives.sh) to 3.0 with the tracker
+  // of 2026-12-18 (3.7 at the 2.4 fitted for the tracker before): fixes correlated over several
+  // neighbours, counted as independent, made the window overconfident.
   FixErrorModel fix_errors = [] {
     FixErrorModel m;
-    m.covariance_inflation = 2.4;
+    m.covariance_inflation = 3.5;
     return m;
   }();
 };

@@ -106,6 +106,42 @@ std::vector<Eigen::Vector3f> transformPoints(const PointCloud& scan,
   return points;
 }
 
+namespace {
+// A scan's returns thin out with range: in a simulated KITTI frame about 70 % of the points in
+// camera 2's view lie within 10 m and under 4 % beyond 30 m, so a uniform draw of 256 keeps about
+// ten that far. Yet a degree of yaw moves a point by 0.17 m at 10 m, under a third of a satellite
+// input pixel, and by 0.7 m at 40 m. This draw splits the depth range into equal bins and takes as
+// many points from each as it holds up to an equal share, handing what a sparse bin leaves over
+// to the others (water filling), so each range is heard about as often. `shuffled` is already in
+// random order, so taking a bin's first points is a random draw from it.
+std::vector<std::size_t> drawEvenlyOverRange(const std::vector<std::size_t>& shuffled,
+                                             const std::vector<Eigen::Vector3f>& points,
+                                             const PidlocDataConfig& config, std::size_t n) {
+  constexpr int kBins = 8;
+  std::array<std::vector<std::size_t>, kBins> bins;
+  const double width = (config.max_depth - config.min_depth) / kBins;
+  for (std::size_t i : shuffled) {
+    const int b = int((points[i].z() - config.min_depth) / width);
+    bins[std::size_t(std::clamp(b, 0, kBins - 1))].push_back(i);
+  }
+  std::vector<std::size_t> chosen;
+  std::array<std::size_t, kBins> taken{};
+  while (chosen.size() < n) {
+    int open = 0;
+    for (int b = 0; b < kBins; ++b) open += taken[b] < bins[b].size();
+    // n <= shuffled.size(), so some bin is open until n are taken.
+    const std::size_t share = std::max<std::size_t>(1, (n - chosen.size()) / std::size_t(open));
+    for (int b = 0; b < kBins && chosen.size() < n; ++b) {
+      const std::size_t take = std::min({share, bins[b].size() - taken[b], n - chosen.size()});
+      chosen.insert(chosen.end(), bins[b].begin() + long(taken[b]),
+                    bins[b].begin() + long(taken[b] + take));
+      taken[b] += take;
+    }
+  }
+  return chosen;
+}
+}  // namespace
+
 PidlocFrame makeFrame(const PidlocDataConfig& config, const cv::Mat& ground_bgr,
                       const cv::Mat& satellite_bgr,
                       const std::vector<Eigen::Vector3f>& points_camera_all,
@@ -151,7 +187,11 @@ PidlocFrame makeFrame(const PidlocDataConfig& config, const cv::Mat& ground_bgr,
   const std::size_t n = std::size_t(config.num_points);
   if (in_view.size() >= n) {
     std::shuffle(in_view.begin(), in_view.end(), rng);
-    chosen.assign(in_view.begin(), in_view.begin() + long(n));
+    if (config.point_sampling == "range") {
+      chosen = drawEvenlyOverRange(in_view, points_camera_all, config, n);
+    } else {
+      chosen.assign(in_view.begin(), in_view.begin() + long(n));
+    }
   } else {
     chosen = in_view;
     std::uniform_int_distribution<std::size_t> pick(0, in_view.size() - 1);

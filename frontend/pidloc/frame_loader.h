@@ -19,7 +19,8 @@
 // DataError; fewer than data.min_points is a DataError; between min_points and num_points the
 // kept points are resampled with replacement up to num_points (duplicates are harmless to the
 // feature comparison and keep the point dimension that Phi needs fixed); more are subsampled
-// without replacement. The draw is seeded by the frame, so a frame always gives the same points.
+// without replacement (data.point_sampling: uniformly, or evenly over range bins, below). The
+// draw is seeded by the frame, so a frame always gives the same points.
 
 #include <Eigen/Core>
 #include <filesystem>

@@ -30,6 +30,11 @@ FrameError frameError(const Pose2& est, const Pose2& truth, double latency_ms,
     const Eigen::Vector3d r(d.x(), d.y(), wrapAngle(est.yaw - truth.yaw));
     e.nees = r.dot(covariance->ldlt().solve(r));
     e.inside_95 = *e.nees <= kChiSquare3Dof95;
+    const Eigen::Vector2d ahead(std::cos(est.yaw), std::sin(est.yaw)), left(-ahead.y(), ahead.x());
+    const Eigen::Matrix2d& xy = covariance->topLeftCorner<2, 2>();
+    e.nees_axes = Eigen::Vector3d(std::pow(ahead.dot(d), 2) / ahead.dot(xy * ahead),
+                                  std::pow(left.dot(d), 2) / left.dot(xy * left),
+                                  r.z() * r.z() / (*covariance)(2, 2));
   }
   if (start) {
     RefinementSample r;
@@ -69,7 +74,7 @@ std::string frameErrorsCsv(const std::vector<FrameError>& errors) {
   std::string csv =
       "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
       "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m,error_yaw_deg,"
-      "start_error_yaw_deg,along_m,across_m\n";
+      "start_error_yaw_deg,along_m,across_m,nees_along,nees_across,nees_yaw\n";
   for (const FrameError& e : errors) {
     csv += fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.3f},{}", e.position_m, e.lateral_m,
                        e.longitudinal_m, e.yaw_deg, e.latency_ms,
@@ -82,7 +87,12 @@ std::string frameErrorsCsv(const std::vector<FrameError>& errors) {
     } else {
       csv += ",,,,,,,,";
     }
-    csv += fmt::format(",{:.6f},{:.6f}\n", e.along_m, e.across_m);
+    csv += fmt::format(",{:.6f},{:.6f}", e.along_m, e.across_m);
+    if (const auto& z = e.nees_axes) {
+      csv += fmt::format(",{:.6f},{:.6f},{:.6f}\n", z->x(), z->y(), z->z());
+    } else {
+      csv += ",,,\n";
+    }
   }
   return csv;
 }
@@ -158,6 +168,7 @@ std::vector<FrameError> withCovarianceScaled(std::vector<FrameError> errors, dou
     if (!e.nees) continue;
     e.nees = *e.nees / scale;
     e.inside_95 = *e.nees <= kChiSquare3Dof95;
+    if (e.nees_axes) e.nees_axes = *e.nees_axes / scale;
   }
   return errors;
 }

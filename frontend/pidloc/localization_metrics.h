@@ -22,6 +22,10 @@ struct FrameError {
   double latency_ms = 0;
   std::optional<double> nees;     // with a covariance only
   std::optional<bool> inside_95;  // NEES below the 95 % chi-square bound (3 DoF)
+  // Each axis's squared error over its marginal variance, along and across the estimate's
+  // heading and in yaw: the covariance head's are diagonal in that frame, so for them the three
+  // sum to the NEES and show which axis a miscalibration lies on.
+  std::optional<Eigen::Vector3d> nees_axes;
   // With the pose the estimate started from: both errors, for the refinement figures.
   std::optional<RefinementSample> refinement;
 };
@@ -55,7 +59,8 @@ double median(std::vector<double> values);
 // longitudinal_m, yaw_deg, latency_ms, nees (empty without a covariance), then with the start:
 // start_position_m, start_yaw_deg, error_x_m, error_y_m, start_error_x_m, start_error_y_m,
 // error_yaw_deg, start_error_yaw_deg (the last six signed: estimate or start minus truth), and
-// last along_m, across_m (signed, in the true heading's frame: a bias along the road shows).
+// then along_m, across_m (signed, in the true heading's frame: a bias along the road shows), and
+// last nees_along, nees_across, nees_yaw (empty without a covariance; FrameError::nees_axes).
 std::string frameErrorsCsv(const std::vector<FrameError>& errors);
 
 // Covariance calibration: the scalar s for which Sigma' = s Sigma gives a mean NEES equal to the

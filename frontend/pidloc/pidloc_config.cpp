@@ -89,6 +89,7 @@ PidlocConfig parsePidlocConfig(const std::string& text, const std::string& sourc
   d.min_depth = data.number("min_depth", d.min_depth, 0.1, 100.0);
   d.max_depth = data.number("max_depth", d.max_depth, 1.0, 1000.0);
   d.point_order = data.text("point_order", d.point_order, {"azimuth", "random"});
+  d.point_sampling = data.text("point_sampling", d.point_sampling, {"uniform", "range"});
   d.shift_x_m = data.number("shift_x_m", d.shift_x_m, 0.1, 500.0);
   d.shift_y_m = data.number("shift_y_m", d.shift_y_m, 0.1, 500.0);
   d.shift_yaw_deg = data.number("shift_yaw_deg", d.shift_yaw_deg, 0.1, 180.0);

@@ -21,6 +21,11 @@ struct PidlocDataConfig {
   int min_points = 16;                         // fewer in view is an error (see frame_loader.h)
   double min_depth = 1.0, max_depth = 80.0;    // metres along the camera axis
   std::string point_order = "azimuth";         // azimuth | random
+  // How the num_points are drawn from those in view (frame_loader.h); it changes no tensor's
+  // shape, so it is outside the fingerprint and a model may be evaluated with the other one:
+  //   uniform  every point in view equally likely (most then lie within 10 m);
+  //   range    evenly over range bins, so far points, which pin yaw, are as many as near ones.
+  std::string point_sampling = "uniform";
   double shift_x_m = 20.0, shift_y_m = 20.0, shift_yaw_deg = 10.0;  // initial-pose noise
   // Where a frame's satellite tile is centred (frame_loader.h); a protocol, not part of the
   // network, so outside the fingerprint:

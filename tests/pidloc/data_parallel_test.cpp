@@ -246,7 +246,10 @@ TEST(DataParallelTraining, ALostRankEndsTheRunNamedAndTheCheckpointResumes) {
                 signal == SIGKILL ? "SIGKILL" : "SIGSTOP", status, took,
                 said.substr(std::min(said.size(), said.rfind("[error]"))).c_str());
     EXPECT_NE(status, 0) << said;
-    EXPECT_LT(took, timeout_s + 1.0) << said;  // within the timeout, and the survivor's exit
+    // Within the timeout plus the survivor's own step, which takes seconds on a loaded 2-core
+    // machine (9.3 s was seen beside two trainings); a rank that waited for ever, or for the
+    // default rank_timeout_s of 300 s, would still fail this.
+    EXPECT_LT(took, timeout_s + 20.0) << said;
     EXPECT_NE(said.find("lost rank 1"), std::string::npos) << said;
 
     const CheckpointInfo before = readCheckpointInfo(out / "last.pt");

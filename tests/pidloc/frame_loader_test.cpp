@@ -181,6 +181,38 @@ TEST(PidlocFrames, SamplingIsDeterministicPerFrame) {
   EXPECT_NE(make(1), make(2));
 }
 
+// A scan thins out with range; data.point_sampling "range" draws evenly over depth bins, so the
+// few far points (which pin yaw) are kept rather than outvoted by the near ones.
+TEST(PidlocFrames, RangeSamplingKeepsFarPointsThatAUniformDrawLoses) {
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<float> near(3.0f, 10.0f), far(16.0f, 60.0f), s(-0.45f, 0.45f);
+  std::vector<Eigen::Vector3f> scan;
+  auto add = [&](float z) { scan.emplace_back(s(rng) * z * 2.0f, s(rng) * z, z); };
+  for (int i = 0; i < 900; ++i) add(near(rng));
+  for (int i = 0; i < 60; ++i) add(far(rng));
+  auto farPoints = [&](const std::string& sampling) {
+    PidlocConfig c = tinyConfig();
+    c.data.num_points = 64;
+    c.data.max_depth = 60.0;
+    c.data.point_sampling = sampling;
+    const PidlocFrame f =
+        makeFrame(c.data, testing::randomImage(64, 32, 1), testing::randomImage(64, 64, 2), scan,
+                  testing::tinyK(), testing::cameraToVehicle(), 0.5, "<scan>", 3);
+    EXPECT_EQ(f.points_camera.size(), 64u);
+    int count = 0;
+    for (std::size_t i = 0; i < f.points_camera.size(); ++i) {
+      count += f.points_camera[i].z() > 15.0f;
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_NE(f.points_camera[i], f.points_camera[j]) << "drawn without replacement";
+    }
+    return count;
+  };
+  // Uniformly about 64 * 60 / 960 = 4 far points; by range 6 of the 8 bins lie beyond 15 m and
+  // the two near bins' surplus cannot be handed to them beyond what they hold.
+  EXPECT_LE(farPoints("uniform"), 12);
+  EXPECT_GE(farPoints("range"), 40);
+}
+
 PidlocFrame colourFrame(const cv::Mat& ground_bgr, const cv::Mat& satellite_bgr) {
   const PidlocConfig c = tinyConfig();
   return makeFrame(c.data, ground_bgr, satellite_bgr, testing::viewPoints(100, 5), testing::tinyK(),

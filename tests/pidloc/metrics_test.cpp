@@ -31,10 +31,11 @@ TEST(PidlocMetrics, RecallIsStrictlyBelowTheLimitAndTheCsvHasAFrameALine) {
   EXPECT_EQ(frameErrorsCsv(errors),
             "position_m,lateral_m,longitudinal_m,yaw_deg,latency_ms,nees,start_position_m,"
             "start_yaw_deg,error_x_m,error_y_m,start_error_x_m,start_error_y_m,error_yaw_deg,"
-            "start_error_yaw_deg,along_m,across_m\n"
-            "5.000000,4.000000,3.000000,0.000000,12.500,,,,,,,,,,3.000000,4.000000\n"
+            "start_error_yaw_deg,along_m,across_m,nees_along,nees_across,nees_yaw\n"
+            "5.000000,4.000000,3.000000,0.000000,12.500,,,,,,,,,,3.000000,4.000000,,,\n"
             "1.000000,1.000000,0.000000,0.000000,8.000,1.000000,2.000000,28.647890,0.000000,"
-            "1.000000,0.000000,-2.000000,0.000000,28.647890,0.000000,1.000000\n");
+            "1.000000,0.000000,-2.000000,0.000000,28.647890,0.000000,1.000000,0.000000,"
+            "1.000000,0.000000\n");
   // Signed in the true heading's frame: heading north, an estimate 2 m south and 1 m east is
   // 2 m behind and 1 m to the right.
   const FrameError behind = frameError({1.0, -2.0, M_PI / 2}, {0, 0, M_PI / 2}, 0);
@@ -71,6 +72,21 @@ TEST(PidlocMetrics, CovarianceKeysWhenEveryFrameHasOne) {
   EXPECT_NEAR(*e.nees, 1.0, 1e-12);
   const nlohmann::json j = nlohmann::json::parse(toJson(summarize({e})));
   EXPECT_NEAR(j["nees_mean"].get<double>(), 1.0, 1e-12);
+  // A covariance diagonal in the estimate's frame (heading 30 deg: 4 m^2 along, 1 m^2 across,
+  // (0.1 rad)^2 in yaw) splits the NEES by axis, and the terms sum to it.
+  const double yaw = M_PI / 6;
+  Eigen::Matrix3d j_axes = Eigen::Matrix3d::Identity();
+  j_axes.topLeftCorner<2, 2>() << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
+  const Eigen::Matrix3d head =
+      j_axes * Eigen::Vector3d(4.0, 1.0, 0.01).asDiagonal() * j_axes.transpose();
+  const Eigen::Vector2d off = 2.0 * j_axes.topLeftCorner<2, 2>().col(0) +
+                              0.5 * j_axes.topLeftCorner<2, 2>().col(1);  // 2 m ahead, 0.5 left
+  const FrameError f = frameError({off.x(), off.y(), yaw}, {0, 0, yaw - 0.2}, 0, head);
+  ASSERT_TRUE(f.nees_axes.has_value());
+  EXPECT_NEAR(f.nees_axes->x(), 1.0, 1e-9);   // (2 m)^2 / 4 m^2
+  EXPECT_NEAR(f.nees_axes->y(), 0.25, 1e-9);  // (0.5 m)^2 / 1 m^2
+  EXPECT_NEAR(f.nees_axes->z(), 4.0, 1e-9);   // (0.2 rad)^2 / 0.01
+  EXPECT_NEAR(f.nees_axes->sum(), *f.nees, 1e-9);
   EXPECT_NEAR(j["coverage_95"].get<double>(), 1.0, 1e-12);
 }
 
