@@ -68,8 +68,7 @@ void writePlots(const std::filesystem::path& dir, const std::vector<FrameError>&
 }
 
 void runEval(const EvalOptions& options) {
-  PidlocConfig config = parsePidlocConfig(readCheckpointInfo(options.model).config_text,
-                                          options.model.string() + " (stored configuration)");
+  PidlocConfig config = storedPidlocConfig(options.model);
   if (!options.point_sampling.empty()) config.data.point_sampling = options.point_sampling;
   PidlocLocalizer localizer = PidlocLocalizer::load(options.model, config);
   const std::string tiles = options.tiles.empty() ? localizer.config().data.tiles : options.tiles;

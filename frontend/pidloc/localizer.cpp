@@ -36,12 +36,13 @@ PidlocLocalizer::PidlocLocalizer(PidlocLocalizer&&) noexcept = default;
 PidlocLocalizer& PidlocLocalizer::operator=(PidlocLocalizer&&) noexcept = default;
 PidlocLocalizer::~PidlocLocalizer() = default;
 
+PidlocConfig storedPidlocConfig(const std::filesystem::path& checkpoint) {
+  return parsePidlocConfig(readCheckpointInfo(checkpoint).config_text,
+                           checkpoint.string() + " (stored configuration)");
+}
+
 PidlocLocalizer PidlocLocalizer::load(const std::filesystem::path& checkpoint) {
-  const CheckpointInfo info = readCheckpointInfo(checkpoint);
-  PidlocConfig config =
-      parsePidlocConfig(info.config_text, checkpoint.string() + " (stored configuration)");
-  config.network.pretrained.clear();  // the checkpoint holds the weights
-  return load(checkpoint, config);
+  return load(checkpoint, storedPidlocConfig(checkpoint));  // that load clears `pretrained`
 }
 
 PidlocLocalizer PidlocLocalizer::load(const std::filesystem::path& checkpoint,

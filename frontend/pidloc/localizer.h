@@ -77,6 +77,8 @@ struct CheckpointInfo : TrainingProgress {
   bool has_optimizer = false;
 };
 CheckpointInfo readCheckpointInfo(const std::filesystem::path& checkpoint);
+// The configuration a checkpoint was trained with (its stored YAML, parsed and validated).
+PidlocConfig storedPidlocConfig(const std::filesystem::path& checkpoint);
 
 // LibTorch's intra-op threads (torch::set_num_threads); 1 by default in Debian's build.
 void setPidlocThreads(int threads);

@@ -38,9 +38,10 @@ TEST_P(ShippedModels, LoadsIntoItsConfigurationAndLocalizes) {
   EXPECT_EQ(localizer.hasCovariance(), m.covariance);
   // How the points are drawn is outside the fingerprint; the model was trained with one draw,
   // and the configuration file that names it must say which.
-  const PidlocConfig stored = parsePidlocConfig(
-      readCheckpointInfo(std::string(PIDLOC_SOURCE_DIR "/models/") + m.file).config_text, m.file);
-  EXPECT_EQ(stored.data.point_sampling, expected.data.point_sampling) << m.file;
+  EXPECT_EQ(
+      storedPidlocConfig(std::string(PIDLOC_SOURCE_DIR "/models/") + m.file).data.point_sampling,
+      expected.data.point_sampling)
+      << m.file;
 
   // A camera image and tile of the KITTI sizes; points 3-20 m ahead.
   const PidlocConfig& c = localizer.config();
