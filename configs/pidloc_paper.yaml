@@ -61,4 +61,5 @@ train:                            # the optimisation
   log_every: 20                   # steps between loss updates
   cache_frames: false             # 19,655 full-size frames would not fit in memory
   colour_jitter: 0.0              # photometric augmentation, 0..1 (frame_loader.h); the paper names none
+  init_from: ""                   # checkpoint (any configuration) whose same-named, same-shaped weights start a new run; "" = all from seed; --resume ignores it
   rank_timeout_s: 300             # data-parallel runs: seconds the ranks wait for a missing one (start, each step) before stopping

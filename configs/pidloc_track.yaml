@@ -67,4 +67,5 @@ train:                            # the optimisation
   log_every: 5                    # steps between loss updates on the progress bar
   cache_frames: true              # keep decoded frames in memory, with the map piece that tiles around any start are cut from (1-2 MB each)
   colour_jitter: 0.6              # photometric augmentation, 0..1 (frame_loader.h): unseen areas have other palettes
+  init_from: ""                   # checkpoint (any configuration) whose same-named, same-shaped weights start a new run; "" = all from seed; --resume ignores it
   rank_timeout_s: 300             # data-parallel runs: seconds the ranks wait for a missing one (start, each step) before stopping

@@ -150,6 +150,7 @@ PidlocConfig parsePidlocConfig(const std::string& text, const std::string& sourc
   t.log_every = int(train.integer("log_every", t.log_every, 1, 1000000));
   t.cache_frames = train.flag("cache_frames", t.cache_frames);
   t.colour_jitter = train.number("colour_jitter", t.colour_jitter, 0.0, 1.0);
+  t.init_from = train.text("init_from", t.init_from);
   t.rank_timeout_s = train.number("rank_timeout_s", t.rank_timeout_s, 1.0, 86400.0);
   file.finish();
 

@@ -81,6 +81,9 @@ struct PidlocTrainConfig {
   int log_every = 10;               // steps between progress-bar loss updates
   bool cache_frames = true;         // keep decoded, resized frames in memory after epoch 1
   double colour_jitter = 0.0;       // photometric augmentation strength (frame_loader.h)
+  // A checkpoint of any configuration whose parameters of equal name and shape start a new run
+  // (the rest from `seed`); empty: all from `seed`. Ignored by --resume, which has its own.
+  std::string init_from;
   // Data-parallel runs (launch_environment.h): how long the ranks wait for each other, to
   // assemble at the start and in every step's all-reduce, before a missing rank ends the run.
   double rank_timeout_s = 300.0;

@@ -94,6 +94,13 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume, const LaunchEn
   if (!config.network.pretrained.empty()) model->unet->loadVgg16(config.network.pretrained);
   model->to(device);
   model->train();
+  if (!resume && !t.init_from.empty()) {
+    const std::size_t copied = net::copyMatchingWeights(t.init_from, model, device);
+    if (leader) {
+      spdlog::info("{} of {} parameters initialised from {}", copied, model->parameters().size(),
+                   t.init_from);
+    }
+  }
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(t.learning_rate));
 
   const fs::path out(t.out), last = fs::path(t.out) / "last.pt";

@@ -285,6 +285,61 @@ TEST(PidlocCheckpoint, CheckpointFromAnotherConfigurationIsAClearError) {
   EXPECT_THROW(PidlocLocalizer::load(path.string() + ".missing"), DataError);
 }
 
+// train.init_from: a P-only network starts from a tracker's checkpoint (PID with a covariance
+// head, another fingerprint): every tensor both have, by name and shape, is the tracker's; the
+// rest keep their seeded values.
+TEST(PidlocCheckpoint, InitFromCopiesTheWeightsAnotherConfigurationShares) {
+  const ScratchDir dir;
+  const std::filesystem::path path = dir / "tracker.pt";
+  const PidlocConfig tracker = withCovarianceHead(tinyConfig("PID"));
+  torch::manual_seed(11);
+  PidlocLocalizer(tracker).save(path);
+  net::PidlocNet source(tracker);
+  net::loadCheckpoint(path, tracker, source, nullptr, torch::kCPU);
+  const auto source_tensors = source->named_parameters();
+
+  const PidlocConfig p_only = tinyConfig("P");
+  ASSERT_NE(p_only.fingerprint(), tracker.fingerprint());
+  torch::manual_seed(12);
+  net::PidlocNet target(p_only);
+  const auto seeded = target->named_parameters();
+  std::vector<torch::Tensor> before;
+  for (const auto& p : seeded) before.push_back(p.value().clone());
+  const std::size_t copied = net::copyMatchingWeights(path, target, torch::kCPU);
+
+  std::size_t shared = 0, kept = 0, encoder = 0;
+  for (std::size_t i = 0; i < seeded.size(); ++i) {
+    const std::string& name = seeded[i].key();
+    const torch::Tensor& now = seeded[i].value();
+    const torch::Tensor* from = source_tensors.find(name);
+    if (from != nullptr && from->sizes() == now.sizes()) {
+      EXPECT_TRUE(torch::equal(now, *from)) << name;
+      ++shared;
+      encoder += name.rfind("unet", 0) == 0;
+    } else {
+      EXPECT_TRUE(torch::equal(now, before[i])) << name;
+      ++kept;
+    }
+  }
+  EXPECT_GT(encoder, 0u);  // the features carry over
+  EXPECT_GT(kept, 0u);     // P-only's pose regressor sees other inputs: not copied
+  EXPECT_EQ(copied, shared);
+  // The shift range is this configuration's, not the tracker's (+-5 m there, +-20 m here).
+  EXPECT_FLOAT_EQ(target->range[0].item<float>(), float(p_only.data.shift_x_m));
+
+  // A missing or foreign file is an error naming it, and the network is left as it was.
+  std::filesystem::path junk = dir / "junk.pt";
+  { std::ofstream(junk) << "not a checkpoint"; }
+  for (const std::filesystem::path& bad : {junk, dir / "missing.pt"}) {
+    try {
+      net::copyMatchingWeights(bad, target, torch::kCPU);
+      FAIL() << "expected a DataError for " << bad;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find(bad.string()), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(PidlocNetwork, Vgg16WeightsLoadFromAnArchive) {
   PidlocConfig c = tinyConfig();
   c.network.encoder = "vgg16";

@@ -51,6 +51,23 @@ TEST(PidlocTrainer, AFrameWithNoPointInViewIsSkippedNotFatal) {
   EXPECT_THROW(trainPidloc(trainConfig(layout.root, layout.root / "run2", 1), false), DataError);
 }
 
+// train.init_from starts a run of another configuration from a finished one; a start that
+// cannot be read stops the run before anything is written.
+TEST(PidlocTrainer, InitFromStartsANewConfigurationFromAFinishedRun) {
+  testing::MiniLayout layout("init");
+  const fs::path pid = layout.root / "pid", p = layout.root / "p", bad = layout.root / "bad";
+  ASSERT_EQ(trainPidloc(trainConfig(layout.root, pid, 1), false).steps, 2);
+  PidlocConfig p_only = trainConfig(layout.root, p, 1, "P");
+  p_only.train.init_from = (pid / "model.pt").string();
+  EXPECT_EQ(trainPidloc(p_only, false).steps, 2);
+  EXPECT_EQ(PidlocLocalizer::load(p / "model.pt").config().network.branches, "P");
+
+  p_only.train.out = bad.string();
+  p_only.train.init_from = (layout.root / "missing.pt").string();
+  EXPECT_THROW(trainPidloc(p_only, false), DataError);
+  EXPECT_FALSE(fs::exists(bad));
+}
+
 TEST(PidlocTrainer, ResumeContinuesExactlyLikeAnUninterruptedRun) {
   testing::MiniLayout layout("train");
   const fs::path a = layout.root / "run_a", b = layout.root / "run_b";

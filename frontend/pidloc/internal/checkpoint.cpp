@@ -109,6 +109,37 @@ CheckpointInfo loadCheckpoint(const std::filesystem::path& path, const PidlocCon
   return info;
 }
 
+std::size_t copyMatchingWeights(const std::filesystem::path& path, PidlocNet& net,
+                                const torch::Device& device) {
+  // The source is rebuilt from the configuration it stores, so its fingerprint check passes and
+  // its tensors keep their names; only then are they compared with the new network's.
+  PidlocConfig source_config = storedPidlocConfig(path);
+  source_config.network.pretrained.clear();
+  PidlocNet source(source_config);
+  source->to(device);
+  loadCheckpoint(path, source_config, source, nullptr, device);
+  // Parameters only: the buffers (the shift range, the covariance scale) follow from the
+  // configuration and the calibration of the source, not from what it learned.
+  const torch::OrderedDict<std::string, torch::Tensor> tensors = source->named_parameters();
+
+  torch::NoGradGuard no_grad;
+  std::size_t copied = 0;
+  const auto copy = [&](const std::string& name, torch::Tensor& target) {
+    const torch::Tensor* from = tensors.find(name);
+    if (from == nullptr || from->sizes() != target.sizes()) return;
+    target.copy_(*from);
+    ++copied;
+  };
+  for (auto& p : net->named_parameters()) copy(p.key(), p.value());
+  if (copied == 0) {
+    throw DataError(path.string(), "key 'model'",
+                    "a checkpoint sharing at least one parameter (name and shape) with the network "
+                    "of this configuration (train.init_from)",
+                    "none shared");
+  }
+  return copied;
+}
+
 }  // namespace net
 
 CheckpointInfo readCheckpointInfo(const std::filesystem::path& path) {

@@ -30,5 +30,12 @@ CheckpointInfo loadCheckpoint(const std::filesystem::path& path, const PidlocCon
                               PidlocNet& net, torch::optim::Optimizer* optimizer,
                               const torch::Device& device);
 
+// Copies into `net` every parameter of the checkpoint at `path` (of its own stored
+// configuration, any fingerprint) whose name and shape `net` has too: a run of one configuration
+// starts from the features another one learned. Returns how many parameters were copied; none is a
+// DataError naming the checkpoint.
+std::size_t copyMatchingWeights(const std::filesystem::path& path, PidlocNet& net,
+                                const torch::Device& device);
+
 }  // namespace net
 }  // namespace pidloc
