@@ -144,9 +144,10 @@ void runRun(const RunOptions& options) {
     const FusionFrame& f = results.back();
     if (!f.warning.empty()) spdlog::warn("{}", f.warning);
     for (const LockEvent& event : f.lock_events) {
-      spdlog::info("frame {}: {} ({})", f.index,
-                   event.kind == LockEvent::Kind::kLost ? "lock lost" : "relocalized",
-                   event.reason);
+      const char* what = event.kind == LockEvent::Kind::kLost         ? "lock lost"
+                         : event.kind == LockEvent::Kind::kReanchored ? "re-anchored"
+                                                                      : "relocalized";
+      spdlog::info("frame {}: {} ({})", f.index, what, event.reason);
     }
     if (f.fix) {
       ++attempted;
@@ -231,7 +232,7 @@ void runRun(const RunOptions& options) {
     writeG2o(fusion.smoother().window().driveGraph(), (staging / "graph.g2o").string());
 
     std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, lookalikes, overrules,
-        losses, recoveries;
+        losses, recoveries, reanchors;
     for (const FusionFrame& f : results) {
       if (f.search && f.search->overruled) overrules.push_back(f.search->grid->pose.translation());
       if (f.search && f.search->found) {
@@ -239,7 +240,9 @@ void runRun(const RunOptions& options) {
             .push_back(f.search->found->pose.translation());
       }
       for (const LockEvent& event : f.lock_events) {
-        (event.kind == LockEvent::Kind::kLost ? losses : recoveries)
+        (event.kind == LockEvent::Kind::kLost         ? losses
+         : event.kind == LockEvent::Kind::kReanchored ? reanchors
+                                                      : recoveries)
             .push_back(f.online_pose.translation().head<2>());
       }
       if (!f.fix || !f.fix->measured) continue;
@@ -257,7 +260,8 @@ void runRun(const RunOptions& options) {
          {"search set aside (look-alike)", lookalikes, cv::Scalar(0, 140, 255)},
          {"window overruled by the grid", overrules, cv::Scalar(255, 0, 0)},
          {"lock lost", losses, cv::Scalar(0, 0, 255)},
-         {"relocalized", recoveries, cv::Scalar(0, 160, 0)}},
+         {"relocalized", recoveries, cv::Scalar(0, 160, 0)},
+         {"re-anchored by agreeing fixes", reanchors, cv::Scalar(160, 0, 160)}},
         sequence->path().filename().string());
     const std::vector<double> distance = eval::travelledDistances(truth);
     eval::writeErrorOverDistancePlot(

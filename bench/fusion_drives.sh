@@ -24,6 +24,10 @@
 #                starts and headings of their own, seeds 801-805, simulated before the grid was
 #                written (its one number was chosen on calibration drives and the first set's
 #                k10 and k07) and run once after, with the second set's h02.
+#   held out, fourth set (2026-12-18): u07, u10, u09, u02: the same four trajectories from
+#                starts and headings of their own, seeds 901-904, simulated after the re-anchoring
+#                rule (pipeline/relocalization.h) was written, which the third set's kidnapped t07
+#                and t09 had prompted; the rule has no parameter of its own to choose.
 #
 # A finished drive is kept, so an interrupted run continues. About 4 minutes per 1,000 frames
 # on 2 cores.
@@ -62,7 +66,11 @@ t07 07 801 100 -120 1000
 t10 10 802 150 30 1000
 t09 09 803 400 -45 1000
 t02 02 804 1200 100 1200
-t09b 09 805 200 -170 1100"
+t09b 09 805 200 -170 1100
+u07 07 901 300 150 800
+u10 10 902 400 -90 800
+u09 09 903 700 60 800
+u02 02 904 2500 -30 900"
 
 while read -r name seq seed start heading frames; do
   if [ $# -gt 0 ] && [[ " $* " != *" $name "* ]]; then continue; fi

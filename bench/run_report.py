@@ -79,7 +79,7 @@ def axes_nees(c):
 def drives_table(runs):
     print("| drive | frames | odometry | fused | online | fused ≤ odo | online ≤ odo | "
           "online NEES | along / across / yaw | cov. 95 % | odometry NEES 1 / 10 / 100 frames: "
-          "translation | rotation | losses / recoveries | frames/s |")
+          "translation | rotation | losses / recoveries / re-anchored | frames/s |")
     print("| --- | ---: | ---: | ---: | ---: | :---: | :---: | ---: | ---: | ---: | ---: | ---: | "
           ":---: | ---: |")
     fused_all, nees_sum, nees_frames, ok = [], 0.0, 0, True
@@ -97,7 +97,7 @@ def drives_table(runs):
               f"{c['nees_mean']:.2f} | {axes_nees(c)} | {c['coverage_95']:.2f} | "
               f"{odometry_nees(m, 'translation_nees_mean')} | "
               f"{odometry_nees(m, 'rotation_nees_mean')} | "
-              f"{len(r['losses'])} / {len(r['recoveries'])} | "
+              f"{len(r['losses'])} / {len(r['recoveries'])} / {len(r.get('reanchors', []))} | "
               f"{m['timings']['frames_per_second']:.0f} |")
     print(f"\nfused ≤ odometry (smoothed and online) on every drive: {'yes' if ok else 'NO'}; "
           f"fused median {statistics.median(fused_all):.2f} m, worst {max(fused_all):.2f} m; "

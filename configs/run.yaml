@@ -67,6 +67,9 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
                                 # (the tracker is trained on starts within +-5 m, i.e. 2 sigma)
   capture_sigma_yaw_deg: 2.5    # deg; ... or its yaw 1 sigma exceeds this (trained on +-5 deg)
   lost_after_rejections: 3      # ... or this many fixes in a row failed the gate
+  reanchor: true                # ... unless those fixes agree with each other (chi-square(3) at the
+                                # smoother's gate_confidence): then the window, not they, is wrong,
+                                # and the last re-anchors it (relocalization.h); false: lock is lost
   search_interval_m: 10.0       # metres travelled between searches while lost (the tracker's
                                 # fixes keep localization.interval_m)
   probes: 1                     # wide-model starts per search, spread along the predicted heading;

@@ -18,6 +18,12 @@ double millisecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// What a fix told the window, as an offset from the prediction it started at.
+FixOffset offsetFromPrediction(const FixAttempt& fix) {
+  if (!fix.factor) return {};
+  return {planarError(fix.factor->pose, fix.predicted), fix.factor->covariance};
+}
+
 // Pixels of a BGR tile that are black in every band: GDAL's usual no-data value for imagery,
 // and what a mosaic shows where it has no picture.
 double noDataFraction(const cv::Mat& bgr) {
@@ -370,6 +376,7 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
         out->fix->factor = config_.localization.fix_errors.factorFor(
             *out->fix->measured, out->fix->covariance, out->fix->predicted);
         due.absolute = out->fix->factor;
+        if (wide_) reanchorOnAgreeingFixes(predicted_covariance, out, &due);
       }
     }
     if (out->gap == GapKind::kNone) {
@@ -431,7 +438,8 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
     const bool gated = update.absolute == GateDecision::kAccepted ||
                        update.absolute == GateDecision::kRejectedByGate;
     if (wide_ && gated) {
-      if (auto why = lock_.afterFix(update.absolute == GateDecision::kAccepted)) {
+      if (auto why = lock_.afterFix(update.absolute == GateDecision::kAccepted,
+                                    offsetFromPrediction(*out->fix))) {
         out->lock_events.push_back({LockEvent::Kind::kLost, std::move(*why)});
       }
     }
@@ -450,6 +458,29 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   out->gravity_decision = update.gravity;
   out->height_decision = update.height;
   out->keyframe = update.keyframe;
+}
+
+void CrossViewFusion::reanchorOnAgreeingFixes(const Matrix6d& predicted_covariance,
+                                              FusionFrame* out, DueMeasurements* due) {
+  const FixOffset fix = offsetFromPrediction(*out->fix);
+  // The gate's test, ahead of the window: the prediction's doubt and the fix's together.
+  const Eigen::Matrix3d innovation = planarCovariance(predicted_covariance) + fix.covariance;
+  const double gate_confidence = config_.smoother.gate_confidence;
+  const bool fails_gate =
+      gate_confidence > 0.0 &&
+      fix.offset.dot(innovation.ldlt().solve(fix.offset)) > chiSquareQuantile(3, gate_confidence);
+  std::optional<std::string> why =
+      lock_.reanchors(fix, fails_gate, gate_confidence > 0.0 ? gate_confidence : 0.99);
+  if (!why) return;
+  // Forgetting by the offset (at least the tracker's trained range) lets the fix pass the gate
+  // and place the window; the keyframes before this one stay where they were.
+  const RelocalizationConfig& c = config_.relocalization;
+  const double xy =
+      std::max(fix.offset.head<2>().squaredNorm(), std::pow(2.0 * c.capture_sigma_xy_m, 2));
+  const double yaw =
+      std::max(fix.offset(2) * fix.offset(2), std::pow(2.0 * c.capture_sigma_yaw_deg * kDegree, 2));
+  due->forget.diagonal() << xy, xy, 0.0, 0.0, 0.0, yaw;
+  out->lock_events.push_back({LockEvent::Kind::kReanchored, std::move(*why)});
 }
 
 void CrossViewFusion::weighInGrid(const Pose3& predicted, const Matrix6d& predicted_covariance,

@@ -37,8 +37,9 @@
 // weighed against every place the vehicle may be (a grid of rigid corrections to the odometry:
 // hypothesis_grid.h); when the grid is sure and the window's prediction fails its gate against the
 // grid, the window forgets its past at that frame (its odometry covariance grows by the doubt it
-// had at the loss) and takes the grid's estimate. Every loss and recovery is a LockEvent of its
-// frame.
+// had at the loss) and takes the grid's estimate. Tracker fixes that keep failing the gate but
+// agree with each other re-anchor the window instead of losing lock: it forgets by their offset
+// and takes the last. Every loss, recovery and re-anchoring is a LockEvent of its frame.
 //
 // Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
 // constant-velocity prediction with failed_sigma_*), a missing image, a tile outside the map or
@@ -97,9 +98,10 @@ struct SearchAttempt {
 };
 
 struct LockEvent {
-  enum class Kind { kNone, kLost, kRecovered };
+  // kReanchored: fixes that failed the gate but agreed re-anchored the window; lock was kept.
+  enum class Kind { kNone, kLost, kRecovered, kReanchored };
   Kind kind = Kind::kNone;
-  std::string reason;  // why lock was lost, or how it was found again
+  std::string reason;  // why lock was lost, how it was found again, or why the window moved
 };
 
 enum class GapKind { kNone, kScan, kImage, kMap, kView };
@@ -188,6 +190,10 @@ class CrossViewFusion {
   // trackOdometry's last step: the frame's motion against the accelerometers (odometry_check.h).
   void checkAgainstAccelerometers(unsigned odometry_flags, OdometryStep* step, FusionFrame* out);
   DueMeasurements measure(const OdometryStep& odometry, const Pose3& predicted, FusionFrame* out);
+  // measure()'s test of a tracker fix against the rejected fixes before it (relocalization.h,
+  // "A window its own fixes disprove"): when they agree, the window forgets into this frame.
+  void reanchorOnAgreeingFixes(const Matrix6d& predicted_covariance, FusionFrame* out,
+                               DueMeasurements* due);
   void updateWindow(const OdometryStep& odometry, const DueMeasurements& due, FusionFrame* out);
   void keepAnchor(const Pose3& motion, bool keyframe);
 

@@ -99,6 +99,7 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   q.capture_sigma_yaw_deg = r.number("capture_sigma_yaw_deg", q.capture_sigma_yaw_deg, 1e-3, 180.0);
   q.lost_after_rejections =
       int(r.integer("lost_after_rejections", q.lost_after_rejections, 1, 1000000));
+  q.reanchor = r.flag("reanchor", q.reanchor);
   q.search_interval_m = r.number("search_interval_m", q.search_interval_m, 0.1, 1e4);
   q.probes = int(r.integer("probes", q.probes, 1, 15));
   q.probe_spacing_m = r.number("probe_spacing_m", q.probe_spacing_m, 0.0, 100.0);

@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "pidloc/factors/chi_square.h"
 #include "pidloc/frontend/pidloc/localization_metrics.h"  // median
 
 namespace pidloc {
@@ -45,6 +46,7 @@ std::optional<std::string> LockMonitor::lose(std::optional<std::string> reason) 
   if (reason) {
     lost_ = true;
     rejections_in_row_ = searches_in_row_ = 0;
+    rejected_.clear();
   }
   return reason;
 }
@@ -55,11 +57,37 @@ std::optional<std::string> LockMonitor::beforeFix(const Matrix6d& predicted_cova
   return reason;
 }
 
-std::optional<std::string> LockMonitor::afterFix(bool accepted) {
+std::optional<std::string> LockMonitor::afterFix(bool accepted, const FixOffset& fix) {
   rejections_in_row_ = accepted ? 0 : rejections_in_row_ + 1;
+  if (accepted) {
+    rejected_.clear();
+  } else {
+    rejected_.push_back(fix);
+  }
   if (rejections_in_row_ < config_.lost_after_rejections) return std::nullopt;
   disproved_ = true;
   return lose(fmt::format("{} fixes in a row failed the gate", rejections_in_row_));
+}
+
+std::optional<std::string> LockMonitor::reanchors(const FixOffset& fix, bool fails_gate,
+                                                  double agreement_confidence) const {
+  if (!config_.reanchor || lost_ || !fails_gate ||
+      rejections_in_row_ + 1 < config_.lost_after_rejections || rejected_.empty()) {
+    return std::nullopt;
+  }
+  const double gate = chiSquareQuantile(3, agreement_confidence);
+  double worst = 0.0;
+  for (const FixOffset& before : rejected_) {
+    Eigen::Vector3d d = fix.offset - before.offset;
+    d(2) = wrapAngle(d(2));
+    const double m2 = d.dot((fix.covariance + before.covariance).ldlt().solve(d));
+    if (!(m2 <= gate)) return std::nullopt;
+    worst = std::max(worst, m2);
+  }
+  return fmt::format(
+      "{} fixes in a row failed the gate {:.1f} m and {:.1f} deg from the prediction and agree "
+      "with each other (Mahalanobis squared at most {:.1f}): the window is re-anchored on the last",
+      rejected_.size() + 1, fix.offset.head<2>().norm(), std::abs(fix.offset(2)) / kDegree, worst);
 }
 
 Eigen::Matrix2d LockMonitor::doubtForSearches(const Eigen::Matrix2d& window_xy) const {

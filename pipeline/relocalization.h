@@ -111,6 +111,30 @@
 // and the first good search was held back: kidnapped c06 and c06b never recovered (305 and 311 m
 // without it), k07 125 m instead of 10 m; only k10 gained (72 against 239 m).
 //
+// A window its own fixes disprove. When the gate rejects lost_after_rejections tracker fixes in a
+// row, lock is lost and the wide model searches; with the sharper tracker of 2026-12-18 that is
+// often wrong about who is wrong. On the third held-out set's kidnapped runs every such streak
+// was a window a few metres off and sure of itself after a recovery, and fixes that were right:
+// t07 from frame 315, predictions 5.4-5.6 m off, the three rejected fixes 0.1-0.3 m off, their
+// offsets from the prediction 5.6-5.8 m and agreeing with each other (Mahalanobis squared 0.2
+// and 1.1 against the last); t09 likewise (5.2-5.5 m off, fixes 0.5-0.7 m). Declaring a loss
+// there threw the good fixes away for 130-280 m of searching with the weaker wide model. So a
+// fix that would fail the gate as the last of such a streak, and whose offset from the
+// prediction agrees with those of the rejected fixes before it (each pair within chi-square(3)
+// at the window's gate confidence, given the two fixes' covariances), re-anchors the window:
+// its motion into the frame forgets by the offset (at least the tracker's trained range, 2
+// capture sigmas, on x, y and yaw), so the fix passes the gate and places it. Lock is kept (a
+// LockEvent of its own). Fixes that disagree with each other are the ambiguity the loss is for,
+// and lock is lost as before. The test asks nothing of the data but agreement (its one number is
+// the window's own gate confidence): three fixes 10 m or more apart along the road, each from its
+// own tile, that agree on a shift of the window are independent evidence that the window, not
+// the fixes, is wrong. On the dev runs (kidnapped c06, c06b, k10, k07 from four directions, c04
+// from one, unsure c06, c06b, c04, 7 x 0.3 m and 7 x 1.5 m bursts on c06: 22 runs) no streak
+// ever formed, so nothing changed there; on the third set's kidnapped runs (which prompted it,
+// so not held out for it) t07 was re-anchored at 240 m from 5.6 to 0.08 m off (within 1.5 m
+// from 240 m, was 385 m) and t09 at 243 m from 5.5 to 0.52 m (243 m, was 379 m); t10 and t02
+// ran as before.
+//
 // A search result alone is not trusted: lock is found again once `agree_searches` searches in a
 // row confirmed the window's prediction, each passing the window's gate (agreeing through the
 // odometry with the searches before it) and landing within the tracker's trained range of the
@@ -124,6 +148,7 @@
 // equally-off prediction. Nothing online separates that from good tracking without a second,
 // independent measurement; the wide model could be run now and then as one (not done).
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
@@ -140,6 +165,7 @@ struct RelocalizationConfig {
   double capture_sigma_xy_m = 2.5;     // lost when the prediction's horizontal 1-sigma exceeds it
   double capture_sigma_yaw_deg = 2.5;  // ... or its yaw 1-sigma exceeds this
   int lost_after_rejections = 3;       // ... or this many fixes in a row failed the gate
+  bool reanchor = true;                // ... unless they agree: then they re-anchor the window
   double search_interval_m = 10.0;     // metres travelled between searches while lost
   int probes = 1;                      // wide-model starts per search, along the heading ...
   double probe_spacing_m = 10.0;       // ... this far apart, the middle one at the prediction
@@ -161,6 +187,13 @@ struct RelocalizationConfig {
 // The look-alike mixture of a configuration, as the hypothesis grid weighs searches with it.
 SearchErrorModel searchErrorModel(const RelocalizationConfig& config);
 
+// A tracker fix's offset from the prediction it started at (x, y, yaw, map frame; yaw wrapped)
+// and the covariance it entered the window with.
+struct FixOffset {
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+};
+
 // Whether the tracker has lock: the state, the streaks that change it, and the reasons.
 class LockMonitor {
  public:
@@ -173,7 +206,12 @@ class LockMonitor {
   // Before a fix with lock: loses it, and says why, when the prediction is beyond capture.
   std::optional<std::string> beforeFix(const Matrix6d& predicted_covariance);
   // After a tracker fix reached the gate: loses lock, and says why, once enough failed in a row.
-  std::optional<std::string> afterFix(bool accepted);
+  std::optional<std::string> afterFix(bool accepted, const FixOffset& fix = {});
+  // Before a tracker fix with lock that would fail the gate (`fails_gate`): whether it re-anchors
+  // the window (see "A window its own fixes disprove" above), and why: it would be the
+  // lost_after_rejections-th failure in a row, and it agrees with every rejected fix before it.
+  std::optional<std::string> reanchors(const FixOffset& fix, bool fails_gate,
+                                       double agreement_confidence) const;
   // Whether a search's `found` pose confirms the window's `predicted` one: within the tracker's
   // trained range of it (2 x capture_sigma_xy_m in x-y, 2 x capture_sigma_yaw_deg in yaw).
   bool confirms(const Pose2& found, const Pose2& predicted) const;
@@ -194,9 +232,10 @@ class LockMonitor {
 
   RelocalizationConfig config_;
   bool lost_ = false;
-  int rejections_in_row_ = 0;  // tracker fixes, while locked
-  int searches_in_row_ = 0;    // searches that passed the gate and confirmed, while lost
-  bool disproved_ = false;     // lost because fixes kept failing the gate
+  int rejections_in_row_ = 0;        // tracker fixes, while locked
+  std::vector<FixOffset> rejected_;  // those fixes' offsets
+  int searches_in_row_ = 0;          // searches that passed the gate and confirmed, while lost
+  bool disproved_ = false;           // lost because fixes kept failing the gate
 };
 
 // A search's (x, y, yaw) covariance in the map frame at heading `yaw`; `along_observed` picks

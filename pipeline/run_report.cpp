@@ -290,7 +290,7 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                                     const RelocalizationConfig& config) {
   const std::vector<double> distance = eval::travelledDistances(truth);
   nlohmann::json losses = nlohmann::json::array(), recoveries = nlohmann::json::array(),
-                 overrules = nlohmann::json::array();
+                 overrules = nlohmann::json::array(), reanchors = nlohmann::json::array();
   std::size_t searches = 0, searches_along = 0, searches_lookalike = 0, searches_since_loss = 0,
               frames_lost = 0;
   double lost_at_m = 0.0;
@@ -323,7 +323,12 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                               {"distance_m", distance[f.index]},
                               {"reason", event.reason},
                               {"error_m", error}};
-      if (event.kind == LockEvent::Kind::kLost) {
+      if (event.kind == LockEvent::Kind::kReanchored) {
+        entry["error_before_m"] =
+            f.fix ? (f.fix->predicted.translation() - truth[f.index].translation().head<2>()).norm()
+                  : 0.0;
+        reanchors.push_back(entry);
+      } else if (event.kind == LockEvent::Kind::kLost) {
         lost_at_m = distance[f.index];
         searches_since_loss = complete(f);
         losses.push_back(entry);
@@ -339,6 +344,7 @@ nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
           {"searches_along_observed", searches_along},
           {"searches_lookalike", searches_lookalike},
           {"grid_overrules", overrules},
+          {"reanchors", reanchors},
           {"frames_lost", frames_lost},
           {"losses", losses},
           {"recoveries", recoveries}};

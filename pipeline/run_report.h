@@ -54,8 +54,11 @@ nlohmann::json fixErrorCorrelationToJson(const std::vector<FusionFrame>& frames,
 // Losses of lock and relocalizations (pipeline/relocalization.h): {enabled, searches,
 // searches_along_observed (those whose probes placed the car along the road), frames_lost, losses:
 // [{frame, distance_m, reason, error_m}], recoveries: [{frame, distance_m, reason, lost_for_m,
-// searches, error_m}]}: distance_m is travelled from the start (by the truth), error_m the online
-// estimate's horizontal error against `truth` after the frame.
+// searches, error_m}], grid_overrules: [{frame, distance_m, mass, error_before_m, grid_error_m}],
+// reanchors: [{frame, distance_m, reason, error_before_m, error_m}] (fixes that failed the gate
+// but agreed moved the window; lock kept)}: distance_m is travelled from the start (by the truth),
+// error_m the online estimate's horizontal error against `truth` after the frame, error_before_m
+// the prediction's before it.
 nlohmann::json relocalizationToJson(const std::vector<FusionFrame>& frames,
                                     const std::vector<Pose3>& truth,
                                     const RelocalizationConfig& config);

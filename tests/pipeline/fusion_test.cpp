@@ -99,6 +99,7 @@ TEST(FusionConfig, TheShippedFileHoldsTheDefaults) {
   EXPECT_EQ(r.capture_sigma_xy_m, d.capture_sigma_xy_m);
   EXPECT_EQ(r.capture_sigma_yaw_deg, d.capture_sigma_yaw_deg);
   EXPECT_EQ(r.lost_after_rejections, d.lost_after_rejections);
+  EXPECT_EQ(r.reanchor, d.reanchor);
   EXPECT_EQ(r.search_interval_m, d.search_interval_m);
   EXPECT_EQ(r.probes, d.probes);
   EXPECT_EQ(r.probe_spacing_m, d.probe_spacing_m);

@@ -57,6 +57,64 @@ TEST(LockMonitor, LostAfterEnoughFixesInARowFailTheGate) {
   EXPECT_TRUE(lock.lost());
 }
 
+// The third held-out set's kidnapped t07 after its recovery: three fixes 0.1-0.3 m from the
+// truth, each about 5.6 m from a window that was sure of itself, all on the same side.
+TEST(LockMonitor, FixesThatFailTheGateButAgreeReanchorTheWindow) {
+  RelocalizationConfig config;
+  ASSERT_EQ(config.lost_after_rejections, 3);
+  const auto fix = [](double x, double y, double yaw_deg) {
+    FixOffset f;
+    f.offset = Eigen::Vector3d(x, y, yaw_deg * M_PI / 180.0);
+    f.covariance =
+        Eigen::Vector3d(0.5 * 0.5, 0.6 * 0.6, std::pow(1.0 * M_PI / 180.0, 2)).asDiagonal();
+    return f;
+  };
+  const FixOffset first = fix(-1.3, 5.4, 0.4), second = fix(-1.8, 5.5, 0.0),
+                  third = fix(-2.2, 5.3, -0.3);
+  LockMonitor lock(config);
+  EXPECT_FALSE(lock.reanchors(first, true, 0.99));  // one failure proves nothing
+  EXPECT_FALSE(lock.afterFix(false, first));
+  EXPECT_FALSE(lock.reanchors(second, true, 0.99));  // nor do two: lock would not be lost yet
+  EXPECT_FALSE(lock.afterFix(false, second));
+  EXPECT_FALSE(lock.reanchors(third, false, 0.99));  // a fix that passes the gate needs nothing
+  const auto why = lock.reanchors(third, true, 0.99);
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("3 fixes in a row"), std::string::npos) << *why;
+  EXPECT_NE(why->find("re-anchored"), std::string::npos) << *why;
+  // Re-anchored, the fix passes the window's gate and the streak ends with lock kept.
+  EXPECT_FALSE(lock.afterFix(true, third));
+  EXPECT_FALSE(lock.lost());
+  EXPECT_FALSE(lock.reanchors(third, true, 0.99));
+
+  // A third fix on the other side of the window: the fixes disagree, and lock is lost as before.
+  EXPECT_FALSE(lock.afterFix(false, first));
+  EXPECT_FALSE(lock.afterFix(false, second));
+  const FixOffset other_side = fix(3.0, -4.0, 0.0);
+  EXPECT_FALSE(lock.reanchors(other_side, true, 0.99));
+  EXPECT_TRUE(lock.afterFix(false, other_side));
+  EXPECT_TRUE(lock.lost());
+  EXPECT_FALSE(lock.reanchors(third, true, 0.99));  // nothing re-anchors a window while lost
+
+  // Agreement is weighed with the fixes' own covariances: 1 m apart is agreement at 0.5 m
+  // sigmas, and not at 0.05 m.
+  LockMonitor sharp(config);
+  FixOffset a = fix(0.0, 6.0, 0.0), b = fix(1.0, 6.0, 0.0);
+  sharp.afterFix(false, a);
+  sharp.afterFix(false, a);
+  EXPECT_TRUE(sharp.reanchors(b, true, 0.99));
+  a.covariance = b.covariance = Eigen::Matrix3d::Identity() * 0.05 * 0.05;
+  LockMonitor sharper(config);
+  sharper.afterFix(false, a);
+  sharper.afterFix(false, a);
+  EXPECT_FALSE(sharper.reanchors(b, true, 0.99));
+
+  config.reanchor = false;  // switched off: lock is lost after the streak, as before
+  LockMonitor off(config);
+  off.afterFix(false, first);
+  off.afterFix(false, second);
+  EXPECT_FALSE(off.reanchors(third, true, 0.99));
+}
+
 TEST(LockMonitor, AWindowTheGateDisprovedIsTakenToBeAtLeastTheTrackersRangeUnsure) {
   RelocalizationConfig config;  // capture 2.5 m: the tracker's range is 5 m
   const Eigen::Matrix2d sure = Eigen::Vector2d(0.5, 0.04).asDiagonal();
