@@ -16,7 +16,7 @@ data:                             # where the samples come from and how they are
   min_depth: 1.0                  # metres in front of the camera
   max_depth: 60.0                 # metres; farther points are dropped
   point_order: azimuth            # azimuth (left to right, gives Phi's point index a meaning) | random
-  point_sampling: uniform         # uniform (most points then within 10 m) | range (evenly over depth bins: far points pin yaw)
+  point_sampling: range           # uniform (most points then within 10 m) | range (evenly over depth bins: far points pin yaw)
   shift_x_m: 20.0                 # initial-pose noise range, east (uniform +-), and test-line scale
   shift_y_m: 20.0                 # north
   shift_yaw_deg: 10.0             # yaw, degrees
