@@ -1,6 +1,7 @@
 // pidloc eval: single-frame localization metrics of a trained PIDLoc model under the
 // cross-view protocol (the split's own initial-pose perturbations); with --plot also the
-// recall curves behind the @1 m / @5 m figures and the per-frame errors.
+// recall curves behind the @1 m / @5 m figures and the per-frame errors; with --refine-with a
+// cascade of models, each starting from the estimate of the one before.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -20,6 +21,7 @@ namespace pidloc::apps {
 namespace {
 struct EvalOptions {
   std::filesystem::path model, data, json, calibrate, plot;
+  std::vector<std::filesystem::path> refine_with;  // later stages of a cascade, in order
   std::string split = "test2";
   std::string tiles;           // empty: the model's data.tiles
   std::string point_sampling;  // empty: the model's data.point_sampling
@@ -73,8 +75,14 @@ void runEval(const EvalOptions& options) {
   PidlocLocalizer localizer = PidlocLocalizer::load(options.model, config);
   const std::string tiles = options.tiles.empty() ? localizer.config().data.tiles : options.tiles;
   setPidlocThreads(options.threads > 0 ? options.threads : localizer.config().train.threads);
-  std::vector<FrameError> errors =
-      evaluatePidlocFrames(localizer, options.data, options.split, options.max_frames, tiles);
+  std::vector<PidlocLocalizer> refiners;
+  for (const std::filesystem::path& model : options.refine_with)
+    refiners.push_back(PidlocLocalizer::load(model));
+  std::vector<const PidlocLocalizer*> stages{&localizer};
+  for (const PidlocLocalizer& refiner : refiners) stages.push_back(&refiner);
+  CascadeEvaluation cascade =
+      evaluatePidlocCascade(stages, options.data, options.split, options.max_frames, tiles);
+  std::vector<FrameError> errors = std::move(cascade.errors);
   if (!options.calibrate.empty()) {
     if (!localizer.hasCovariance()) {
       throw DataError(options.model.string(), "",
@@ -95,6 +103,14 @@ void runEval(const EvalOptions& options) {
   report["tiles"] = tiles;
   report["point_sampling"] = localizer.config().data.point_sampling;
   report["split"] = options.split;
+  if (!options.refine_with.empty()) {
+    // A cascade's figures are not the first model's alone.
+    nlohmann::ordered_json refined = nlohmann::ordered_json::array();
+    for (const std::filesystem::path& model : options.refine_with)
+      refined.push_back(model.filename().string());
+    report["refined_by"] = refined;
+    report["cascade_stopped_off_map"] = cascade.stopped_off_map;
+  }
   const std::string json = report.dump(2) + "\n";
   writeFileAtomically(options.json, json);
   if (!options.plot.empty()) writePlots(options.plot, errors, options.split);
@@ -135,6 +151,14 @@ CLI::App* registerEval(CLI::App& program) {
                    "trained with (an ablation; default: the model's data.point_sampling)")
       ->check(CLI::IsMember({"uniform", "range"}))
       // A calibrated model saved from it would carry its stored sampling, not this one.
+      ->excludes(calibrate);
+  command
+      ->add_option("--refine-with", options->refine_with,
+                   "a cascade: this model starts from the estimate before it, with a tile cut "
+                   "around that estimate (repeatable, in order; e.g. the tracker after the wide "
+                   "model); the figures are the last stage's against the first start")
+      ->check(CLI::ExistingFile)
+      // The scale fitted would be the last stage's, under a start distribution of the cascade.
       ->excludes(calibrate);
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");

@@ -5,7 +5,9 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
+#include "pidloc/factors/absolute_pose_factor.h"
 #include "pidloc/factors/chi_square.h"
+#include "pidloc/factors/innovation_gate.h"
 #include "pidloc/frontend/io/data_error.h"
 #include "pidloc/geometry/lie.h"
 
@@ -376,7 +378,7 @@ CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& od
         out->fix->factor = config_.localization.fix_errors.factorFor(
             *out->fix->measured, out->fix->covariance, out->fix->predicted);
         due.absolute = out->fix->factor;
-        if (wide_) reanchorOnAgreeingFixes(predicted_covariance, out, &due);
+        if (wide_) reanchorOnAgreeingFixes(predicted, predicted_covariance, out, &due);
       }
     }
     if (out->gap == GapKind::kNone) {
@@ -460,17 +462,19 @@ void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasur
   out->keyframe = update.keyframe;
 }
 
-void CrossViewFusion::reanchorOnAgreeingFixes(const Matrix6d& predicted_covariance,
+void CrossViewFusion::reanchorOnAgreeingFixes(const Pose3& predicted,
+                                              const Matrix6d& predicted_covariance,
                                               FusionFrame* out, DueMeasurements* due) {
-  const FixOffset fix = offsetFromPrediction(*out->fix);
-  // The gate's test, ahead of the window: the prediction's doubt and the fix's together.
-  const Eigen::Matrix3d innovation = planarCovariance(predicted_covariance) + fix.covariance;
+  // Without a gate no fix fails it, and none can disprove the window.
   const double gate_confidence = config_.smoother.gate_confidence;
+  if (gate_confidence <= 0.0) return;
+  // The window's own gate (innovation_gate.h), ahead of it: whether this fix would fail.
+  const AbsoluteMeasurement& m = *out->fix->factor;
+  const FixOffset fix = offsetFromPrediction(*out->fix);
   const bool fails_gate =
-      gate_confidence > 0.0 &&
-      fix.offset.dot(innovation.ldlt().solve(fix.offset)) > chiSquareQuantile(3, gate_confidence);
-  std::optional<std::string> why =
-      lock_.reanchors(fix, fails_gate, gate_confidence > 0.0 ? gate_confidence : 0.99);
+      !innovationOf(AbsolutePoseFactor(m.pose, m.covariance), predicted, predicted_covariance)
+           .accepts(gate_confidence);
+  std::optional<std::string> why = lock_.reanchors(fix, fails_gate, gate_confidence);
   if (!why) return;
   // Forgetting by the offset (at least the tracker's trained range) lets the fix pass the gate
   // and place the window; the keyframes before this one stay where they were.

@@ -192,8 +192,8 @@ class CrossViewFusion {
   DueMeasurements measure(const OdometryStep& odometry, const Pose3& predicted, FusionFrame* out);
   // measure()'s test of a tracker fix against the rejected fixes before it (relocalization.h,
   // "A window its own fixes disprove"): when they agree, the window forgets into this frame.
-  void reanchorOnAgreeingFixes(const Matrix6d& predicted_covariance, FusionFrame* out,
-                               DueMeasurements* due);
+  void reanchorOnAgreeingFixes(const Pose3& predicted, const Matrix6d& predicted_covariance,
+                               FusionFrame* out, DueMeasurements* due);
   void updateWindow(const OdometryStep& odometry, const DueMeasurements& due, FusionFrame* out);
   void keepAnchor(const Pose3& motion, bool keyframe);
 

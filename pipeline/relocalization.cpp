@@ -45,7 +45,7 @@ std::optional<std::string> LockMonitor::beyondCapture(const Matrix6d& covariance
 std::optional<std::string> LockMonitor::lose(std::optional<std::string> reason) {
   if (reason) {
     lost_ = true;
-    rejections_in_row_ = searches_in_row_ = 0;
+    searches_in_row_ = 0;
     rejected_.clear();
   }
   return reason;
@@ -58,21 +58,21 @@ std::optional<std::string> LockMonitor::beforeFix(const Matrix6d& predicted_cova
 }
 
 std::optional<std::string> LockMonitor::afterFix(bool accepted, const FixOffset& fix) {
-  rejections_in_row_ = accepted ? 0 : rejections_in_row_ + 1;
   if (accepted) {
     rejected_.clear();
   } else {
     rejected_.push_back(fix);
   }
-  if (rejections_in_row_ < config_.lost_after_rejections) return std::nullopt;
+  const int rejections_in_row = int(rejected_.size());
+  if (rejections_in_row < config_.lost_after_rejections) return std::nullopt;
   disproved_ = true;
-  return lose(fmt::format("{} fixes in a row failed the gate", rejections_in_row_));
+  return lose(fmt::format("{} fixes in a row failed the gate", rejections_in_row));
 }
 
 std::optional<std::string> LockMonitor::reanchors(const FixOffset& fix, bool fails_gate,
                                                   double agreement_confidence) const {
   if (!config_.reanchor || lost_ || !fails_gate ||
-      rejections_in_row_ + 1 < config_.lost_after_rejections || rejected_.empty()) {
+      int(rejected_.size()) + 1 < config_.lost_after_rejections || rejected_.empty()) {
     return std::nullopt;
   }
   const double gate = chiSquareQuantile(3, agreement_confidence);
@@ -117,7 +117,8 @@ std::optional<std::string> LockMonitor::afterSearch(bool confirmed,
       "the window is inside the capture range",
       searches_in_row_);
   lost_ = disproved_ = false;
-  rejections_in_row_ = searches_in_row_ = 0;
+  searches_in_row_ = 0;
+  rejected_.clear();
   return how;
 }
 

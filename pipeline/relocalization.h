@@ -232,8 +232,7 @@ class LockMonitor {
 
   RelocalizationConfig config_;
   bool lost_ = false;
-  int rejections_in_row_ = 0;        // tracker fixes, while locked
-  std::vector<FixOffset> rejected_;  // those fixes' offsets
+  std::vector<FixOffset> rejected_;  // tracker fixes that failed the gate in a row, while locked
   int searches_in_row_ = 0;          // searches that passed the gate and confirmed, while lost
   bool disproved_ = false;           // lost because fixes kept failing the gate
 };

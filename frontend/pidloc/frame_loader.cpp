@@ -306,11 +306,34 @@ PidlocFrame CrossViewFrames::load(std::size_t i) const {
   return load(i, splitOffset(entries_.at(i), config_));
 }
 
+namespace {
+// The side of a map piece holding every tile centred within margin_m of its centre, rounded out
+// to whole pixels (a sub-pixel centre needs one more on each side).
+int patchSide(int tile_size, double margin_m, double metres_per_pixel) {
+  return tile_size + 2 * int(std::ceil(margin_m / metres_per_pixel)) + 2;
+}
+}  // namespace
+
 PidlocFrame CrossViewFrames::load(std::size_t i, const Pose2& offset) const {
-  return place(source(i, std::max(std::abs(offset.x), std::abs(offset.y))), offset);
+  // Only the start's own tile is needed: a piece of map around the start, not one around the
+  // truth reaching as far as the start in every direction (which may leave a map that holds
+  // the start's tile).
+  return place(source(i, 0.0, offset.translation()), offset);
 }
 
-FrameSource CrossViewFrames::source(std::size_t i, double margin_m) const {
+bool CrossViewFrames::mapCovers(std::size_t i, const Pose2& offset) const {
+  if (config_.tiles != "around-start") return true;
+  const SplitEntry& e = entries_.at(i);
+  const OxtsPacket oxts =
+      readOxtsPacket(layout_.rawDrive(e.date, e.drive) / "oxts" / "data" / (e.frame + ".txt"));
+  const DriveMap& m = driveMap(e.drive);
+  const Eigen::Vector2d start = m.enu.poseOf(oxts).translation().head<2>() + offset.translation();
+  const int side = patchSide(config_.tile_size, 0.0, m.map.metresPerPixel());
+  return m.map.covers(start, side, side);
+}
+
+FrameSource CrossViewFrames::source(std::size_t i, double margin_m,
+                                    const Eigen::Vector2d& centre_offset) const {
   const SplitEntry& e = entries_.at(i);
   const Calibration& calib = calibration(e.date);
   const fs::path drive = layout_.rawDrive(e.date, e.drive);
@@ -331,10 +354,8 @@ FrameSource CrossViewFrames::source(std::size_t i, double margin_m) const {
     const Eigen::Matrix3d& r = imu.linear();
     s.truth_in_map =
         Pose2{imu.translation().x(), imu.translation().y(), std::atan2(r(1, 0), r(0, 0))};
-    // Every tile centred within margin_m of the truth, rounded out to whole pixels.
-    const int grow = 2 * int(std::ceil(margin_m / m.map.metresPerPixel())) + 2;
-    s.patch = m.map.patchAround(imu.translation().head<2>(), config_.tile_size + grow,
-                                config_.tile_size + grow);
+    const int side = patchSide(config_.tile_size, margin_m, m.map.metresPerPixel());
+    s.patch = m.map.patchAround(imu.translation().head<2>() + centre_offset, side, side);
     s.map_path = m.map.path().string();
     // makeFrame needs a tile of the right size; place() puts the real one in.
     tile = cv::Mat(config_.tile_size, config_.tile_size, CV_8UC3, cv::Scalar::all(0));

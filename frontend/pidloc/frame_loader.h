@@ -105,8 +105,13 @@ class CrossViewFrames {
   PidlocFrame load(std::size_t i) const;
   PidlocFrame load(std::size_t i, const Pose2& initial_offset) const;
   // Frame i without a start: its patch holds every tile centred within margin_m (each axis) of
-  // the truth. place() then makes the frame for one perturbation; load() is place(source()).
-  FrameSource source(std::size_t i, double margin_m) const;
+  // the truth moved by `centre_offset` (East-North metres). place() then makes the frame for one
+  // perturbation; load(i, offset) is place(source(i, 0, offset), offset).
+  FrameSource source(std::size_t i, double margin_m,
+                     const Eigen::Vector2d& centre_offset = Eigen::Vector2d::Zero()) const;
+  // Whether the tile around a start `offset` from the truth lies inside the drive's map (always
+  // under ground-truth tiles): a start off the map has no tile to cut, and load() would fail.
+  bool mapCovers(std::size_t i, const Pose2& offset) const;
   PidlocFrame place(const FrameSource& source, const Pose2& initial_offset) const;
 
  private:

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <random>
+#include <stdexcept>
 
 #include "pidloc/frontend/io/data_error.h"
 #include "pidloc/frontend/io/progress_bar.h"
@@ -267,23 +269,60 @@ TrainSummary trainPidloc(const PidlocConfig& config, bool resume, const LaunchEn
 std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer, const fs::path& root,
                                              const std::string& split, std::size_t max_frames,
                                              const std::string& tiles) {
-  PidlocDataConfig data = localizer.config().data;
-  if (!tiles.empty()) data.tiles = tiles;
-  const CrossViewFrames frames(root, split, data);
-  const std::size_t n = max_frames > 0 ? std::min(max_frames, frames.size()) : frames.size();
-  std::vector<FrameError> errors;
+  return evaluatePidlocCascade({&localizer}, root, split, max_frames, tiles).errors;
+}
+
+CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*>& stages,
+                                        const fs::path& root, const std::string& split,
+                                        std::size_t max_frames, const std::string& tiles) {
+  if (stages.empty()) throw std::invalid_argument("evaluatePidlocCascade: no stage");
+  // One reader per stage: each makes frames in its own model's input configuration.
+  std::vector<std::unique_ptr<CrossViewFrames>> readers;
+  for (const PidlocLocalizer* stage : stages) {
+    PidlocDataConfig data = stage->config().data;
+    if (!tiles.empty()) data.tiles = tiles;
+    readers.push_back(std::make_unique<CrossViewFrames>(root, split, data));
+  }
+  const std::size_t n =
+      max_frames > 0 ? std::min(max_frames, readers[0]->size()) : readers[0]->size();
+  CascadeEvaluation result;
   ProgressBar bar("eval", n, "frames");
   for (std::size_t i = 0; i < n; ++i) {
-    const PidlocFrame f = frames.load(i);
-    const auto t0 = std::chrono::steady_clock::now();
-    const PidlocResult r = localizer.localize(f);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    errors.push_back(frameError(r.pose, f.ground_truth, ms, r.covariance, f.initial));
+    PidlocFrame f = readers[0]->load(i);
+    // The first stage's start, as an offset from the truth (the same in every tile frame: tiles
+    // are East-North, they differ by a translation).
+    const Pose2 start_offset{f.initial.x - f.ground_truth.x, f.initial.y - f.ground_truth.y,
+                             wrapAngle(f.initial.yaw - f.ground_truth.yaw)};
+    double ms = 0;
+    PidlocResult r;
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      if (k > 0) {
+        const Pose2 estimate_offset{r.pose.x - f.ground_truth.x, r.pose.y - f.ground_truth.y,
+                                    wrapAngle(r.pose.yaw - f.ground_truth.yaw)};
+        if (!readers[k]->mapCovers(i, estimate_offset)) {
+          ++result.stopped_off_map;
+          break;
+        }
+        f = readers[k]->load(i, estimate_offset);
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      r = stages[k]->localize(f);
+      ms +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
+    const Pose2 start{f.ground_truth.x + start_offset.x, f.ground_truth.y + start_offset.y,
+                      wrapAngle(f.ground_truth.yaw + start_offset.yaw)};
+    result.errors.push_back(frameError(r.pose, f.ground_truth, ms, r.covariance, start));
     bar.advance();
   }
   bar.finish();
-  return errors;
+  if (result.stopped_off_map > 0) {
+    spdlog::warn(
+        "{} of {} frames kept an earlier stage's estimate: the tile around it leaves "
+        "the drive's map",
+        result.stopped_off_map, n);
+  }
+  return result;
 }
 
 LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer, const fs::path& root,

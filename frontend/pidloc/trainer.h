@@ -47,6 +47,21 @@ std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
                                              const std::filesystem::path& root,
                                              const std::string& split, std::size_t max_frames = 0,
                                              const std::string& tiles = "");
+// A single-frame cascade: the first stage starts from the split's perturbation, every later one
+// from the stage before's estimate, with its frame made again around that estimate (under
+// around-start a new tile is cut there, as `pidloc run` cuts one around a prediction), in its
+// own data configuration (input sizes, points). Nothing but the estimate passes between stages,
+// so no stage sees the truth. Each frame's error is the last stage's run, its start the first
+// stage's, its latency the sum of the stages' network times. An estimate whose tile would leave
+// the drive's map ends its frame's cascade there, as a run could cut no tile around it; those
+// frames are counted. One stage is evaluatePidlocFrames.
+struct CascadeEvaluation {
+  std::vector<FrameError> errors;
+  std::size_t stopped_off_map = 0;  // frames whose cascade ended early: no tile to cut
+};
+CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*>& stages,
+                                        const std::filesystem::path& root, const std::string& split,
+                                        std::size_t max_frames = 0, const std::string& tiles = "");
 LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer,
                                    const std::filesystem::path& root, const std::string& split,
                                    std::size_t max_frames = 0);

@@ -107,6 +107,25 @@ TEST(PidlocFrames, ASourcePlacedAtAnOffsetIsTheFrameLoadedAtIt) {
   }
 }
 
+// A start near the map's edge needs only its own tile inside the map (the layout's map reaches
+// 50 m from the frame, a tile 16 m and a pixel from its centre); one whose tile leaves the map is
+// known before loading (a cascade stops there).
+TEST(PidlocFrames, AStartNearTheMapsEdgeLoadsAndOneOffItIsKnownBeforeLoading) {
+  const PidlocConfig c = tinyConfig();
+  MiniLayout layout("edge");
+  const CrossViewFrames frames(layout.root, "train", c.data);
+  const Pose2 near_edge{33.4, -33.4, 0.0};
+  EXPECT_TRUE(frames.mapCovers(0, near_edge));
+  const PidlocFrame f = frames.load(0, near_edge);
+  EXPECT_NEAR(f.ground_truth.x, -33.4, 1e-9);
+  const Pose2 off_map{40.0, 0.0, 0.0};
+  EXPECT_FALSE(frames.mapCovers(0, off_map));
+  EXPECT_THROW(frames.load(0, off_map), DataError);
+  PidlocDataConfig truth_centred = c.data;
+  truth_centred.tiles = "ground-truth";
+  EXPECT_TRUE(CrossViewFrames(layout.root, "train", truth_centred).mapCovers(0, off_map));
+}
+
 TEST(PidlocFrames, AroundStartWithoutTheDrivesGeoTiffNamesItAndTheWayOut) {
   MiniLayout layout("no_map");
   std::filesystem::remove(layout.mapPath());

@@ -80,6 +80,24 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
       0);
   std::ifstream truth_file(truth_json);
   EXPECT_EQ(nlohmann::json::parse(truth_file)["tiles"], "ground-truth");
+
+  // --refine-with makes a cascade and says so; its refinement block keeps the first start.
+  const fs::path cascade_json = layout.scratch / "cascade.json";
+  ASSERT_EQ(testing::runPidloc("eval --model " + model.string() + " --refine-with " +
+                               model.string() + " --data " + layout.root.string() +
+                               " --split test2 --json " + cascade_json.string())
+                .status,
+            0);
+  std::ifstream cascade_file(cascade_json);
+  const nlohmann::json cascade = nlohmann::json::parse(cascade_file);
+  EXPECT_EQ(cascade["refined_by"], nlohmann::json::array({"tiny.pt"}));
+  EXPECT_NEAR(cascade["refinement"]["start_median_m"].get<double>(), std::hypot(10.0, 5.0), 1e-6);
+  EXPECT_NE(
+      testing::runPidloc("eval --model " + model.string() + " --refine-with " + model.string() +
+                         " --calibrate " + (layout.scratch / "c.pt").string() + " --data " +
+                         layout.root.string() + " --json " + cascade_json.string())
+          .status,
+      0);
 }
 
 }  // namespace

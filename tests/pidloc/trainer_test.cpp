@@ -6,9 +6,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 #include "pidloc/frontend/io/data_error.h"
 #include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/frontend/pidloc/frame_loader.h"
 #include "pidloc/frontend/pidloc/localizer.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
@@ -96,6 +98,45 @@ TEST(PidlocTrainer, ResumeContinuesExactlyLikeAnUninterruptedRun) {
   EXPECT_EQ(m.samples, 1u);
   EXPECT_GT(m.latency_median_ms, 0.0);
   EXPECT_THROW(evaluatePidloc(la, layout.root, "test1"), DataError);  // no such split
+}
+
+// A cascade's second stage runs on the frame made again around the first stage's estimate, so
+// its figures are exactly that model's on that frame, measured against the first start.
+TEST(PidlocEvaluation, ACascadeStartsEachStageFromTheEstimateBeforeIt) {
+  testing::MiniLayout layout("cascade");
+  PidlocConfig first_config = testing::tinyConfig();
+  first_config.train.seed = 3;
+  PidlocConfig second_config = testing::tinyConfig("P");
+  second_config.train.seed = 4;
+  second_config.data.num_points = 12;  // each stage reads frames in its own configuration
+  const PidlocLocalizer first(first_config), second(second_config);
+
+  const std::vector<FrameError> alone = evaluatePidlocFrames(first, layout.root, "test2");
+  const std::vector<FrameError> one = evaluatePidlocCascade({&first}, layout.root, "test2").errors;
+  ASSERT_EQ(alone.size(), 1u);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_DOUBLE_EQ(one[0].position_m, alone[0].position_m);
+
+  const CascadeEvaluation cascade = evaluatePidlocCascade({&first, &second}, layout.root, "test2");
+  const std::vector<FrameError>& two = cascade.errors;
+  ASSERT_EQ(two.size(), 1u);
+  EXPECT_EQ(cascade.stopped_off_map, 0u);
+  const PidlocFrame start = CrossViewFrames(layout.root, "test2", first.config().data).load(0);
+  const Pose2 estimate = first.localize(start).pose;
+  const Pose2 offset{estimate.x - start.ground_truth.x, estimate.y - start.ground_truth.y,
+                     wrapAngle(estimate.yaw - start.ground_truth.yaw)};
+  const PidlocFrame again =
+      CrossViewFrames(layout.root, "test2", second.config().data).load(0, offset);
+  EXPECT_EQ(again.points_camera.size(), 12u);
+  const FrameError expected = frameError(second.localize(again).pose, again.ground_truth, 0.0);
+  EXPECT_NEAR(two[0].position_m, expected.position_m, 1e-9);
+  EXPECT_NEAR(two[0].yaw_deg, expected.yaw_deg, 1e-9);
+  EXPECT_GT(std::abs(two[0].position_m - one[0].position_m), 1e-6) << "the second stage moved";
+  // The start is still the split's: the refinement figures compare with where the cascade began.
+  ASSERT_TRUE(two[0].refinement && one[0].refinement);
+  EXPECT_NEAR((two[0].refinement->start_error - one[0].refinement->start_error).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(two[0].refinement->start_yaw_error_deg, one[0].refinement->start_yaw_error_deg, 1e-9);
+  EXPECT_THROW(evaluatePidlocCascade({}, layout.root, "test2"), std::invalid_argument);
 }
 
 }  // namespace
