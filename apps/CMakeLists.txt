@@ -15,6 +15,7 @@ target_compile_definitions(pidloc PRIVATE
   PIDLOC_DEFAULT_TRAJECTORY="${PIDLOC_SHARED_DATA}/kitti_odometry_gt/poses/00.txt"
   # The PIDLoc tracker `pidloc run` uses when neither --model nor localization.model names one.
   PIDLOC_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_track.pt"
-  # The wide single-frame model that searches while the tracker has lost lock.
-  PIDLOC_DEFAULT_RELOCALIZATION_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_pid.pt")
+  # The wide single-frame model that searches while the tracker has lost lock: the PID model the
+  # loop's figures were measured with (models/README.md), until a newer one is checked there.
+  PIDLOC_DEFAULT_RELOCALIZATION_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_wide.pt")
 install(TARGETS pidloc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -62,7 +62,7 @@ elevation:                      # z from a terrain model: run --dem, or <root>/s
 
 relocalization:                 # when the tracker loses lock (pipeline/relocalization.h)
   enabled: true                 # search with the wide model while lost; false: the tracker alone
-  model: ""                     # the +-20 m single-frame model; "" = models/pidloc_cpu_pid.pt
+  model: ""                     # the +-20 m single-frame model; "" = models/pidloc_cpu_wide.pt
   capture_sigma_xy_m: 2.5       # m; lost when the prediction's horizontal 1 sigma exceeds this
                                 # (the tracker is trained on starts within +-5 m, i.e. 2 sigma)
   capture_sigma_yaw_deg: 2.5    # deg; ... or its yaw 1 sigma exceeds this (trained on +-5 deg)

@@ -33,9 +33,9 @@
 // Every search starts from the window's prediction, so nothing a search got wrong along the road
 // can add up from search to search.
 //
-// With today's wide model (models/pidloc_cpu_pid.pt) one probe is best, i.e. searches say
-// nothing along the road. Measured on the kidnapped calibration drives c06, c06b and c04 (15 m /
-// 8 deg off): of the 12 searches where 2 of 3 probes agreed within 4 m, 3 ended closer to the
+// With the wide model of 2026-12-17 (the PID model shipped then) one probe is best, i.e. searches
+// say nothing along the road. Measured on the kidnapped calibration drives c06, c06b and c04 (15 m
+// / 8 deg off): of the 12 searches where 2 of 3 probes agreed within 4 m, 3 ended closer to the
 // truth along the road than they started; with all 3 required, 4 of 9. A false agreement, given
 // search_sigma_along_m, pulls the window into the capture range at the wrong place (c04: lock
 // "found" after 21 m, 36 m off). With one probe c06 and c06b were within 1.5 m from 305 m (their
@@ -161,8 +161,8 @@ namespace pidloc {
 
 struct RelocalizationConfig {
   bool enabled = true;
-  std::string model;                   // the wide single-frame model; "" = models/pidloc_cpu_pid.pt
-  double capture_sigma_xy_m = 2.5;     // lost when the prediction's horizontal 1-sigma exceeds it
+  std::string model;                // the wide single-frame model; "" = models/pidloc_cpu_wide.pt
+  double capture_sigma_xy_m = 2.5;  // lost when the prediction's horizontal 1-sigma exceeds it
   double capture_sigma_yaw_deg = 2.5;  // ... or its yaw 1-sigma exceeds this
   int lost_after_rejections = 3;       // ... or this many fixes in a row failed the gate
   bool reanchor = true;                // ... unless they agree: then they re-anchor the window

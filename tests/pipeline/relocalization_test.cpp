@@ -310,7 +310,8 @@ KidnappedRun runKidnapped(bool relocalization) {
   const SatelliteMap map = SatelliteMap::open(pipelineData().map);
   const PidlocLocalizer tracker =
       PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_track.pt");
-  const PidlocLocalizer wide = PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_pid.pt");
+  const PidlocLocalizer wide =
+      PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_wide.pt");
   FusionConfig config;
   config.localization.interval_m = 2.0;
   config.initial_fix.error_x_m = 12.0;
