@@ -145,13 +145,14 @@ CLI::App* registerEval(CLI::App& program) {
                    "start (honest; the default of shipped configs) | ground-truth: the "
                    "layout's truth-centred satmap/ tiles (comparison with published numbers)")
       ->check(CLI::IsMember({"around-start", "ground-truth"}));
-  command
-      ->add_option("--point-sampling", options->point_sampling,
-                   "uniform | range: draw the LiDAR points another way than the model was "
-                   "trained with (an ablation; default: the model's data.point_sampling)")
-      ->check(CLI::IsMember({"uniform", "range"}))
-      // A calibrated model saved from it would carry its stored sampling, not this one.
-      ->excludes(calibrate);
+  CLI::Option* point_sampling =
+      command
+          ->add_option("--point-sampling", options->point_sampling,
+                       "uniform | range: draw the LiDAR points another way than the model was "
+                       "trained with (an ablation; default: the model's data.point_sampling)")
+          ->check(CLI::IsMember({"uniform", "range"}))
+          // A calibrated model saved from it would carry its stored sampling, not this one.
+          ->excludes(calibrate);
   command
       ->add_option("--refine-with", options->refine_with,
                    "a cascade: this model starts from the estimate before it, with a tile cut "
@@ -159,7 +160,9 @@ CLI::App* registerEval(CLI::App& program) {
                    "model); the figures are the last stage's against the first start")
       ->check(CLI::ExistingFile)
       // The scale fitted would be the last stage's, under a start distribution of the cascade.
-      ->excludes(calibrate);
+      ->excludes(calibrate)
+      // The JSON's point_sampling is one model's; a cascade reads each stage's own.
+      ->excludes(point_sampling);
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");
   command->callback([options] { runEval(*options); });

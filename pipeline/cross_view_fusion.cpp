@@ -468,7 +468,8 @@ void CrossViewFusion::reanchorOnAgreeingFixes(const Pose3& predicted,
   // Without a gate no fix fails it, and none can disprove the window.
   const double gate_confidence = config_.smoother.gate_confidence;
   if (gate_confidence <= 0.0) return;
-  // The window's own gate (innovation_gate.h), ahead of it: whether this fix would fail.
+  // The gate's test (innovation_gate.h) ahead of the window, against the last pose's covariance
+  // without this step's odometry noise: a little stricter than the window's own.
   const AbsoluteMeasurement& m = *out->fix->factor;
   const FixOffset fix = offsetFromPrediction(*out->fix);
   const bool fails_gate =

@@ -92,12 +92,13 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   const nlohmann::json cascade = nlohmann::json::parse(cascade_file);
   EXPECT_EQ(cascade["refined_by"], nlohmann::json::array({"tiny.pt"}));
   EXPECT_NEAR(cascade["refinement"]["start_median_m"].get<double>(), std::hypot(10.0, 5.0), 1e-6);
-  EXPECT_NE(
+  // A cascade is not calibrated (the scale would be the last stage's, under the cascade's starts).
+  const testing::ProgramResult both =
       testing::runPidloc("eval --model " + model.string() + " --refine-with " + model.string() +
                          " --calibrate " + (layout.scratch / "c.pt").string() + " --data " +
-                         layout.root.string() + " --json " + cascade_json.string())
-          .status,
-      0);
+                         layout.root.string() + " --json " + cascade_json.string());
+  EXPECT_NE(both.status, 0);
+  EXPECT_NE(both.output.find("excludes"), std::string::npos) << both.output;
 }
 
 }  // namespace

@@ -111,23 +111,26 @@ TEST(PidlocEvaluation, ACascadeStartsEachStageFromTheEstimateBeforeIt) {
   second_config.data.num_points = 12;  // each stage reads frames in its own configuration
   const PidlocLocalizer first(first_config), second(second_config);
 
-  const std::vector<FrameError> alone = evaluatePidlocFrames(first, layout.root, "test2");
+  // One stage is the model on the split's frame.
+  const PidlocFrame start = CrossViewFrames(layout.root, "test2", first.config().data).load(0);
+  const Pose2 estimate = first.localize(start).pose;
   const std::vector<FrameError> one = evaluatePidlocCascade({&first}, layout.root, "test2").errors;
-  ASSERT_EQ(alone.size(), 1u);
   ASSERT_EQ(one.size(), 1u);
-  EXPECT_DOUBLE_EQ(one[0].position_m, alone[0].position_m);
+  EXPECT_NEAR(one[0].position_m, frameError(estimate, start.ground_truth, 0.0).position_m, 1e-9);
 
   const CascadeEvaluation cascade = evaluatePidlocCascade({&first, &second}, layout.root, "test2");
   const std::vector<FrameError>& two = cascade.errors;
   ASSERT_EQ(two.size(), 1u);
   EXPECT_EQ(cascade.stopped_off_map, 0u);
-  const PidlocFrame start = CrossViewFrames(layout.root, "test2", first.config().data).load(0);
-  const Pose2 estimate = first.localize(start).pose;
   const Pose2 offset{estimate.x - start.ground_truth.x, estimate.y - start.ground_truth.y,
                      wrapAngle(estimate.yaw - start.ground_truth.yaw)};
   const PidlocFrame again =
       CrossViewFrames(layout.root, "test2", second.config().data).load(0, offset);
   EXPECT_EQ(again.points_camera.size(), 12u);
+  // The second stage starts where the first ended, relative to the truth.
+  EXPECT_NEAR(again.initial.x - again.ground_truth.x, estimate.x - start.ground_truth.x, 1e-9);
+  EXPECT_NEAR(again.initial.y - again.ground_truth.y, estimate.y - start.ground_truth.y, 1e-9);
+  EXPECT_NEAR(again.initial.yaw, estimate.yaw, 1e-9);
   const FrameError expected = frameError(second.localize(again).pose, again.ground_truth, 0.0);
   EXPECT_NEAR(two[0].position_m, expected.position_m, 1e-9);
   EXPECT_NEAR(two[0].yaw_deg, expected.yaw_deg, 1e-9);
