@@ -1,10 +1,12 @@
 // pidloc eval: single-frame localization metrics of a trained PIDLoc model under the
 // cross-view protocol (the split's own initial-pose perturbations); with --plot also the
 // recall curves behind the @1 m / @5 m figures and the per-frame errors; with --refine-with a
-// cascade of models, each starting from the estimate of the one before.
+// cascade of models, each starting from the estimate of the one before; with --starts a search
+// of the first model's starts (start_search.h).
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -27,6 +29,7 @@ struct EvalOptions {
   std::string point_sampling;  // empty: the model's data.point_sampling
   std::size_t max_frames = 0;
   int threads = 0;
+  StartSearch search;  // the first model's starts (start_search.h)
 };
 
 // Recall against the limit, 0..limit_max in 200 steps, one curve per kind of error.
@@ -69,6 +72,27 @@ void writePlots(const std::filesystem::path& dir, const std::vector<FrameError>&
   writeFileAtomically(dir / "frame_errors.csv", frameErrorsCsv(errors));
 }
 
+// Every start of every search with the first model's estimate from it, both as offsets from the
+// truth (East-North metres, degrees), and which one the search chose: how often the truth
+// gathers estimates, and how often a look-alike does.
+void writeSearchCsv(const std::filesystem::path& path,
+                    const std::vector<StartSearchRecord>& searches) {
+  std::string csv =
+      "frame,start,start_dx_m,start_dy_m,start_dyaw_deg,estimate_dx_m,estimate_dy_m,"
+      "estimate_dyaw_deg,estimate_error_m,chosen,agreeing\n";
+  const double deg = 180.0 / M_PI;
+  for (const StartSearchRecord& s : searches) {
+    for (std::size_t k = 0; k < s.starts.size(); ++k) {
+      const Pose2& a = s.starts[k];
+      const Pose2& e = s.estimates[k];
+      csv += fmt::format("{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{}\n", s.frame,
+                         k, a.x, a.y, a.yaw * deg, e.x, e.y, e.yaw * deg, std::hypot(e.x, e.y),
+                         k == s.choice.index ? 1 : 0, k == s.choice.index ? s.choice.agreeing : 0);
+    }
+  }
+  writeFileAtomically(path, csv);
+}
+
 void runEval(const EvalOptions& options) {
   PidlocConfig config = storedPidlocConfig(options.model);
   if (!options.point_sampling.empty()) config.data.point_sampling = options.point_sampling;
@@ -80,8 +104,8 @@ void runEval(const EvalOptions& options) {
     refiners.push_back(PidlocLocalizer::load(model));
   std::vector<const PidlocLocalizer*> stages{&localizer};
   for (const PidlocLocalizer& refiner : refiners) stages.push_back(&refiner);
-  CascadeEvaluation cascade =
-      evaluatePidlocCascade(stages, options.data, options.split, options.max_frames, tiles);
+  CascadeEvaluation cascade = evaluatePidlocCascade(stages, options.data, options.split,
+                                                    options.max_frames, tiles, options.search);
   std::vector<FrameError> errors = std::move(cascade.errors);
   if (!options.calibrate.empty()) {
     if (!localizer.hasCovariance()) {
@@ -111,9 +135,22 @@ void runEval(const EvalOptions& options) {
     report["refined_by"] = refined;
     report["cascade_stopped_off_map"] = cascade.stopped_off_map;
   }
+  if (options.search.starts > 1) {
+    std::size_t moved = 0;
+    for (const StartSearchRecord& r : cascade.searches) moved += r.choice.index != 0 ? 1 : 0;
+    report["start_search"] = {{"starts", options.search.starts},
+                              {"radius_m", options.search.radius_m},
+                              {"agree_m", options.search.agree_m},
+                              // Frames whose estimate came from another start than the split's.
+                              {"frames_moved", moved}};
+  }
   const std::string json = report.dump(2) + "\n";
   writeFileAtomically(options.json, json);
-  if (!options.plot.empty()) writePlots(options.plot, errors, options.split);
+  if (!options.plot.empty()) {
+    writePlots(options.plot, errors, options.split);
+    if (!cascade.searches.empty())
+      writeSearchCsv(options.plot / "start_search.csv", cascade.searches);
+  }
   std::cout << json;
 }
 }  // namespace
@@ -163,6 +200,27 @@ CLI::App* registerEval(CLI::App& program) {
       ->excludes(calibrate)
       // The JSON's point_sampling is one model's; a cascade reads each stage's own.
       ->excludes(point_sampling);
+  CLI::Option* starts =
+      command
+          ->add_option("--starts", options->search.starts,
+                       "a search: the first model also starts from N-1 poses on a circle "
+                       "around the split's start, and the estimate most others end near goes on")
+          ->check(CLI::PositiveNumber)
+          // The scale would be fitted to the search's choices, not to the model.
+          ->excludes(calibrate)
+          ->capture_default_str();
+  command
+      ->add_option("--start-radius", options->search.radius_m,
+                   "metres from the split's start to the search's other starts")
+      ->check(CLI::PositiveNumber)
+      ->needs(starts)
+      ->capture_default_str();
+  command
+      ->add_option("--agree-m", options->search.agree_m,
+                   "metres within which two of the search's estimates agree")
+      ->check(CLI::PositiveNumber)
+      ->needs(starts)
+      ->capture_default_str();
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");
   command->callback([options] { runEval(*options); });

@@ -9,6 +9,7 @@ pidloc_add_component(pidloc
     launch_environment.cpp
     localization_metrics.cpp
     refinement.cpp
+    start_search.cpp
     localizer.cpp
     pidloc_config.cpp
     trainer.cpp

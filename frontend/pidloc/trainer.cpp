@@ -274,8 +274,10 @@ std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer, c
 
 CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*>& stages,
                                         const fs::path& root, const std::string& split,
-                                        std::size_t max_frames, const std::string& tiles) {
+                                        std::size_t max_frames, const std::string& tiles,
+                                        const StartSearch& search) {
   if (stages.empty()) throw std::invalid_argument("evaluatePidlocCascade: no stage");
+  validate(search);
   // One reader per stage: each makes frames in its own model's input configuration.
   std::vector<std::unique_ptr<CrossViewFrames>> readers;
   for (const PidlocLocalizer* stage : stages) {
@@ -283,32 +285,61 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
     if (!tiles.empty()) data.tiles = tiles;
     readers.push_back(std::make_unique<CrossViewFrames>(root, split, data));
   }
+  // Offsets from the truth are the same in every tile frame (tiles are East-North, they differ
+  // by a translation), so a pose found in one frame moves to the next as its offset.
+  auto offsetOf = [](const Pose2& pose, const Pose2& truth) {
+    return Pose2{pose.x - truth.x, pose.y - truth.y, wrapAngle(pose.yaw - truth.yaw)};
+  };
+  auto elapsedMs = [](std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
   const std::size_t n =
       max_frames > 0 ? std::min(max_frames, readers[0]->size()) : readers[0]->size();
   CascadeEvaluation result;
   ProgressBar bar("eval", n, "frames");
   for (std::size_t i = 0; i < n; ++i) {
     PidlocFrame f = readers[0]->load(i);
-    // The first stage's start, as an offset from the truth (the same in every tile frame: tiles
-    // are East-North, they differ by a translation).
-    const Pose2 start_offset{f.initial.x - f.ground_truth.x, f.initial.y - f.ground_truth.y,
-                             wrapAngle(f.initial.yaw - f.ground_truth.yaw)};
+    const Pose2 start_offset = offsetOf(f.initial, f.ground_truth);
     double ms = 0;
-    PidlocResult r;
-    for (std::size_t k = 0; k < stages.size(); ++k) {
-      if (k > 0) {
-        const Pose2 estimate_offset{r.pose.x - f.ground_truth.x, r.pose.y - f.ground_truth.y,
-                                    wrapAngle(r.pose.yaw - f.ground_truth.yaw)};
-        if (!readers[k]->mapCovers(i, estimate_offset)) {
-          ++result.stopped_off_map;
-          break;
-        }
-        f = readers[k]->load(i, estimate_offset);
+    auto t0 = std::chrono::steady_clock::now();
+    PidlocResult r = stages[0]->localize(f);
+    ms += elapsedMs(t0);
+    if (search.starts > 1) {
+      // The first stage from every start of the search, each on its own tile around its start
+      // (as the given start's); a start whose tile would leave the map is not tried.
+      StartSearchRecord record;
+      record.frame = i;
+      record.starts.push_back(start_offset);
+      record.estimates.push_back(offsetOf(r.pose, f.ground_truth));
+      std::vector<PidlocResult> results{r};
+      const std::vector<Pose2> starts = searchStarts(search, f.initial);
+      for (std::size_t k = 1; k < starts.size(); ++k) {
+        const Pose2 offset = offsetOf(starts[k], f.ground_truth);
+        if (!readers[0]->mapCovers(i, offset)) continue;
+        const PidlocFrame from_k = readers[0]->load(i, offset);
+        t0 = std::chrono::steady_clock::now();
+        results.push_back(stages[0]->localize(from_k));
+        ms += elapsedMs(t0);
+        record.starts.push_back(offset);
+        record.estimates.push_back(offsetOf(results.back().pose, from_k.ground_truth));
       }
-      const auto t0 = std::chrono::steady_clock::now();
+      record.choice = mostAgreedEstimate(record.estimates, search.agree_m);
+      const Pose2& chosen = record.estimates[record.choice.index];
+      r.pose = Pose2{f.ground_truth.x + chosen.x, f.ground_truth.y + chosen.y,
+                     wrapAngle(f.ground_truth.yaw + chosen.yaw)};
+      r.covariance = results[record.choice.index].covariance;
+      result.searches.push_back(std::move(record));
+    }
+    for (std::size_t k = 1; k < stages.size(); ++k) {
+      const Pose2 estimate_offset = offsetOf(r.pose, f.ground_truth);
+      if (!readers[k]->mapCovers(i, estimate_offset)) {
+        ++result.stopped_off_map;
+        break;
+      }
+      f = readers[k]->load(i, estimate_offset);
+      t0 = std::chrono::steady_clock::now();
       r = stages[k]->localize(f);
-      ms +=
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      ms += elapsedMs(t0);
     }
     const Pose2 start{f.ground_truth.x + start_offset.x, f.ground_truth.y + start_offset.y,
                       wrapAngle(f.ground_truth.yaw + start_offset.yaw)};

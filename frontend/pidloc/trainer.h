@@ -14,6 +14,7 @@
 #include "pidloc/frontend/pidloc/localization_metrics.h"
 #include "pidloc/frontend/pidloc/localizer.h"
 #include "pidloc/frontend/pidloc/pidloc_config.h"
+#include "pidloc/frontend/pidloc/start_search.h"
 
 namespace pidloc {
 
@@ -55,13 +56,26 @@ std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
 // stage's, its latency the sum of the stages' network times. An estimate whose tile would leave
 // the drive's map ends its frame's cascade there, as a run could cut no tile around it; those
 // frames are counted. One stage is evaluatePidlocFrames.
+//
+// With `search` (start_search.h) the first stage runs from every start of the search around the
+// split's start and the estimate most others agree with goes on; each frame's search is kept
+// (starts and estimates as offsets from the truth, for the diagnostics of pidloc eval --plot).
+struct StartSearchRecord {
+  std::size_t frame = 0;
+  std::vector<Pose2> starts;     // those tried (not one whose tile leaves the map), as offsets
+                                 // from the truth; the split's start first
+  std::vector<Pose2> estimates;  // the first stage's from each, the same way
+  SearchChoice choice;
+};
 struct CascadeEvaluation {
   std::vector<FrameError> errors;
-  std::size_t stopped_off_map = 0;  // frames whose cascade ended early: no tile to cut
+  std::size_t stopped_off_map = 0;          // frames whose cascade ended early: no tile to cut
+  std::vector<StartSearchRecord> searches;  // one per frame with a search, else none
 };
 CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*>& stages,
                                         const std::filesystem::path& root, const std::string& split,
-                                        std::size_t max_frames = 0, const std::string& tiles = "");
+                                        std::size_t max_frames = 0, const std::string& tiles = "",
+                                        const StartSearch& search = {});
 LocalizationMetrics evaluatePidloc(const PidlocLocalizer& localizer,
                                    const std::filesystem::path& root, const std::string& split,
                                    std::size_t max_frames = 0);

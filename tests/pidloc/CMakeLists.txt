@@ -9,6 +9,7 @@ pidloc_add_test(test_pidloc
     network_test.cpp
     refinement_test.cpp
     shipped_models_test.cpp
+    start_search_test.cpp
     trainer_test.cpp
   LIBS pidloc::pidloc pidloc::io pidloc::sim ${TORCH_LIBRARIES})
 

@@ -99,6 +99,39 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
                          layout.root.string() + " --json " + cascade_json.string());
   EXPECT_NE(both.status, 0);
   EXPECT_NE(both.output.find("excludes"), std::string::npos) << both.output;
+
+  // --starts searches the first model's starts; the JSON says how, --plot lists every start.
+  const fs::path search_json = layout.scratch / "search.json";
+  const fs::path search_plot = layout.scratch / "search_plot";
+  ASSERT_EQ(testing::runPidloc("eval --model " + model.string() + " --starts 3 --start-radius 4" +
+                               " --agree-m 1.5 --data " + layout.root.string() +
+                               " --split test2 --json " + search_json.string() + " --plot " +
+                               search_plot.string())
+                .status,
+            0);
+  std::ifstream search_file(search_json);
+  const nlohmann::json search = nlohmann::json::parse(search_file);
+  EXPECT_EQ(search["start_search"]["starts"], 3);
+  EXPECT_DOUBLE_EQ(search["start_search"]["radius_m"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(search["start_search"]["agree_m"].get<double>(), 1.5);
+  std::ifstream rows(search_plot / "start_search.csv");
+  int lines = 0, chosen = 0;
+  for (std::string row; std::getline(rows, row);) {
+    if (++lines == 1) continue;
+    std::vector<std::string> cells;
+    std::stringstream cells_of(row);
+    for (std::string cell; std::getline(cells_of, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 11u) << row;
+    chosen += cells[9] == "1" ? 1 : 0;  // the `chosen` column
+  }
+  EXPECT_EQ(lines, 1 + 3) << "a header and one row per start of the one frame";
+  EXPECT_EQ(chosen, 1);
+  // A radius without a search is an error, not ignored.
+  const testing::ProgramResult radius_alone =
+      testing::runPidloc("eval --model " + model.string() + " --start-radius 4 --data " +
+                         layout.root.string() + " --json " + search_json.string());
+  EXPECT_NE(radius_alone.status, 0);
+  EXPECT_NE(radius_alone.output.find("requires"), std::string::npos) << radius_alone.output;
 }
 
 }  // namespace

@@ -142,5 +142,56 @@ TEST(PidlocEvaluation, ACascadeStartsEachStageFromTheEstimateBeforeIt) {
   EXPECT_THROW(evaluatePidlocCascade({}, layout.root, "test2"), std::invalid_argument);
 }
 
+TEST(PidlocEvaluation, AStartSearchRunsTheFirstModelFromEveryStartAndTakesTheMostAgreed) {
+  testing::MiniLayout layout("search");
+  PidlocConfig first_config = testing::tinyConfig();
+  first_config.train.seed = 5;
+  PidlocConfig second_config = testing::tinyConfig("P");
+  second_config.train.seed = 6;
+  const PidlocLocalizer first(first_config), second(second_config);
+  const CrossViewFrames frames(layout.root, "test2", first.config().data);
+  const PidlocFrame own = frames.load(0);
+
+  // A wide agreement: every estimate agrees with every other, so the tie keeps the first (the
+  // split's own start's).
+  const StartSearch search{4, 3.0, 1e6};
+  const CascadeEvaluation cascade =
+      evaluatePidlocCascade({&first, &second}, layout.root, "test2", 0, "", search);
+  ASSERT_EQ(cascade.searches.size(), 1u);
+  const StartSearchRecord& record = cascade.searches[0];
+  const std::vector<Pose2> starts = searchStarts(search, own.initial);
+  ASSERT_EQ(record.starts.size(), starts.size()) << "the mini map holds every start's tile";
+  ASSERT_EQ(record.estimates.size(), starts.size());
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    // Each start is tried on its own frame, made around it as the split's start is.
+    const Pose2 offset{starts[k].x - own.ground_truth.x, starts[k].y - own.ground_truth.y,
+                       wrapAngle(starts[k].yaw - own.ground_truth.yaw)};
+    EXPECT_NEAR(record.starts[k].x, offset.x, 1e-9) << k;
+    EXPECT_NEAR(record.starts[k].y, offset.y, 1e-9) << k;
+    const PidlocFrame from_k = frames.load(0, offset);
+    const Pose2 estimate = first.localize(from_k).pose;
+    EXPECT_NEAR(record.estimates[k].x, estimate.x - from_k.ground_truth.x, 1e-9) << k;
+    EXPECT_NEAR(record.estimates[k].y, estimate.y - from_k.ground_truth.y, 1e-9) << k;
+  }
+  EXPECT_EQ(record.choice.index, 0u);
+  EXPECT_EQ(record.choice.agreeing, 4);
+  // The chosen estimate goes on to the second stage: the same as the plain cascade here.
+  const CascadeEvaluation plain = evaluatePidlocCascade({&first, &second}, layout.root, "test2");
+  EXPECT_NEAR(cascade.errors[0].position_m, plain.errors[0].position_m, 1e-9);
+  EXPECT_TRUE(plain.searches.empty());
+
+  // A tight agreement: the choice is mostAgreedEstimate's over those same estimates, and with
+  // one stage the frame's error is the chosen estimate's.
+  const SearchChoice expected = mostAgreedEstimate(record.estimates, 0.5);
+  const CascadeEvaluation tight =
+      evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{4, 3.0, 0.5});
+  ASSERT_EQ(tight.searches.size(), 1u);
+  EXPECT_EQ(tight.searches[0].choice.index, expected.index);
+  const Pose2& chosen = record.estimates[expected.index];
+  EXPECT_NEAR(tight.errors[0].position_m, std::hypot(chosen.x, chosen.y), 1e-9);
+  EXPECT_THROW(evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{0}),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace pidloc
