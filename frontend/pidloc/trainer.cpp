@@ -311,6 +311,7 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
       record.frame = i;
       record.starts.push_back(start_offset);
       record.estimates.push_back(offsetOf(r.pose, f.ground_truth));
+      record.residuals.push_back(r.feature_residuals);
       std::vector<PidlocResult> results{r};
       const std::vector<Pose2> starts = searchStarts(search, f.initial);
       for (std::size_t k = 1; k < starts.size(); ++k) {
@@ -322,6 +323,7 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
         ms += elapsedMs(t0);
         record.starts.push_back(offset);
         record.estimates.push_back(offsetOf(results.back().pose, from_k.ground_truth));
+        record.residuals.push_back(results.back().feature_residuals);
       }
       record.choice = mostAgreedEstimate(record.estimates, search.agree_m);
       const Pose2& chosen = record.estimates[record.choice.index];
