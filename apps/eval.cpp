@@ -1,8 +1,8 @@
 // pidloc eval: single-frame localization metrics of a trained PIDLoc model under the
 // cross-view protocol (the split's own initial-pose perturbations); with --plot also the
 // recall curves behind the @1 m / @5 m figures and the per-frame errors; with --refine-with a
-// cascade of models, each starting from the estimate of the one before; with --starts a search
-// of the first model's starts (start_search.h).
+// cascade of models, each starting from the estimate of the one before; with --search-radius a
+// search of the first model's starts (start_search.h).
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
@@ -139,11 +139,11 @@ void runEval(const EvalOptions& options) {
     report["refined_by"] = refined;
     report["cascade_stopped_off_map"] = cascade.stopped_off_map;
   }
-  if (options.search.starts > 1) {
+  if (options.search.enabled()) {
     std::size_t moved = 0;
     for (const StartSearchRecord& r : cascade.searches) moved += r.choice.index != 0 ? 1 : 0;
-    report["start_search"] = {{"starts", options.search.starts},
-                              {"radius_m", options.search.radius_m},
+    report["start_search"] = {{"radii_m", options.search.radii_m},
+                              {"ring_starts", options.search.ring_starts},
                               {"agree_m", options.search.agree_m},
                               // Frames whose estimate came from another start than the split's.
                               {"frames_moved", moved}};
@@ -204,26 +204,24 @@ CLI::App* registerEval(CLI::App& program) {
       ->excludes(calibrate)
       // The JSON's point_sampling is one model's; a cascade reads each stage's own.
       ->excludes(point_sampling);
-  CLI::Option* starts =
+  CLI::Option* search_radius =
       command
-          ->add_option("--starts", options->search.starts,
-                       "a search: the first model also starts from N-1 poses on a circle "
-                       "around the split's start, and the estimate most others end near goes on")
+          ->add_option("--search-radius", options->search.radii_m,
+                       "a search: the first model also starts from --ring-starts poses on a "
+                       "circle this many metres around the split's start (repeatable: one circle "
+                       "each), and the estimate most others end near goes on")
           ->check(CLI::PositiveNumber)
           // The scale would be fitted to the search's choices, not to the model.
-          ->excludes(calibrate)
-          ->capture_default_str();
-  command
-      ->add_option("--start-radius", options->search.radius_m,
-                   "metres from the split's start to the search's other starts")
+          ->excludes(calibrate);
+  command->add_option("--ring-starts", options->search.ring_starts, "starts on each circle")
       ->check(CLI::PositiveNumber)
-      ->needs(starts)
+      ->needs(search_radius)
       ->capture_default_str();
   command
       ->add_option("--agree-m", options->search.agree_m,
                    "metres within which two of the search's estimates agree")
       ->check(CLI::PositiveNumber)
-      ->needs(starts)
+      ->needs(search_radius)
       ->capture_default_str();
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");

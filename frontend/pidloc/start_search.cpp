@@ -9,11 +9,12 @@ namespace pidloc {
 std::vector<Pose2> searchStarts(const StartSearch& search, const Pose2& start) {
   validate(search);
   std::vector<Pose2> starts{start};
-  const int ring = search.starts - 1;
-  for (int k = 0; k < ring; ++k) {
-    const double bearing = start.yaw + 2.0 * M_PI * k / ring;
-    starts.push_back(Pose2{start.x + search.radius_m * std::cos(bearing),
-                           start.y + search.radius_m * std::sin(bearing), start.yaw});
+  for (const double radius : search.radii_m) {
+    for (int k = 0; k < search.ring_starts; ++k) {
+      const double bearing = start.yaw + 2.0 * M_PI * k / search.ring_starts;
+      starts.push_back(Pose2{start.x + radius * std::cos(bearing),
+                             start.y + radius * std::sin(bearing), start.yaw});
+    }
   }
   return starts;
 }
@@ -34,9 +35,11 @@ SearchChoice mostAgreedEstimate(const std::vector<Pose2>& estimates, double agre
 
 void validate(const StartSearch& search) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("start search: " + what); };
-  if (search.starts < 1) fail("starts must be at least 1, got " + std::to_string(search.starts));
-  if (search.starts > 1 && !(search.radius_m > 0.0))
-    fail("radius_m must be positive, got " + std::to_string(search.radius_m));
+  if (search.ring_starts < 1)
+    fail("ring_starts must be at least 1, got " + std::to_string(search.ring_starts));
+  for (const double radius : search.radii_m) {
+    if (!(radius > 0.0)) fail("every radius must be positive, got " + std::to_string(radius));
+  }
   if (!(search.agree_m > 0.0))
     fail("agree_m must be positive, got " + std::to_string(search.agree_m));
 }

@@ -9,11 +9,11 @@
 // from each other. So the estimate most others agree with is taken, and nothing but the
 // estimates decides (no truth, no score the model was not trained for).
 //
-// Starts: the given start and `starts - 1` more on a circle of radius_m around it, evenly spaced
-// in angle from straight ahead (the start's own heading), all with the start's yaw. Agreement:
-// two estimates agree when their positions are within agree_m. The chosen estimate is the one
-// with the most agreeing estimates (itself included); ties go to the earlier start, so with no
-// agreement at all the given start's own estimate stands.
+// Starts: the given start and `ring_starts` more on each circle of radii_m around it, evenly
+// spaced in angle from straight ahead (the start's own heading), all with the start's yaw.
+// Agreement: two estimates agree when their positions are within agree_m. The chosen estimate
+// is the one with the most agreeing estimates (itself included); ties go to the earlier start,
+// so with no agreement at all the given start's own estimate stands.
 
 #include <vector>
 
@@ -22,9 +22,12 @@
 namespace pidloc {
 
 struct StartSearch {
-  int starts = 1;          // 1: the given start only (no search)
-  double radius_m = 10.0;  // the circle the other starts lie on, around the given start
-  double agree_m = 2.0;    // estimates whose positions are this close agree
+  std::vector<double> radii_m;  // circles of starts around the given one; none: no search
+  int ring_starts = 8;          // starts on each circle
+  double agree_m = 1.0;         // estimates whose positions are this close agree
+
+  bool enabled() const { return !radii_m.empty(); }
+  std::size_t size() const { return 1 + radii_m.size() * std::size_t(ring_starts); }
 };
 
 // The starts of a search around `start` (map frame), the given start first.

@@ -304,7 +304,7 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
     auto t0 = std::chrono::steady_clock::now();
     PidlocResult r = stages[0]->localize(f);
     ms += elapsedMs(t0);
-    if (search.starts > 1) {
+    if (search.enabled()) {
       // The first stage from every start of the search, each on its own tile around its start
       // (as the given start's); a start whose tile would leave the map is not tried.
       StartSearchRecord record;

@@ -103,16 +103,16 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   // --starts searches the first model's starts; the JSON says how, --plot lists every start.
   const fs::path search_json = layout.scratch / "search.json";
   const fs::path search_plot = layout.scratch / "search_plot";
-  ASSERT_EQ(testing::runPidloc("eval --model " + model.string() + " --starts 3 --start-radius 4" +
-                               " --agree-m 1.5 --data " + layout.root.string() +
+  ASSERT_EQ(testing::runPidloc("eval --model " + model.string() + " --search-radius 4" +
+                               " --ring-starts 2 --agree-m 1.5 --data " + layout.root.string() +
                                " --split test2 --json " + search_json.string() + " --plot " +
                                search_plot.string())
                 .status,
             0);
   std::ifstream search_file(search_json);
   const nlohmann::json search = nlohmann::json::parse(search_file);
-  EXPECT_EQ(search["start_search"]["starts"], 3);
-  EXPECT_DOUBLE_EQ(search["start_search"]["radius_m"].get<double>(), 4.0);
+  EXPECT_EQ(search["start_search"]["ring_starts"], 2);
+  EXPECT_EQ(search["start_search"]["radii_m"], nlohmann::json::array({4.0}));
   EXPECT_DOUBLE_EQ(search["start_search"]["agree_m"].get<double>(), 1.5);
   std::ifstream rows(search_plot / "start_search.csv");
   int lines = 0, chosen = 0;
@@ -126,9 +126,9 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   }
   EXPECT_EQ(lines, 1 + 3) << "a header and one row per start of the one frame";
   EXPECT_EQ(chosen, 1);
-  // A radius without a search is an error, not ignored.
+  // Starts per circle without a circle are an error, not ignored.
   const testing::ProgramResult radius_alone =
-      testing::runPidloc("eval --model " + model.string() + " --start-radius 4 --data " +
+      testing::runPidloc("eval --model " + model.string() + " --ring-starts 4 --data " +
                          layout.root.string() + " --json " + search_json.string());
   EXPECT_NE(radius_alone.status, 0);
   EXPECT_NE(radius_alone.output.find("requires"), std::string::npos) << radius_alone.output;

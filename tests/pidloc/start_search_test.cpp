@@ -10,8 +10,9 @@ namespace {
 
 TEST(StartSearch, StartsRingTheGivenOneFromStraightAheadWithItsYaw) {
   const Pose2 start{100.0, -50.0, M_PI / 2};  // heading north
-  const std::vector<Pose2> starts = searchStarts(StartSearch{5, 10.0, 2.0}, start);
-  ASSERT_EQ(starts.size(), 5u);
+  const std::vector<Pose2> starts = searchStarts(StartSearch{{10.0, 20.0}, 4, 2.0}, start);
+  ASSERT_EQ(starts.size(), 9u);
+  EXPECT_EQ(StartSearch({{10.0, 20.0}, 4, 2.0}).size(), 9u);
   EXPECT_DOUBLE_EQ(starts[0].x, start.x);
   EXPECT_DOUBLE_EQ(starts[0].y, start.y);
   // Ahead (north), then left (west), behind, right: a quarter turn each.
@@ -20,8 +21,12 @@ TEST(StartSearch, StartsRingTheGivenOneFromStraightAheadWithItsYaw) {
     EXPECT_NEAR(starts[k + 1].x, expected[k][0], 1e-9) << k;
     EXPECT_NEAR(starts[k + 1].y, expected[k][1], 1e-9) << k;
     EXPECT_DOUBLE_EQ(starts[k + 1].yaw, start.yaw);
+    // The second circle, the same bearings twice as far.
+    EXPECT_NEAR(starts[k + 5].x - start.x, 2 * (expected[k][0] - start.x), 1e-9) << k;
+    EXPECT_NEAR(starts[k + 5].y - start.y, 2 * (expected[k][1] - start.y), 1e-9) << k;
   }
-  EXPECT_EQ(searchStarts(StartSearch{}, start).size(), 1u) << "one start: no search";
+  EXPECT_EQ(searchStarts(StartSearch{}, start).size(), 1u) << "no circle: no search";
+  EXPECT_FALSE(StartSearch{}.enabled());
 }
 
 TEST(StartSearch, TheEstimateMostOthersAgreeWithIsChosenAndTiesKeepTheEarlier) {
@@ -42,12 +47,12 @@ TEST(StartSearch, TheEstimateMostOthersAgreeWithIsChosenAndTiesKeepTheEarlier) {
 }
 
 TEST(StartSearch, ValuesOutOfRangeAreRefusedByName) {
-  EXPECT_THROW(validate(StartSearch{0, 10.0, 2.0}), std::invalid_argument);
-  EXPECT_THROW(validate(StartSearch{3, 0.0, 2.0}), std::invalid_argument);
-  EXPECT_THROW(validate(StartSearch{3, 10.0, -1.0}), std::invalid_argument);
-  EXPECT_NO_THROW(validate(StartSearch{1, 0.0, 2.0})) << "no ring, no radius needed";
+  EXPECT_THROW(validate(StartSearch{{10.0}, 0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(validate(StartSearch{{10.0, 0.0}, 8, 2.0}), std::invalid_argument);
+  EXPECT_THROW(validate(StartSearch{{10.0}, 8, -1.0}), std::invalid_argument);
+  EXPECT_NO_THROW(validate(StartSearch{}));
   try {
-    validate(StartSearch{3, 10.0, 0.0});
+    validate(StartSearch{{10.0}, 8, 0.0});
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("agree_m"), std::string::npos) << e.what();

@@ -154,7 +154,7 @@ TEST(PidlocEvaluation, AStartSearchRunsTheFirstModelFromEveryStartAndTakesTheMos
 
   // A wide agreement: every estimate agrees with every other, so the tie keeps the first (the
   // split's own start's).
-  const StartSearch search{4, 3.0, 1e6};
+  const StartSearch search{{3.0}, 3, 1e6};
   const CascadeEvaluation cascade =
       evaluatePidlocCascade({&first, &second}, layout.root, "test2", 0, "", search);
   ASSERT_EQ(cascade.searches.size(), 1u);
@@ -184,12 +184,12 @@ TEST(PidlocEvaluation, AStartSearchRunsTheFirstModelFromEveryStartAndTakesTheMos
   // one stage the frame's error is the chosen estimate's.
   const SearchChoice expected = mostAgreedEstimate(record.estimates, 0.5);
   const CascadeEvaluation tight =
-      evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{4, 3.0, 0.5});
+      evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{{3.0}, 3, 0.5});
   ASSERT_EQ(tight.searches.size(), 1u);
   EXPECT_EQ(tight.searches[0].choice.index, expected.index);
   const Pose2& chosen = record.estimates[expected.index];
   EXPECT_NEAR(tight.errors[0].position_m, std::hypot(chosen.x, chosen.y), 1e-9);
-  EXPECT_THROW(evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{0}),
+  EXPECT_THROW(evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{{3.0}, 0}),
                std::invalid_argument);
 }
 
