@@ -51,7 +51,7 @@ network:                          # the architecture (part of the checkpoint fin
 train:                            # the optimisation
   epochs: 40                      # passes over the training split (max_minutes may stop it first)
   batch_size: 4                   # frames per step and rank (paper: 4); a data-parallel step takes WORLD_SIZE x this
-  learning_rate: 0.0001           # Adam; the second leg of a step schedule (first leg 3e-4)
+  learning_rate: 0.00005          # Adam; the third leg of a step schedule (3e-4, 1e-4, then this)
   grad_clip: 5.0                  # max gradient norm over all parameters (0 = off)
   yaw_loss_weight: 1.0            # L1 loss weight per degree of yaw against metres of x and y
   seed: 1                         # weights, data order and training noise
@@ -59,7 +59,7 @@ train:                            # the optimisation
   threads: 1                      # LibTorch intra-op threads
   out: runs/pidloc_cpu            # checkpoint folder: last.pt (resumable), model.pt (final)
   checkpoint_every: 100           # steps between checkpoints (also at every epoch end)
-  max_minutes: 110                # wall-clock budget; stops cleanly with a checkpoint (0 = none)
+  max_minutes: 75                 # wall-clock budget; stops cleanly with a checkpoint (0 = none)
   log_every: 5                    # steps between loss updates on the progress bar
   cache_frames: false             # keep decoded frames in memory, with the map piece that tiles around any start are cut from (1-2 MB each)
   colour_jitter: 0.6              # photometric augmentation, 0..1 (frame_loader.h): unseen areas have other palettes
