@@ -79,19 +79,15 @@ void writeSearchCsv(const std::filesystem::path& path,
                     const std::vector<StartSearchRecord>& searches) {
   std::string csv =
       "frame,start,start_dx_m,start_dy_m,start_dyaw_deg,estimate_dx_m,estimate_dy_m,"
-      "estimate_dyaw_deg,estimate_error_m,chosen,agreeing,residual_coarse,residual_middle,"
-      "residual_fine\n";
+      "estimate_dyaw_deg,estimate_error_m,chosen,agreeing\n";
   const double deg = 180.0 / M_PI;
   for (const StartSearchRecord& s : searches) {
     for (std::size_t k = 0; k < s.starts.size(); ++k) {
       const Pose2& a = s.starts[k];
       const Pose2& e = s.estimates[k];
-      const std::vector<double>& r = s.residuals[k];
-      csv += fmt::format(
-          "{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{},{:.5f},{:.5f},{:.5f}\n",
-          s.frame, k, a.x, a.y, a.yaw * deg, e.x, e.y, e.yaw * deg, std::hypot(e.x, e.y),
-          k == s.choice.index ? 1 : 0, k == s.choice.index ? s.choice.agreeing : 0, r.at(0),
-          r.at(1), r.at(2));
+      csv += fmt::format("{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{}\n", s.frame,
+                         k, a.x, a.y, a.yaw * deg, e.x, e.y, e.yaw * deg, std::hypot(e.x, e.y),
+                         k == s.choice.index ? 1 : 0, k == s.choice.index ? s.choice.agreeing : 0);
     }
   }
   writeFileAtomically(path, csv);

@@ -8,6 +8,8 @@
 #   test1                              the same-area frames held out of those areas
 #   calib  KITTI 04, 06                8 unseen areas for the covariance scale (val + cal)
 #   test2  KITTI 02, 07, 09, 10        10 unseen areas, 1,500 frames at FRAMES=150
+#   test3  KITTI 02, 07, 09, 10        10 more unseen areas on other stretches of those
+#                                      trajectories (1,500 frames), for a figure chosen on nothing
 #
 # It writes one simulation per area group under OUT/parts and merges them into OUT/merged. Every
 # group gets its own raw_data date and seed; within a group, drive d starts d*FRAMES frames later
@@ -80,10 +82,18 @@ simulate t11 111 02 0 0 3 2026_01_11 75
 simulate t12 112 07 0 0 3 2026_01_12 -120
 simulate t15 115 09 0 0 2 2026_01_15 10
 simulate t16 116 10 0 0 2 2026_01_16 -45
+# A second cross-area test (2026-12-18), added after every choice had been made on calib and test2:
+# its own seeds, headings and stretches of the test trajectories (02 from frame 2500, 07 from 550,
+# 09 from 900, 10 from 600; test2 drives 0-450 of them).
+simulate u1 301 02 2500 0 3 2026_03_01 -155
+simulate u2 302 07 550 0 2 2026_03_02 35
+simulate u3 303 09 900 0 3 2026_03_03 -75
+simulate u4 304 10 600 0 2 2026_03_04 150
 
 rm -rf "$out/merged"
 bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..20} \
   "$parts/val=test2:val" "$parts/cal=test2:cal" "$parts/c13=test2:cal" "$parts/c14=test2:cal" \
-  "$parts/t11" "$parts/t12" "$parts/t15" "$parts/t16"
+  "$parts/t11" "$parts/t12" "$parts/t15" "$parts/t16" \
+  "$parts/u1=test2:test3" "$parts/u2=test2:test3" "$parts/u3=test2:test3" "$parts/u4=test2:test3"
 cat "$out/merged/val_files.txt" "$out/merged/cal_files.txt" > "$out/merged/calib_files.txt"
 echo "cross_view_data: $out/merged"

@@ -67,7 +67,6 @@ std::vector<PidlocResult> PidlocLocalizer::localize(const std::vector<PidlocFram
                      .to(torch::kCPU)
                      .to(torch::kDouble);
   }
-  const torch::Tensor residuals = out.residuals.to(torch::kCPU).to(torch::kDouble);
   std::vector<PidlocResult> results(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (covariance.defined()) {
@@ -82,8 +81,6 @@ std::vector<PidlocResult> PidlocLocalizer::localize(const std::vector<PidlocFram
       results[i].levels.push_back(Pose2{a[long(i)][0], a[long(i)][1], wrapAngle(a[long(i)][2])});
     }
     results[i].pose = results[i].levels.back();
-    auto r = residuals.accessor<double, 2>();
-    for (int l = 0; l < 3; ++l) results[i].feature_residuals.push_back(r[long(i)][l]);
   }
   return results;
 }

@@ -29,9 +29,6 @@ struct PidlocResult {
   // Map-frame covariance of `pose` (x, y, yaw order), from network.covariance_head; none
   // without one.
   std::optional<Eigen::Matrix3d> covariance;
-  // The mean squared feature difference over the points at `pose`, per level, coarse to fine
-  // (see PidlocNetImpl::featureResidual): a score for ranking estimates, not a probability.
-  std::vector<double> feature_residuals;
 };
 
 class PidlocLocalizer {

@@ -290,6 +290,9 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
   auto offsetOf = [](const Pose2& pose, const Pose2& truth) {
     return Pose2{pose.x - truth.x, pose.y - truth.y, wrapAngle(pose.yaw - truth.yaw)};
   };
+  auto fromOffset = [](const Pose2& offset, const Pose2& truth) {
+    return Pose2{truth.x + offset.x, truth.y + offset.y, wrapAngle(truth.yaw + offset.yaw)};
+  };
   auto elapsedMs = [](std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   };
@@ -311,25 +314,22 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
       record.frame = i;
       record.starts.push_back(start_offset);
       record.estimates.push_back(offsetOf(r.pose, f.ground_truth));
-      record.residuals.push_back(r.feature_residuals);
-      std::vector<PidlocResult> results{r};
+      std::vector<std::optional<Eigen::Matrix3d>> covariances{r.covariance};
       const std::vector<Pose2> starts = searchStarts(search, f.initial);
       for (std::size_t k = 1; k < starts.size(); ++k) {
         const Pose2 offset = offsetOf(starts[k], f.ground_truth);
         if (!readers[0]->mapCovers(i, offset)) continue;
         const PidlocFrame from_k = readers[0]->load(i, offset);
         t0 = std::chrono::steady_clock::now();
-        results.push_back(stages[0]->localize(from_k));
+        const PidlocResult from_k_result = stages[0]->localize(from_k);
         ms += elapsedMs(t0);
         record.starts.push_back(offset);
-        record.estimates.push_back(offsetOf(results.back().pose, from_k.ground_truth));
-        record.residuals.push_back(results.back().feature_residuals);
+        record.estimates.push_back(offsetOf(from_k_result.pose, from_k.ground_truth));
+        covariances.push_back(from_k_result.covariance);
       }
       record.choice = mostAgreedEstimate(record.estimates, search.agree_m);
-      const Pose2& chosen = record.estimates[record.choice.index];
-      r.pose = Pose2{f.ground_truth.x + chosen.x, f.ground_truth.y + chosen.y,
-                     wrapAngle(f.ground_truth.yaw + chosen.yaw)};
-      r.covariance = results[record.choice.index].covariance;
+      r.pose = fromOffset(record.estimates[record.choice.index], f.ground_truth);
+      r.covariance = covariances[record.choice.index];
       result.searches.push_back(std::move(record));
     }
     for (std::size_t k = 1; k < stages.size(); ++k) {
@@ -343,9 +343,8 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
       r = stages[k]->localize(f);
       ms += elapsedMs(t0);
     }
-    const Pose2 start{f.ground_truth.x + start_offset.x, f.ground_truth.y + start_offset.y,
-                      wrapAngle(f.ground_truth.yaw + start_offset.yaw)};
-    result.errors.push_back(frameError(r.pose, f.ground_truth, ms, r.covariance, start));
+    result.errors.push_back(frameError(r.pose, f.ground_truth, ms, r.covariance,
+                                       fromOffset(start_offset, f.ground_truth)));
     bar.advance();
   }
   bar.finish();

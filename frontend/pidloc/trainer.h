@@ -65,7 +65,6 @@ struct StartSearchRecord {
   std::vector<Pose2> starts;     // those tried (not one whose tile leaves the map), as offsets
                                  // from the truth; the split's start first
   std::vector<Pose2> estimates;  // the first stage's from each, the same way
-  std::vector<std::vector<double>> residuals;  // each estimate's feature_residuals
   SearchChoice choice;
 };
 struct CascadeEvaluation {

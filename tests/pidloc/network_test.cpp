@@ -154,37 +154,6 @@ TEST(PidlocNetwork, OutputShapesForEveryBranchAndHead) {
   EXPECT_EQ(net::PidlocNet(tinyConfig("P", "spe", false))->inputChannels(1), 4);
 }
 
-TEST(PidlocNetwork, TheFeatureResidualIsTheMeanSquaredDifferenceAtThePose) {
-  const PidlocConfig c = tinyConfig("PID");
-  net::PidlocNet model(c);
-  const net::FrameBatch b = tinyBatch(c);
-  torch::NoGradGuard g;
-  const auto fs = model->unet->forward(b.satellite);
-  for (int l = 0; l < 3; ++l) {
-    const torch::Tensor fg = torch::randn({2, c.network.feature_dims[std::size_t(l)], 16});
-    torch::Tensor e;
-    model->pointFeatures(l, b.initial, fg, fs[std::size_t(l)], b, &e);
-    const torch::Tensor residual = model->featureResidual(l, b.initial, fg, fs[std::size_t(l)], b);
-    ASSERT_EQ(residual.sizes(), (std::vector<int64_t>{2}));
-    EXPECT_TRUE(torch::allclose(residual, e.pow(2).sum(1).mean(1)));
-    // Ground features equal to the satellite's at the pose: nothing left.
-    const torch::Tensor same = e + fg;
-    EXPECT_LT(model->featureResidual(l, b.initial, same, fs[std::size_t(l)], b)
-                  .abs()
-                  .max()
-                  .item<double>(),
-              1e-6);
-  }
-  // forward() reports it per level outside training, and not while training.
-  model->eval();
-  const net::PidlocOutput out = model->forward(b);
-  ASSERT_TRUE(out.residuals.defined());
-  EXPECT_EQ(out.residuals.sizes(), (std::vector<int64_t>{2, 3}));
-  EXPECT_TRUE((out.residuals >= 0).all().item<bool>());
-  model->train();
-  EXPECT_FALSE(model->forward(b).residuals.defined());
-}
-
 TEST(PidlocNetwork, UnetLevelsAreCoarseToFine) {
   const PidlocConfig c = tinyConfig();
   net::PidlocNet model(c);

@@ -121,7 +121,7 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
     std::vector<std::string> cells;
     std::stringstream cells_of(row);
     for (std::string cell; std::getline(cells_of, cell, ',');) cells.push_back(cell);
-    ASSERT_EQ(cells.size(), 14u) << row;
+    ASSERT_EQ(cells.size(), 11u) << row;
     chosen += cells[9] == "1" ? 1 : 0;  // the `chosen` column
   }
   EXPECT_EQ(lines, 1 + 3) << "a header and one row per start of the one frame";

@@ -166,10 +166,8 @@ PidlocOutput PidlocNetImpl::forward(const FrameBatch& batch) {
   torch::Tensor pose = batch.initial;
   const torch::Tensor r = range.to(pose.options());
   torch::Tensor fg;  // after the loop: the finest level's, which the covariance head reuses
-  std::vector<torch::Tensor> fg_levels;
   for (int l = 0; l < 3; ++l) {
     fg = ground_features(fg_maps[std::size_t(l)]);
-    fg_levels.push_back(fg);
     const double step = n.level_scale[std::size_t(l)];
     for (int it = 0; it < n.iterations; ++it) {
       const torch::Tensor features = pointFeatures(l, pose, fg, fs_maps[std::size_t(l)], batch);
@@ -186,30 +184,7 @@ PidlocOutput PidlocNetImpl::forward(const FrameBatch& batch) {
         pointFeatures(2, out.levels.back().detach(), fg.detach(), fs_maps[2].detach(), batch);
     out.log_sigma = covariance_head->forward(features.detach());
   }
-  if (!is_training()) {
-    torch::NoGradGuard no_grad;
-    std::vector<torch::Tensor> residuals;
-    for (int l = 0; l < 3; ++l) {
-      residuals.push_back(featureResidual(l, out.levels.back(), fg_levels[std::size_t(l)],
-                                          fs_maps[std::size_t(l)], batch));
-    }
-    out.residuals = torch::stack(residuals, 1);
-  }
   return out;
-}
-
-torch::Tensor PidlocNetImpl::featureResidual(int level, const torch::Tensor& pose,
-                                             const torch::Tensor& fg, const torch::Tensor& fs,
-                                             const FrameBatch& batch) const {
-  (void)level;  // the level is in the maps; kept for the reader of a call
-  const int64_t B = pose.size(0);
-  const torch::Tensor scale = (fs.size(3) / batch.tile.select(1, 0)).view({B, 1, 1});
-  auto to_level = [&](const torch::Tensor& u) { return (u + 0.5) * scale - 0.5; };
-  const SatelliteProjection p =
-      projectToSatellite(batch.points_vehicle, pose.unsqueeze(1), batch.tile, false);
-  const BilinearSample s =
-      bilinearSample(fs, to_level(p.u).squeeze(1), to_level(p.v).squeeze(1), false);
-  return (s.value - fg).pow(2).sum(1).mean(1);
 }
 
 }  // namespace pidloc::net

@@ -27,9 +27,6 @@ struct PidlocOutput {
   std::vector<torch::Tensor> levels;      // pose after each level [B, 3]
   std::vector<torch::Tensor> iterations;  // pose after every iteration [B, 3]
   torch::Tensor log_sigma;                // o [B, 3] (see CovarianceHead); undefined without one
-  // Outside training: the mean squared feature difference |e(P)|^2 over the points at the final
-  // pose, per level [B, 3] (featureResidual).
-  torch::Tensor residuals;
 };
 
 struct PidlocNetImpl : torch::nn::Module {
@@ -42,12 +39,6 @@ struct PidlocNetImpl : torch::nn::Module {
   torch::Tensor pointFeatures(int level, const torch::Tensor& pose, const torch::Tensor& fg,
                               const torch::Tensor& fs, const FrameBatch& batch,
                               torch::Tensor* e_out = nullptr, torch::Tensor* de_dp_out = nullptr);
-  // How unlike the satellite features at `pose` [B, 3] are the ground ones: the mean over the
-  // points of |e(P)|^2 = |F_s(proj(P; pose)) - F_g(P)|^2 at `level`, [B]. With unit-length
-  // features 0 means equal and 2 unrelated (4 opposite); a point off the tile samples zeros and
-  // counts 1. Nothing trains it to be small at the truth; it is a score, not a loss.
-  torch::Tensor featureResidual(int level, const torch::Tensor& pose, const torch::Tensor& fg,
-                                const torch::Tensor& fs, const FrameBatch& batch) const;
   // Candidate offsets of the I branch at `level` in the update frame, [K, 3] physical units.
   torch::Tensor candidateOffsets(int level) const;
   int64_t inputChannels(int level) const;
