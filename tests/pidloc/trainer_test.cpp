@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <utility>
 
 #include "pidloc/frontend/io/data_error.h"
 #include "pidloc/frontend/io/point_cloud.h"
@@ -100,14 +101,21 @@ TEST(PidlocTrainer, ResumeContinuesExactlyLikeAnUninterruptedRun) {
   EXPECT_THROW(evaluatePidloc(la, layout.root, "test1"), DataError);  // no such split
 }
 
+// The configurations of a two-stage cascade's tiny models: PID first, P-only after it, seeded
+// apart so that the second stage moves the first's estimate.
+std::pair<PidlocConfig, PidlocConfig> twoStageConfigs(std::uint64_t first_seed) {
+  PidlocConfig first = testing::tinyConfig();
+  first.train.seed = first_seed;
+  PidlocConfig second = testing::tinyConfig("P");
+  second.train.seed = first_seed + 1;
+  return {first, second};
+}
+
 // A cascade's second stage runs on the frame made again around the first stage's estimate, so
 // its figures are exactly that model's on that frame, measured against the first start.
 TEST(PidlocEvaluation, ACascadeStartsEachStageFromTheEstimateBeforeIt) {
   testing::MiniLayout layout("cascade");
-  PidlocConfig first_config = testing::tinyConfig();
-  first_config.train.seed = 3;
-  PidlocConfig second_config = testing::tinyConfig("P");
-  second_config.train.seed = 4;
+  auto [first_config, second_config] = twoStageConfigs(3);
   second_config.data.num_points = 12;  // each stage reads frames in its own configuration
   const PidlocLocalizer first(first_config), second(second_config);
 
@@ -144,10 +152,7 @@ TEST(PidlocEvaluation, ACascadeStartsEachStageFromTheEstimateBeforeIt) {
 
 TEST(PidlocEvaluation, AStartSearchRunsTheFirstModelFromEveryStartAndTakesTheMostAgreed) {
   testing::MiniLayout layout("search");
-  PidlocConfig first_config = testing::tinyConfig();
-  first_config.train.seed = 5;
-  PidlocConfig second_config = testing::tinyConfig("P");
-  second_config.train.seed = 6;
+  const auto [first_config, second_config] = twoStageConfigs(5);
   const PidlocLocalizer first(first_config), second(second_config);
   const CrossViewFrames frames(layout.root, "test2", first.config().data);
   const PidlocFrame own = frames.load(0);
@@ -191,6 +196,17 @@ TEST(PidlocEvaluation, AStartSearchRunsTheFirstModelFromEveryStartAndTakesTheMos
   EXPECT_NEAR(tight.errors[0].position_m, std::hypot(chosen.x, chosen.y), 1e-9);
   EXPECT_THROW(evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{{3.0}, 0}),
                std::invalid_argument);
+
+  // Starts on a circle far beyond the drive's map cut no tile: they are not tried, and the split's
+  // own start decides alone.
+  ASSERT_FALSE(frames.mapCovers(0, Pose2{1e4, 0.0, 0.0}));
+  const CascadeEvaluation beyond =
+      evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{{1e4}, 3, 1.0});
+  ASSERT_EQ(beyond.searches.size(), 1u);
+  EXPECT_EQ(beyond.searches[0].starts.size(), 1u);
+  EXPECT_EQ(beyond.searches[0].choice.index, 0u);
+  EXPECT_NEAR(beyond.errors[0].position_m,
+              frameError(first.localize(own).pose, own.ground_truth, 0.0).position_m, 1e-9);
 }
 
 }  // namespace
