@@ -10,6 +10,7 @@
 #   test2  KITTI 02, 07, 09, 10        10 unseen areas, 1,500 frames at FRAMES=150
 #   test3  KITTI 02, 07, 09, 10        10 more unseen areas on other stretches of those
 #                                      trajectories (1,500 frames), for a figure chosen on nothing
+#   test4  KITTI 02, 07, 09, 10        10 more again (1,500 frames), other stretches still
 #
 # It writes one simulation per area group under OUT/parts and merges them into OUT/merged. Every
 # group gets its own raw_data date and seed; within a group, drive d starts d*FRAMES frames later
@@ -89,11 +90,18 @@ simulate u1 301 02 2500 0 3 2026_03_01 -155
 simulate u2 302 07 550 0 2 2026_03_02 35
 simulate u3 303 09 900 0 3 2026_03_03 -75
 simulate u4 304 10 600 0 2 2026_03_04 150
+# A third (2026-12-18, thirteenth session), for the search layout chosen on calib after test3 was
+# run: 02 from 1200, 07 from 900, 09 from 350, 10 from 900.
+simulate v1 401 02 1200 0 4 2026_04_01 -20
+simulate v2 402 07 900 0 1 2026_04_02 100
+simulate v3 403 09 350 0 3 2026_04_03 -135
+simulate v4 404 10 900 0 2 2026_04_04 55
 
 rm -rf "$out/merged"
 bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..20} \
   "$parts/val=test2:val" "$parts/cal=test2:cal" "$parts/c13=test2:cal" "$parts/c14=test2:cal" \
   "$parts/t11" "$parts/t12" "$parts/t15" "$parts/t16" \
-  "$parts/u1=test2:test3" "$parts/u2=test2:test3" "$parts/u3=test2:test3" "$parts/u4=test2:test3"
+  "$parts/u1=test2:test3" "$parts/u2=test2:test3" "$parts/u3=test2:test3" "$parts/u4=test2:test3" \
+  "$parts/v1=test2:test4" "$parts/v2=test2:test4" "$parts/v3=test2:test4" "$parts/v4=test2:test4"
 cat "$out/merged/val_files.txt" "$out/merged/cal_files.txt" > "$out/merged/calib_files.txt"
 echo "cross_view_data: $out/merged"
