@@ -35,7 +35,7 @@ def figures(rows):
         "yaw_median_deg": statistics.median(yaw), "yaw_recall_1deg": recall(yaw, 1),
         "slope": cov / var,
         "improved_above_1m": sum(p < s for s, p in above) / len(above),
-        "far_10m_fraction": recall([-p for p in position], -10),
+        "far_10m_fraction": sum(p >= 10 for p in position) / n,
         "latency_median_ms": statistics.median(col("latency_ms")),
     }
 
