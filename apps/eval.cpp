@@ -93,6 +93,36 @@ void writeSearchCsv(const std::filesystem::path& path,
   writeFileAtomically(path, csv);
 }
 
+// Every verified candidate of every search (offsets from the truth, as start_search.csv), with
+// the second stage's estimate and covariance from it and which one went on: what tells the
+// truth's basin from a look-alike's.
+void writeCandidatesCsv(const std::filesystem::path& path,
+                        const std::vector<StartSearchRecord>& searches) {
+  std::string csv =
+      "frame,candidate,estimate,agreeing,estimate_dx_m,estimate_dy_m,refined_dx_m,refined_dy_m,"
+      "refined_dyaw_deg,refined_error_m,cov_xx,cov_xy,cov_yy,cov_xyaw,cov_yyaw,cov_yawyaw,"
+      "verified\n";
+  const double deg = 180.0 / M_PI;
+  for (const StartSearchRecord& s : searches) {
+    for (std::size_t k = 0; k < s.candidates.size(); ++k) {
+      const SearchCandidate& c = s.candidates[k];
+      const Pose2& e = s.estimates[c.choice.index];
+      csv += fmt::format("{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}", s.frame, k,
+                         c.choice.index, c.choice.agreeing, e.x, e.y, c.refined.x, c.refined.y,
+                         c.refined.yaw * deg, std::hypot(c.refined.x, c.refined.y));
+      if (c.covariance) {
+        const Eigen::Matrix3d& m = *c.covariance;
+        csv += fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}", m(0, 0), m(0, 1), m(1, 1),
+                           m(0, 2), m(1, 2), m(2, 2));
+      } else {
+        csv += ",,,,,,";
+      }
+      csv += fmt::format(",{}\n", k == s.verified ? 1 : 0);
+    }
+  }
+  writeFileAtomically(path, csv);
+}
+
 void runEval(const EvalOptions& options) {
   PidlocConfig config = storedPidlocConfig(options.model);
   if (!options.point_sampling.empty()) config.data.point_sampling = options.point_sampling;
@@ -141,6 +171,8 @@ void runEval(const EvalOptions& options) {
     report["start_search"] = {{"radii_m", options.search.radii_m},
                               {"ring_starts", options.search.ring_starts},
                               {"agree_m", options.search.agree_m},
+                              {"candidates", options.search.candidates},
+                              {"distinct_m", options.search.distinct_m},
                               // Frames whose estimate came from another start than the split's.
                               {"frames_moved", moved}};
   }
@@ -150,6 +182,8 @@ void runEval(const EvalOptions& options) {
     writePlots(options.plot, errors, options.split);
     if (!cascade.searches.empty())
       writeSearchCsv(options.plot / "start_search.csv", cascade.searches);
+    if (options.search.candidates > 1)
+      writeCandidatesCsv(options.plot / "candidates.csv", cascade.searches);
   }
   std::cout << json;
 }
@@ -190,16 +224,18 @@ CLI::App* registerEval(CLI::App& program) {
           ->check(CLI::IsMember({"uniform", "range"}))
           // A calibrated model saved from it would carry its stored sampling, not this one.
           ->excludes(calibrate);
-  command
-      ->add_option("--refine-with", options->refine_with,
-                   "a cascade: this model starts from the estimate before it, with a tile cut "
-                   "around that estimate (repeatable, in order; e.g. the tracker after the wide "
-                   "model); the figures are the last stage's against the first start")
-      ->check(CLI::ExistingFile)
-      // The scale fitted would be the last stage's, under a start distribution of the cascade.
-      ->excludes(calibrate)
-      // The JSON's point_sampling is one model's; a cascade reads each stage's own.
-      ->excludes(point_sampling);
+  CLI::Option* refine_with =
+      command
+          ->add_option(
+              "--refine-with", options->refine_with,
+              "a cascade: this model starts from the estimate before it, with a tile cut "
+              "around that estimate (repeatable, in order; e.g. the tracker after the wide "
+              "model); the figures are the last stage's against the first start")
+          ->check(CLI::ExistingFile)
+          // The scale fitted would be the last stage's, under a start distribution of the cascade.
+          ->excludes(calibrate)
+          // The JSON's point_sampling is one model's; a cascade reads each stage's own.
+          ->excludes(point_sampling);
   CLI::Option* search_radius =
       command
           ->add_option("--search-radius", options->search.radii_m,
@@ -218,6 +254,21 @@ CLI::App* registerEval(CLI::App& program) {
                    "metres within which two of the search's estimates agree")
       ->check(CLI::PositiveNumber)
       ->needs(search_radius)
+      ->capture_default_str();
+  CLI::Option* candidates =
+      command
+          ->add_option("--candidates", options->search.candidates,
+                       "verification: the --refine-with model runs from this many of the "
+                       "search's most agreed places and goes on from the one it is surest of")
+          ->check(CLI::PositiveNumber)
+          ->needs(search_radius)
+          ->needs(refine_with)
+          ->capture_default_str();
+  command
+      ->add_option("--distinct-m", options->search.distinct_m,
+                   "metres beyond which two candidate places are distinct")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(candidates)
       ->capture_default_str();
   command->add_option("--threads", options->threads,
                       "CPU threads (default: the model's train.threads)");

@@ -11,6 +11,7 @@
 #   test3  KITTI 02, 07, 09, 10        10 more unseen areas on other stretches of those
 #                                      trajectories (1,500 frames), for a figure chosen on nothing
 #   test4  KITTI 02, 07, 09, 10        10 more again (1,500 frames), other stretches still
+#   test5  KITTI 02, 09, 10            10 more (1,500 frames) on stretches none of the above drive
 #
 # It writes one simulation per area group under OUT/parts and merges them into OUT/merged. Every
 # group gets its own raw_data date and seed; within a group, drive d starts d*FRAMES frames later
@@ -96,12 +97,22 @@ simulate v1 401 02 1200 0 4 2026_04_01 -20
 simulate v2 402 07 900 0 1 2026_04_02 100
 simulate v3 403 09 350 0 3 2026_04_03 -135
 simulate v4 404 10 900 0 2 2026_04_04 55
+# A fourth (2026-12-18, fourteenth session), for the candidate verification chosen on calib after
+# test3 and test4 had been looked at: 02 from 3200, 500 and 1850, 09 from 1350, 10 from 300 (07's
+# free stretches are shorter than a drive).
+simulate w1 501 02 3200 0 4 2026_05_01 130
+simulate w2 502 02 500 0 2 2026_05_02 -60
+simulate w3 503 09 1350 0 1 2026_05_03 -170
+simulate w4 504 10 300 0 2 2026_05_04 25
+simulate w5 505 02 1850 0 1 2026_05_05 95
 
 rm -rf "$out/merged"
 bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..20} \
   "$parts/val=test2:val" "$parts/cal=test2:cal" "$parts/c13=test2:cal" "$parts/c14=test2:cal" \
   "$parts/t11" "$parts/t12" "$parts/t15" "$parts/t16" \
   "$parts/u1=test2:test3" "$parts/u2=test2:test3" "$parts/u3=test2:test3" "$parts/u4=test2:test3" \
-  "$parts/v1=test2:test4" "$parts/v2=test2:test4" "$parts/v3=test2:test4" "$parts/v4=test2:test4"
+  "$parts/v1=test2:test4" "$parts/v2=test2:test4" "$parts/v3=test2:test4" "$parts/v4=test2:test4" \
+  "$parts/w1=test2:test5" "$parts/w2=test2:test5" "$parts/w3=test2:test5" "$parts/w4=test2:test5" \
+  "$parts/w5=test2:test5"
 cat "$out/merged/val_files.txt" "$out/merged/cal_files.txt" > "$out/merged/calib_files.txt"
 echo "cross_view_data: $out/merged"

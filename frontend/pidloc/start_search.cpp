@@ -1,6 +1,9 @@
 #include "pidloc/frontend/pidloc/start_search.h"
 
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -20,15 +23,50 @@ std::vector<Pose2> searchStarts(const StartSearch& search, const Pose2& start) {
 }
 
 SearchChoice mostAgreedEstimate(const std::vector<Pose2>& estimates, double agree_m) {
-  if (estimates.empty()) throw std::invalid_argument("mostAgreedEstimate: no estimate");
-  SearchChoice best;
-  best.agreeing = 0;
+  return distinctCandidates(estimates, agree_m, 0.0, 1).front();
+}
+
+std::vector<SearchChoice> distinctCandidates(const std::vector<Pose2>& estimates, double agree_m,
+                                             double distinct_m, int count) {
+  if (estimates.empty()) throw std::invalid_argument("distinctCandidates: no estimate");
+  auto apart = [](const Pose2& a, const Pose2& b) { return std::hypot(a.x - b.x, a.y - b.y); };
+  std::vector<int> agreeing(estimates.size(), 0);
   for (std::size_t i = 0; i < estimates.size(); ++i) {
-    int agreeing = 0;
-    for (const Pose2& other : estimates) {
-      if (std::hypot(other.x - estimates[i].x, other.y - estimates[i].y) <= agree_m) ++agreeing;
+    for (const Pose2& other : estimates) agreeing[i] += apart(other, estimates[i]) <= agree_m;
+  }
+  std::vector<std::size_t> order(estimates.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return agreeing[a] > agreeing[b]; });
+  std::vector<SearchChoice> chosen;
+  for (const std::size_t i : order) {
+    if (int(chosen.size()) == count) break;
+    const bool distinct = std::all_of(chosen.begin(), chosen.end(), [&](const SearchChoice& c) {
+      return apart(estimates[c.index], estimates[i]) > distinct_m;
+    });
+    if (distinct) chosen.push_back(SearchChoice{i, agreeing[i]});
+  }
+  return chosen;
+}
+
+std::size_t verifiedCandidate(const std::vector<SearchCandidate>& candidates,
+                              double covariance_weight) {
+  if (candidates.empty()) throw std::invalid_argument("verifiedCandidate: no candidate");
+  const bool with_covariance =
+      std::all_of(candidates.begin(), candidates.end(),
+                  [](const SearchCandidate& c) { return c.covariance.has_value(); });
+  auto score = [&](const SearchCandidate& c) {
+    double s = c.choice.agreeing;
+    if (with_covariance) {
+      const double det = c.covariance->topLeftCorner<2, 2>().determinant();
+      s -= covariance_weight *
+           std::log(std::max(det, 1e-12));  // a singular one is not infinitely sure
     }
-    if (agreeing > best.agreeing) best = SearchChoice{i, agreeing};  // strictly: ties keep earlier
+    return s;
+  };
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < candidates.size(); ++k) {
+    if (score(candidates[k]) > score(candidates[best])) best = k;  // strictly: ties keep earlier
   }
   return best;
 }
@@ -42,6 +80,12 @@ void validate(const StartSearch& search) {
   }
   if (!(search.agree_m > 0.0))
     fail("agree_m must be positive, got " + std::to_string(search.agree_m));
+  if (search.candidates < 1)
+    fail("candidates must be at least 1, got " + std::to_string(search.candidates));
+  if (!(search.covariance_weight >= 0.0))
+    fail("covariance_weight must not be negative, got " + std::to_string(search.covariance_weight));
+  if (!(search.distinct_m >= 0.0))
+    fail("distinct_m must not be negative, got " + std::to_string(search.distinct_m));
 }
 
 }  // namespace pidloc

@@ -307,6 +307,7 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
     auto t0 = std::chrono::steady_clock::now();
     PidlocResult r = stages[0]->localize(f);
     ms += elapsedMs(t0);
+    std::size_t first_unrun = 1;  // the next stage to run
     if (search.enabled()) {
       // The first stage from every start of the search, each on its own tile around its start
       // (as the given start's); a start whose tile would leave the map is not tried.
@@ -330,9 +331,31 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
       record.choice = mostAgreedEstimate(record.estimates, search.agree_m);
       r.pose = fromOffset(record.estimates[record.choice.index], f.ground_truth);
       r.covariance = covariances[record.choice.index];
+      if (search.candidates > 1 && stages.size() > 1) {
+        // Verification: the second stage from each candidate place, on its own tile there; a
+        // place whose tile would leave the map is not a candidate.
+        for (const SearchChoice& c : distinctCandidates(record.estimates, search.agree_m,
+                                                        search.distinct_m, search.candidates)) {
+          if (!readers[1]->mapCovers(i, record.estimates[c.index])) continue;
+          const PidlocFrame at_c = readers[1]->load(i, record.estimates[c.index]);
+          t0 = std::chrono::steady_clock::now();
+          const PidlocResult refined = stages[1]->localize(at_c);
+          ms += elapsedMs(t0);
+          record.candidates.push_back(
+              SearchCandidate{c, offsetOf(refined.pose, at_c.ground_truth), refined.covariance});
+        }
+        if (!record.candidates.empty()) {
+          record.verified = verifiedCandidate(record.candidates, search.covariance_weight);
+          const SearchCandidate& winner = record.candidates[record.verified];
+          record.choice = winner.choice;
+          r.pose = fromOffset(winner.refined, f.ground_truth);
+          r.covariance = winner.covariance;
+          first_unrun = 2;
+        }
+      }
       result.searches.push_back(std::move(record));
     }
-    for (std::size_t k = 1; k < stages.size(); ++k) {
+    for (std::size_t k = first_unrun; k < stages.size(); ++k) {
       const Pose2 estimate_offset = offsetOf(r.pose, f.ground_truth);
       if (!readers[k]->mapCovers(i, estimate_offset)) {
         ++result.stopped_off_map;

@@ -60,12 +60,16 @@ std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
 // With `search` (start_search.h) the first stage runs from every start of the search around the
 // split's start and the estimate most others agree with goes on; each frame's search is kept
 // (starts and estimates as offsets from the truth, for the diagnostics of pidloc eval --plot).
+// With search.candidates > 1 and a second stage, that stage runs from each candidate place
+// (start_search.h) and the one it is surest of goes on (verifiedCandidate).
 struct StartSearchRecord {
   std::size_t frame = 0;
   std::vector<Pose2> starts;     // those tried (not one whose tile leaves the map), as offsets
                                  // from the truth; the split's start first
   std::vector<Pose2> estimates;  // the first stage's from each, the same way
   SearchChoice choice;
+  std::vector<SearchCandidate> candidates;  // verified ones (none without verification)
+  std::size_t verified = 0;                 // the winner among them
 };
 struct CascadeEvaluation {
   std::vector<FrameError> errors;

@@ -127,11 +127,40 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   EXPECT_EQ(lines, 1 + 3) << "a header and one row per start of the one frame";
   EXPECT_EQ(chosen, 1);
   // Starts per circle without a circle are an error, not ignored.
-  const testing::ProgramResult radius_alone =
+  const testing::ProgramResult starts_alone =
       testing::runPidloc("eval --model " + model.string() + " --ring-starts 4 --data " +
                          layout.root.string() + " --json " + search_json.string());
-  EXPECT_NE(radius_alone.status, 0);
-  EXPECT_NE(radius_alone.output.find("requires"), std::string::npos) << radius_alone.output;
+  EXPECT_NE(starts_alone.status, 0);
+  EXPECT_NE(starts_alone.output.find("requires"), std::string::npos) << starts_alone.output;
+
+  // --candidates verifies the search's places with the --refine-with model (none without it);
+  // --plot lists every candidate with that model's estimate from it.
+  const std::string search_args = "eval --model " + model.string() +
+                                  " --search-radius 4 --ring-starts 2 --agree-m 1.5 --data " +
+                                  layout.root.string() + " --split test2 --json " +
+                                  search_json.string() + " --candidates 2 --distinct-m 0";
+  const testing::ProgramResult unverifiable = testing::runPidloc(search_args);
+  EXPECT_NE(unverifiable.status, 0);
+  EXPECT_NE(unverifiable.output.find("requires"), std::string::npos) << unverifiable.output;
+  const fs::path verify_plot = layout.scratch / "verify_plot";
+  ASSERT_EQ(testing::runPidloc(search_args + " --refine-with " + model.string() + " --plot " +
+                               verify_plot.string())
+                .status,
+            0);
+  std::ifstream verify_file(search_json);
+  EXPECT_EQ(nlohmann::json::parse(verify_file)["start_search"]["candidates"], 2);
+  std::ifstream candidate_rows(verify_plot / "candidates.csv");
+  int candidate_lines = 0, verified = 0;
+  for (std::string row; std::getline(candidate_rows, row);) {
+    if (++candidate_lines == 1) continue;
+    std::vector<std::string> cells;
+    std::stringstream cells_of(row);
+    for (std::string cell; std::getline(cells_of, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 17u) << row;
+    verified += cells[16] == "1" ? 1 : 0;
+  }
+  EXPECT_EQ(candidate_lines, 1 + 2) << "a header and the two candidates of the one frame";
+  EXPECT_EQ(verified, 1);
 }
 
 }  // namespace

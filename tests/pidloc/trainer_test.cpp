@@ -197,6 +197,39 @@ TEST(PidlocEvaluation, AStartSearchRunsTheFirstModelFromEveryStartAndTakesTheMos
   EXPECT_THROW(evaluatePidlocCascade({&first}, layout.root, "test2", 0, "", StartSearch{{3.0}, 0}),
                std::invalid_argument);
 
+  // Verification: the second stage runs from each distinct place of the search, on a frame made
+  // around it, and the frame ends at the estimate of the candidate verifiedCandidate names.
+  PidlocConfig verifier_config = second_config;
+  verifier_config.network.covariance_head = "diagonal";
+  const PidlocLocalizer verifier(verifier_config);
+  const CascadeEvaluation verified = evaluatePidlocCascade(
+      {&first, &verifier}, layout.root, "test2", 0, "", StartSearch{{3.0}, 3, 0.5, 3, 0.0});
+  ASSERT_EQ(verified.searches.size(), 1u);
+  const StartSearchRecord& v = verified.searches[0];
+  const std::vector<SearchChoice> places = distinctCandidates(v.estimates, 0.5, 0.0, 3);
+  ASSERT_EQ(v.candidates.size(), 3u) << "four estimates from four starts, none equal";
+  const CrossViewFrames verifier_frames(layout.root, "test2", verifier.config().data);
+  for (std::size_t k = 0; k < places.size(); ++k) {
+    EXPECT_EQ(v.candidates[k].choice.index, places[k].index) << k;
+    const PidlocFrame at = verifier_frames.load(0, v.estimates[places[k].index]);
+    const PidlocResult from_place = verifier.localize(at);
+    EXPECT_NEAR(v.candidates[k].refined.x, from_place.pose.x - at.ground_truth.x, 1e-9) << k;
+    EXPECT_NEAR(v.candidates[k].refined.y, from_place.pose.y - at.ground_truth.y, 1e-9) << k;
+    ASSERT_TRUE(v.candidates[k].covariance.has_value());
+    EXPECT_TRUE(v.candidates[k].covariance->isApprox(*from_place.covariance, 1e-9)) << k;
+  }
+  EXPECT_EQ(v.verified, verifiedCandidate(v.candidates, 2.0));
+  EXPECT_EQ(v.choice.index, v.candidates[v.verified].choice.index);
+  const Pose2& won = v.candidates[v.verified].refined;
+  EXPECT_NEAR(verified.errors[0].position_m, std::hypot(won.x, won.y), 1e-9);
+  ASSERT_TRUE(verified.errors[0].nees.has_value()) << "the verified estimate keeps its covariance";
+  // One candidate is the search without verification.
+  const CascadeEvaluation unverified = evaluatePidlocCascade(
+      {&first, &verifier}, layout.root, "test2", 0, "", StartSearch{{3.0}, 3, 0.5});
+  EXPECT_TRUE(unverified.searches[0].candidates.empty());
+  const Pose2& first_place = v.candidates[0].refined;
+  EXPECT_NEAR(unverified.errors[0].position_m, std::hypot(first_place.x, first_place.y), 1e-9);
+
   // Starts on a circle far beyond the drive's map cut no tile: they are not tried, and the split's
   // own start decides alone.
   ASSERT_FALSE(frames.mapCovers(0, Pose2{1e4, 0.0, 0.0}));
