@@ -16,18 +16,18 @@
 // so with no agreement at all the given start's own estimate stands.
 //
 // Verification (candidates > 1): votes alone cannot tell the truth's basin from a look-alike's
-// when both gather as many estimates (2026-12-18, calib: the truth is among the three most agreed
-// places in 2 of 3 frames whose choice ends 10 m or more off). So the `candidates` most agreed
-// places, each more than distinct_m from every one before it, go on to the next stage of the
-// cascade (the tracker), and each is scored by its votes and that stage's covariance there:
+// when both gather as many estimates (2026-12-18, calib: in 76 of the 136 frames whose choice
+// ends 10 m or more off, the truth is the second or third most agreed place). So the `candidates`
+// most agreed places, each more than distinct_m from every one before it, go on to the next stage
+// of the cascade (the tracker), and each is scored by its votes and that stage's covariance there:
 //   score = agreeing - covariance_weight * log det(Sigma_xy),
-// the highest wins (ties: the more agreed). Why the covariance: the tracker's head was trained to
-// predict its own error, and at a look-alike it is unsure (calib: median log det -2.5 where it
-// ends within 1 m of the truth, +2.6 where it ends 10 m or more off). Why not the covariance
-// alone: a lone estimate the tracker happens to be sure of would beat a well-gathered truth
-// (calib, four candidates: covariance alone 3.04 m mean, votes alone 3.41, the score with weight 2
-// 2.24; weights 1-4 within 0.2 m; bench/verify_candidates.py). Without a covariance the votes
-// decide alone.
+// the highest wins (ties: the earlier, the more agreed). Why the covariance: the tracker's head was
+// trained to predict its own error, and at a look-alike it is unsure (calib: median log det -2.5
+// where it ends within 1 m of the truth, +2.6 where it ends 10 m or more off). Why not the
+// covariance alone: a lone estimate the tracker happens to be sure of would beat a well-gathered
+// truth (calib, four candidates: covariance alone 3.04 m mean, votes alone 3.41, the score with
+// weight 2 2.24; weights 1-4 within 0.2 m; bench/verify_candidates.py; held out on test5: votes
+// alone 4.40 m, verified 2.76). Without a covariance the votes decide alone.
 
 #include <Eigen/Core>
 #include <optional>
