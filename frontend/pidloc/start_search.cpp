@@ -58,9 +58,9 @@ std::size_t verifiedCandidate(const std::vector<SearchCandidate>& candidates,
   auto score = [&](const SearchCandidate& c) {
     double s = c.choice.agreeing;
     if (with_covariance) {
-      const double det = c.covariance->topLeftCorner<2, 2>().determinant();
-      s -= covariance_weight *
-           std::log(std::max(det, 1e-12));  // a singular one is not infinitely sure
+      // A singular covariance is not infinitely sure.
+      const double det = std::max(c.covariance->topLeftCorner<2, 2>().determinant(), 1e-12);
+      s -= covariance_weight * std::log(det);
     }
     return s;
   };
