@@ -81,7 +81,8 @@ Refinement refinementOnTheFixtureDrive(const std::string& file) {
 // closer to the truth than they started: median error at most 0.8x the median start error, most
 // frames improved. An untrained or broken model, or one that echoes its start, fails.
 TEST(ShippedModelsOnAnUnseenDrive, PidAndTrackerRefineTheStartsOfAnUnseenDrive) {
-  for (const char* file : {"pidloc_cpu_pid.pt", "pidloc_cpu_wide.pt", "pidloc_cpu_track.pt"}) {
+  for (const char* file : {"pidloc_cpu_pid.pt", "pidloc_cpu_wide.pt", "pidloc_cpu_track.pt",
+                           "pidloc_cpu_track_yaw.pt"}) {
     const Refinement r = refinementOnTheFixtureDrive(file);
     EXPECT_LE(r.final_median_m, 0.8 * r.start_median_m) << file << refinementJson(r);
     EXPECT_GE(r.improved_fraction, 0.6) << file << refinementJson(r);
@@ -105,7 +106,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(ShippedModel{"pidloc_cpu_pid.pt", "pidloc_cpu.yaml", "PID", false},
                       ShippedModel{"pidloc_cpu_p.pt", "pidloc_cpu.yaml", "P", false},
                       ShippedModel{"pidloc_cpu_wide.pt", "pidloc_cpu.yaml", "PID", false},
-                      ShippedModel{"pidloc_cpu_track.pt", "pidloc_track.yaml", "PID", true}),
+                      ShippedModel{"pidloc_cpu_track.pt", "pidloc_track.yaml", "PID", true},
+                      ShippedModel{"pidloc_cpu_track_yaw.pt", "pidloc_track.yaml", "PID", true}),
     [](const ::testing::TestParamInfo<ShippedModel>& info) {
       std::string name = info.param.file.substr(0, info.param.file.find('.'));
       for (char& ch : name)
