@@ -259,7 +259,8 @@ CLI::App* registerEval(CLI::App& program) {
       command
           ->add_option("--candidates", options->search.candidates,
                        "verification: the --refine-with model runs from this many of the "
-                       "search's most agreed places and goes on from the one it is surest of")
+                       "search's most agreed places; the one scoring highest on votes - 2 log det "
+                       "of its position covariance goes on")
           ->check(CLI::PositiveNumber)
           ->needs(search_radius)
           ->needs(refine_with)

@@ -61,7 +61,8 @@ std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer,
 // split's start and the estimate most others agree with goes on; each frame's search is kept
 // (starts and estimates as offsets from the truth, for the diagnostics of pidloc eval --plot).
 // With search.candidates > 1 and a second stage, that stage runs from each candidate place
-// (start_search.h) and the one it is surest of goes on (verifiedCandidate).
+// (start_search.h) and the one scoring best on votes and its covariance goes on
+// (verifiedCandidate).
 struct StartSearchRecord {
   std::size_t frame = 0;
   std::vector<Pose2> starts;     // those tried (not one whose tile leaves the map), as offsets
