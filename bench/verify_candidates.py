@@ -22,6 +22,8 @@ import math
 import statistics
 import sys
 
+from start_search_layouts import summary  # bench/, the script's own folder, is on sys.path
+
 
 def read_frames(paths):
     """(file, frame) -> candidates in order: dicts of votes, estimate, refined, cov, error."""
@@ -66,12 +68,6 @@ RULES = {"votes alone": lambda c: -c["votes"],
 for weight in (0.25, 0.5, 1.0, 2.0, 4.0):
     RULES[f"votes - {weight} x log det"] = (
         lambda w: lambda c: -c["votes"] + w * position_logdet(c))(weight)
-
-
-def summary(errors):
-    n = len(errors)
-    return (f"mean {statistics.mean(errors):6.2f} median {statistics.median(errors):5.2f} "
-            f">=10m {sum(e >= 10 for e in errors) / n:.3f} <=1m {sum(e <= 1 for e in errors) / n:.3f}")
 
 
 def main():

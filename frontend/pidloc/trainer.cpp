@@ -328,14 +328,17 @@ CascadeEvaluation evaluatePidlocCascade(const std::vector<const PidlocLocalizer*
         record.estimates.push_back(offsetOf(from_k_result.pose, from_k.ground_truth));
         covariances.push_back(from_k_result.covariance);
       }
-      record.choice = mostAgreedEstimate(record.estimates, search.agree_m);
+      const bool verify = search.candidates > 1 && stages.size() > 1;
+      // The most agreed place first (mostAgreedEstimate's), then, to verify, the others.
+      const std::vector<SearchChoice> places = distinctCandidates(
+          record.estimates, search.agree_m, search.distinct_m, verify ? search.candidates : 1);
+      record.choice = places.front();
       r.pose = fromOffset(record.estimates[record.choice.index], f.ground_truth);
       r.covariance = covariances[record.choice.index];
-      if (search.candidates > 1 && stages.size() > 1) {
+      if (verify) {
         // Verification: the second stage from each candidate place, on its own tile there; a
         // place whose tile would leave the map is not a candidate.
-        for (const SearchChoice& c : distinctCandidates(record.estimates, search.agree_m,
-                                                        search.distinct_m, search.candidates)) {
+        for (const SearchChoice& c : places) {
           if (!readers[1]->mapCovers(i, record.estimates[c.index])) continue;
           const PidlocFrame at_c = readers[1]->load(i, record.estimates[c.index]);
           t0 = std::chrono::steady_clock::now();

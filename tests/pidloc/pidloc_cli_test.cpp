@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "pidloc/frontend/pidloc/localizer.h"
 #include "tests/pidloc/mini_layout.h"
@@ -18,6 +20,20 @@
 namespace pidloc {
 namespace {
 namespace fs = std::filesystem;
+
+// The rows after a CSV file's header, each split at its commas (empty cells kept).
+std::vector<std::vector<std::string>> csvRows(const fs::path& path) {
+  std::ifstream file(path);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  std::getline(file, line);  // the header
+  while (std::getline(file, line)) {
+    std::vector<std::string>& cells = rows.emplace_back();
+    std::stringstream cells_of(line);
+    for (std::string cell; std::getline(cells_of, cell, ',');) cells.push_back(cell);
+  }
+  return rows;
+}
 
 TEST(TrainProgram, WritesTheModelTheLogAndTheLossPlot) {
   testing::MiniLayout layout("train_cli");
@@ -114,17 +130,13 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
   EXPECT_EQ(search["start_search"]["ring_starts"], 2);
   EXPECT_EQ(search["start_search"]["radii_m"], nlohmann::json::array({4.0}));
   EXPECT_DOUBLE_EQ(search["start_search"]["agree_m"].get<double>(), 1.5);
-  std::ifstream rows(search_plot / "start_search.csv");
-  int lines = 0, chosen = 0;
-  for (std::string row; std::getline(rows, row);) {
-    if (++lines == 1) continue;
-    std::vector<std::string> cells;
-    std::stringstream cells_of(row);
-    for (std::string cell; std::getline(cells_of, cell, ',');) cells.push_back(cell);
-    ASSERT_EQ(cells.size(), 11u) << row;
+  const std::vector<std::vector<std::string>> rows = csvRows(search_plot / "start_search.csv");
+  int chosen = 0;
+  for (const std::vector<std::string>& cells : rows) {
+    ASSERT_EQ(cells.size(), 11u);
     chosen += cells[9] == "1" ? 1 : 0;  // the `chosen` column
   }
-  EXPECT_EQ(lines, 1 + 3) << "a header and one row per start of the one frame";
+  EXPECT_EQ(rows.size(), 3u) << "one row per start of the one frame";
   EXPECT_EQ(chosen, 1);
   // Starts per circle without a circle are an error, not ignored.
   const testing::ProgramResult starts_alone =
@@ -149,17 +161,13 @@ TEST(EvalProgram, WritesTheJsonTheRecallPlotsAndTheFrameErrors) {
             0);
   std::ifstream verify_file(search_json);
   EXPECT_EQ(nlohmann::json::parse(verify_file)["start_search"]["candidates"], 2);
-  std::ifstream candidate_rows(verify_plot / "candidates.csv");
-  int candidate_lines = 0, verified = 0;
-  for (std::string row; std::getline(candidate_rows, row);) {
-    if (++candidate_lines == 1) continue;
-    std::vector<std::string> cells;
-    std::stringstream cells_of(row);
-    for (std::string cell; std::getline(cells_of, cell, ',');) cells.push_back(cell);
-    ASSERT_EQ(cells.size(), 17u) << row;
-    verified += cells[16] == "1" ? 1 : 0;
+  const std::vector<std::vector<std::string>> candidates = csvRows(verify_plot / "candidates.csv");
+  int verified = 0;
+  for (const std::vector<std::string>& cells : candidates) {
+    ASSERT_EQ(cells.size(), 17u);
+    verified += cells[16] == "1" ? 1 : 0;  // the `verified` column
   }
-  EXPECT_EQ(candidate_lines, 1 + 2) << "a header and the two candidates of the one frame";
+  EXPECT_EQ(candidates.size(), 2u) << "the two candidates of the one frame";
   EXPECT_EQ(verified, 1);
 }
 
