@@ -7,6 +7,9 @@
 #   calibration  c06, c06b (KITTI 06, 1101 frames, two headings) and c04 (04): the trajectories
 #                the networks were calibrated on and never trained on (scripts/cross_view_data.sh),
 #                so their fixes are as new to the networks as the held-out drives' are.
+#   calibration, more (2026-12-18): c06c, c06d (06), c04b, c04c (04), seeds 1101-1104: other
+#                styles and headings on the same two trajectories, so the fusion's one fitted
+#                number (localization.covariance_inflation) rests on seven drives, not three.
 #   reference    c05 (05 from frame 1000), c08 (08 from 1000, 3000 frames): training
 #                trajectories of the networks, in areas of their own. Their fixes are better than
 #                on unseen roads (c08: fused 0.43 m, online NEES 0.88), so they are not used to
@@ -28,6 +31,10 @@
 #                starts and headings of their own, seeds 901-904, simulated after the re-anchoring
 #                rule (pipeline/relocalization.h) was written, which the third set's kidnapped t07
 #                and t09 had prompted; the rule has no parameter of its own to choose.
+#   held out, fifth set (2026-12-18): v07, v10, v09, v02: the same four trajectories from
+#                starts and headings of their own, seeds 1001-1004, simulated when the yaw
+#                tracker (models/pidloc_cpu_track_yaw.pt) became `pidloc run`'s default, to
+#                measure it in the loop beside the tracker before it.
 #
 # A finished drive is kept, so an interrupted run continues. About 4 minutes per 1,000 frames
 # on 2 cores.
@@ -50,6 +57,10 @@ c06 06 502 0 0 1000
 c06b 06 504 0 90 1101
 c04 04 505 0 -45 271
 c08 08 503 1000 45 3000
+c06c 06 1101 0 180 1101
+c06d 06 1102 300 -150 800
+c04b 04 1103 0 135 271
+c04c 04 1104 0 -120 271
 k07 07 401 0 30 1101
 k10 10 403 0 -60 1201
 k09 09 402 0 120 1591
@@ -70,7 +81,11 @@ t09b 09 805 200 -170 1100
 u07 07 901 300 150 800
 u10 10 902 400 -90 800
 u09 09 903 700 60 800
-u02 02 904 2500 -30 900"
+u02 02 904 2500 -30 900
+v07 07 1001 200 -60 800
+v10 10 1002 300 120 800
+v09 09 1003 600 -135 900
+v02 02 1004 3500 75 1000"
 
 while read -r name seq seed start heading frames; do
   if [ $# -gt 0 ] && [[ " $* " != *" $name "* ]]; then continue; fi

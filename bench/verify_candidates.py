@@ -12,7 +12,7 @@ more off, and within 1 m; the votes alone (the first candidate, the search witho
 and the oracle of the candidates (which needs the truth) for scale.
 
 Usage: bench/verify_candidates.py CSV [CSV ...]
-  pidloc eval --model models/pidloc_cpu_pid.pt --refine-with models/pidloc_cpu_track.pt \
+  pidloc eval --model models/pidloc_cpu_pid.pt --refine-with models/pidloc_cpu_track_yaw.pt \
     --search-radius 15 --search-radius 25 --ring-starts 12 --agree-m 0.35 --candidates 4 \
     --data DIR --split calib --threads 1 --json c.json --plot c
   bench/verify_candidates.py c/candidates.csv

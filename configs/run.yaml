@@ -3,7 +3,7 @@
 # `pidloc run --config configs/run.yaml` reads this file; --model overrides localization.model.
 
 localization:                   # PIDLoc as an absolute pose factor
-  model: ""                     # checkpoint with a covariance head; "" = models/pidloc_cpu_track.pt
+  model: ""                     # checkpoint with a covariance head; "" = models/pidloc_cpu_track_yaw.pt
   interval_m: 10.0              # metres travelled between PIDLoc fixes (each becomes a keyframe)
   threads: 1                    # LibTorch threads for inference
   max_nodata_fraction: 0.05     # tiles with more black (no-data) pixels give no fix
@@ -20,9 +20,10 @@ localization:                   # PIDLoc as an absolute pose factor
   echo_slope_yaw: 0.0           # s for yaw
   covariance_inflation: 3.5     # kappa tau >= 1: the residuals' scale times their correlation
                                 # time in fixes (1 = independent fixes with honest sigmas).
-                                # 3.5 puts the online x-y-yaw NEES of the calibration drives
-                                # c06b, c04, c06 at 3.0 with the tracker of 2026-12-18 (3.7
-                                # at 2.4, the value fitted for the tracker before it)
+                                # 3.5 puts the online x-y-yaw NEES of the seven calibration
+                                # drives (bench/fusion_drives.sh: c06, c06b, c06c, c06d, c04,
+                                # c04b, c04c) at 3.04 with the yaw tracker (2.7 fits the first
+                                # three alone, whose fix errors are less correlated in time)
 
 initial_fix:                    # the one coarse fix at the start (no GNSS after it)
   error_x_m: 1.5                # m, error applied to the first true pose, east

@@ -12,6 +12,8 @@
 #                                      trajectories (1,500 frames), for a figure chosen on nothing
 #   test4  KITTI 02, 07, 09, 10        10 more again (1,500 frames), other stretches still
 #   test5  KITTI 02, 09, 10            10 more (1,500 frames) on stretches none of the above drive
+#   test6  KITTI 02                    10 more (1,500 frames) on the last stretches of 02 none of
+#                                      the above drive (07, 09 and 10 have none a drive long)
 #
 # It writes one simulation per area group under OUT/parts and merges them into OUT/merged. Every
 # group gets its own raw_data date and seed; within a group, drive d starts d*FRAMES frames later
@@ -105,6 +107,11 @@ simulate w2 502 02 500 0 2 2026_05_02 -60
 simulate w3 503 09 1350 0 1 2026_05_03 -170
 simulate w4 504 10 300 0 2 2026_05_04 25
 simulate w5 505 02 1850 0 1 2026_05_05 95
+# A fifth (2026-12-18, fifteenth session), for the yaw tracker as the verifier (chosen on calib
+# after test5 had been run with the tracker before it): 02 from 3800, 2000 and 800.
+simulate x1 601 02 3800 0 5 2026_06_01 -80
+simulate x2 602 02 2000 0 3 2026_06_02 165
+simulate x3 603 02 800 0 2 2026_06_03 -35
 
 rm -rf "$out/merged"
 bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..20} \
@@ -113,6 +120,6 @@ bash "$root/scripts/merge_cross_view.sh" "$out/merged" "$parts"/area{1..20} \
   "$parts/u1=test2:test3" "$parts/u2=test2:test3" "$parts/u3=test2:test3" "$parts/u4=test2:test3" \
   "$parts/v1=test2:test4" "$parts/v2=test2:test4" "$parts/v3=test2:test4" "$parts/v4=test2:test4" \
   "$parts/w1=test2:test5" "$parts/w2=test2:test5" "$parts/w3=test2:test5" "$parts/w4=test2:test5" \
-  "$parts/w5=test2:test5"
+  "$parts/w5=test2:test5" "$parts/x1=test2:test6" "$parts/x2=test2:test6" "$parts/x3=test2:test6"
 cat "$out/merged/val_files.txt" "$out/merged/cal_files.txt" > "$out/merged/calib_files.txt"
 echo "cross_view_data: $out/merged"

@@ -309,7 +309,7 @@ KidnappedRun runKidnapped(bool relocalization) {
   const auto sequence = Sequence::open(pipelineData().drive);
   const SatelliteMap map = SatelliteMap::open(pipelineData().map);
   const PidlocLocalizer tracker =
-      PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_track.pt");
+      PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_track_yaw.pt");
   const PidlocLocalizer wide =
       PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_wide.pt");
   FusionConfig config;
