@@ -14,7 +14,8 @@ target_link_libraries(pidloc PRIVATE pidloc::io pidloc::eval pidloc::odometry pi
 target_compile_definitions(pidloc PRIVATE
   PIDLOC_DEFAULT_TRAJECTORY="${PIDLOC_SHARED_DATA}/kitti_odometry_gt/poses/00.txt"
   # The PIDLoc tracker `pidloc run` uses when neither --model nor localization.model names one:
-  # the yaw tracker, chosen on the fusion's calibration drives (models/README.md).
+  # the yaw tracker, which meets every held-out tracker target and is not worse in the loop
+  # (models/README.md).
   PIDLOC_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_track_yaw.pt"
   # The wide single-frame model that searches while the tracker has lost lock: the PID model the
   # loop's figures were measured with (models/README.md), until a newer one is checked there.
