@@ -19,6 +19,11 @@ option(PIDLOC_BUILD_APPS "Build the pidloc program and every library it needs" O
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # Real KITTI files used by tests and benchmarks (../shared/data beside the repository).
 set(PIDLOC_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real KITTI files for tests")
+# The shipped models `pidloc run` uses when neither --model nor its config names one
+# (apps/CMakeLists.txt says why these); the pipeline tests that run the shipped models read the
+# same two, so changing a default is one edit here.
+set(PIDLOC_DEFAULT_MODEL "${PROJECT_SOURCE_DIR}/models/pidloc_cpu_track_yaw.pt")
+set(PIDLOC_DEFAULT_RELOCALIZATION_MODEL "${PROJECT_SOURCE_DIR}/models/pidloc_cpu_wide.pt")
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
 
 include(GNUInstallDirs)

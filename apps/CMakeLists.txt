@@ -16,8 +16,8 @@ target_compile_definitions(pidloc PRIVATE
   # The PIDLoc tracker `pidloc run` uses when neither --model nor localization.model names one:
   # the yaw tracker, which meets every held-out tracker target and is not worse in the loop
   # (models/README.md).
-  PIDLOC_DEFAULT_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_track_yaw.pt"
+  PIDLOC_DEFAULT_MODEL="${PIDLOC_DEFAULT_MODEL}"
   # The wide single-frame model that searches while the tracker has lost lock: the PID model the
   # loop's figures were measured with (models/README.md), until a newer one is checked there.
-  PIDLOC_DEFAULT_RELOCALIZATION_MODEL="${PROJECT_SOURCE_DIR}/models/pidloc_cpu_wide.pt")
+  PIDLOC_DEFAULT_RELOCALIZATION_MODEL="${PIDLOC_DEFAULT_RELOCALIZATION_MODEL}")
 install(TARGETS pidloc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

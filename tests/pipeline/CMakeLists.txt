@@ -12,3 +12,7 @@ pidloc_add_test(test_pipeline
     run_report_test.cpp
   LIBS pidloc::pipeline pidloc::sim pidloc::io nlohmann_json::nlohmann_json opencv_imgcodecs)
 add_dependencies(test_pipeline pidloc)
+# The kidnapped-start test runs `pidloc run`'s own default tracker and wide model.
+target_compile_definitions(test_pipeline PRIVATE
+  PIDLOC_DEFAULT_MODEL="${PIDLOC_DEFAULT_MODEL}"
+  PIDLOC_DEFAULT_RELOCALIZATION_MODEL="${PIDLOC_DEFAULT_RELOCALIZATION_MODEL}")

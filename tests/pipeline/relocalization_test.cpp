@@ -303,15 +303,13 @@ struct KidnappedRun {
   std::vector<Pose3> truth;
 };
 
-// The fixture drive with the shipped tracker and wide model, from a start 15 m and 8 deg off
-// that says so (sigma 20 m / 10 deg), a fix every 2 m.
+// The fixture drive with `pidloc run`'s default tracker and wide model, from a start 15 m and 8 deg
+// off that says so (sigma 20 m / 10 deg), a fix every 2 m.
 KidnappedRun runKidnapped(bool relocalization) {
   const auto sequence = Sequence::open(pipelineData().drive);
   const SatelliteMap map = SatelliteMap::open(pipelineData().map);
-  const PidlocLocalizer tracker =
-      PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_track_yaw.pt");
-  const PidlocLocalizer wide =
-      PidlocLocalizer::load(PIDLOC_SOURCE_DIR "/models/pidloc_cpu_wide.pt");
+  const PidlocLocalizer tracker = PidlocLocalizer::load(PIDLOC_DEFAULT_MODEL);
+  const PidlocLocalizer wide = PidlocLocalizer::load(PIDLOC_DEFAULT_RELOCALIZATION_MODEL);
   FusionConfig config;
   config.localization.interval_m = 2.0;
   config.initial_fix.error_x_m = 12.0;
