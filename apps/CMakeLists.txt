@@ -9,7 +9,7 @@ add_executable(pidloc
   run.cpp)
 target_compile_options(pidloc PRIVATE -Wall -Wextra)
 target_include_directories(pidloc PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(pidloc PRIVATE pidloc::io pidloc::eval pidloc::odometry pidloc::sim pidloc::pidloc pidloc::pipeline CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(pidloc PRIVATE pidloc::io pidloc::eval pidloc::odometry pidloc::sim pidloc::pidloc pidloc::training pidloc::pipeline CLI11::CLI11 spdlog::spdlog)
 # Where `pidloc simulate` finds a real KITTI trajectory when none is given.
 target_compile_definitions(pidloc PRIVATE
   PIDLOC_DEFAULT_TRAJECTORY="${PIDLOC_SHARED_DATA}/kitti_odometry_gt/poses/00.txt"

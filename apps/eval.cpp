@@ -13,11 +13,11 @@
 
 #include "apps/subcommands.h"
 #include "pidloc/eval/plot_canvas.h"
-#include "pidloc/frontend/io/atomic_file.h"
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/image.h"
 #include "pidloc/frontend/pidloc/localizer.h"
-#include "pidloc/frontend/pidloc/trainer.h"
+#include "pidloc/frontend/training/trainer.h"
+#include "pidloc/io/atomic_file.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/image.h"
 
 namespace pidloc::apps {
 namespace {

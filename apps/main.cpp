@@ -7,10 +7,10 @@
 #include <iostream>
 
 #include "apps/subcommands.h"
-#include "pidloc/frontend/io/process_memory.h"
+#include "pidloc/io/process_memory.h"
 
 int main(int argc, char** argv) {
-  // LibTorch re-faults its freed tensors every step otherwise (frontend/io/process_memory.h).
+  // LibTorch re-faults its freed tensors every step otherwise (io/process_memory.h).
   pidloc::keepFreedMemoryInProcess();
   // Messages and warnings go to stderr, so stdout carries only results a script may read.
   spdlog::set_default_logger(spdlog::stderr_color_mt("pidloc"));

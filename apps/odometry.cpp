@@ -19,13 +19,13 @@
 #include <vector>
 
 #include "apps/subcommands.h"
-#include "pidloc/frontend/io/config_reader.h"
-#include "pidloc/frontend/io/progress_bar.h"
-#include "pidloc/frontend/io/sequence.h"
-#include "pidloc/frontend/io/trajectory.h"
 #include "pidloc/frontend/odometry/lidar_odometry.h"
 #include "pidloc/frontend/odometry/odometry_config.h"
 #include "pidloc/frontend/odometry/odometry_output.h"
+#include "pidloc/io/config_reader.h"
+#include "pidloc/io/progress_bar.h"
+#include "pidloc/io/sequence.h"
+#include "pidloc/io/trajectory.h"
 
 namespace pidloc::apps {
 namespace {

@@ -6,10 +6,10 @@
 #include <optional>
 
 #include "apps/subcommands.h"
-#include "pidloc/frontend/io/config_reader.h"
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/progress_bar.h"
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/config_reader.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/progress_bar.h"
+#include "pidloc/io/trajectory.h"
 #include "pidloc/sim/procedural_route.h"
 #include "pidloc/sim/simulator.h"
 

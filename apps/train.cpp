@@ -10,11 +10,11 @@
 
 #include "apps/subcommands.h"
 #include "pidloc/eval/plot_canvas.h"
-#include "pidloc/frontend/io/image.h"
-#include "pidloc/frontend/io/text.h"
-#include "pidloc/frontend/pidloc/launch_environment.h"
 #include "pidloc/frontend/pidloc/pidloc_config.h"
-#include "pidloc/frontend/pidloc/trainer.h"
+#include "pidloc/frontend/training/launch_environment.h"
+#include "pidloc/frontend/training/trainer.h"
+#include "pidloc/io/image.h"
+#include "pidloc/io/text.h"
 
 namespace pidloc::apps {
 namespace {

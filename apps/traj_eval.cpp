@@ -27,8 +27,8 @@
 #include "pidloc/eval/trajectory_evaluation.h"
 #include "pidloc/eval/trajectory_plots.h"
 #include "pidloc/eval/trajectory_report.h"
-#include "pidloc/frontend/io/atomic_file.h"
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/atomic_file.h"
+#include "pidloc/io/trajectory.h"
 
 namespace pidloc::apps {
 namespace {

@@ -32,8 +32,10 @@ ceres::Solver::Summary solve(const PoseGraph& graph, const std::vector<bool>& us
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   PoseManifold manifold;
-  for (auto& [key, x] : state->values)
+  for (auto& [key, x] : state->values) {
     problem.AddParameterBlock(x.data(), kPoseAmbientSize, &manifold);
+    if (graph.fixed.count(key)) problem.SetParameterBlockConstant(x.data());
+  }
   for (const RelativeEdge& e : graph.relatives) {
     state->costs.push_back(std::make_unique<RelativePoseFactor>(e.measured, e.covariance));
     problem.AddResidualBlock(state->costs.back().get(), nullptr, state->values[e.from].data(),

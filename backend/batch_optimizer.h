@@ -6,7 +6,8 @@
 // fix whose whitened residual exceeds the chi-square(3) quantile at gate_confidence, solve again.
 // (A batch has no causal prediction to gate against; the first robust solve plays that part.)
 // Gravity and height edges are robust (options.gravity_loss, height_loss) and not gated. Without
-// them, z, roll and pitch are observed by priors and odometry only: give the graph a prior.
+// them, z, roll and pitch are observed by priors and odometry only: give the graph a prior, or
+// hold one of its poses fixed (PoseGraph::fixed).
 
 #include <ceres/types.h>
 

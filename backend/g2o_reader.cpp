@@ -52,6 +52,10 @@ class LineReader {
       for (int j = i; j < 6; ++j) m(i, j) = m(j, i) = number("information, upper triangle");
     return m;
   }
+  bool atEnd() {
+    words_ >> std::ws;
+    return words_.eof();
+  }
   void end() {
     std::string extra;
     if (words_ >> extra) fail("the end of the line, found '" + extra + "'");
@@ -85,6 +89,10 @@ PoseGraph parseG2o(const std::string& text, const std::string& source) {
     if (tag == "VERTEX_SE3:QUAT") {
       const Key k = in.key("vertex");
       graph.poses[k] = in.pose();
+    } else if (tag == "FIX") {
+      // g2o fixes every vertex the line names.
+      graph.fixed.insert(in.key("fixed vertex"));
+      while (!in.atEnd()) graph.fixed.insert(in.key("fixed vertex"));
     } else if (tag == "EDGE_SE3:QUAT") {
       RelativeEdge e;
       e.from = in.key("from");
@@ -123,8 +131,8 @@ PoseGraph parseG2o(const std::string& text, const std::string& source) {
             {k, measured, covarianceFrom<6>(pidlocFromG2oError(measured.linear()), information)});
       }
     } else {
-      in.fail("VERTEX_SE3:QUAT, EDGE_SE3:QUAT, PARAMS_SE3OFFSET or EDGE_SE3_PRIOR, found '" + tag +
-              "'");
+      in.fail("VERTEX_SE3:QUAT, FIX, EDGE_SE3:QUAT, PARAMS_SE3OFFSET or EDGE_SE3_PRIOR, found '" +
+              tag + "'");
     }
     in.end();
   }

@@ -57,6 +57,8 @@ std::string toG2oString(const PoseGraph& graph) {
     writePose(out, pose);
     out << '\n';
   }
+  // After the vertices: g2o fixes only a vertex it has already read.
+  for (const Key key : graph.fixed) out << "FIX " << key << '\n';
   for (const RelativeEdge& e : graph.relatives) {
     out << "EDGE_SE3:QUAT " << e.from << ' ' << e.to << ' ';
     writePose(out, e.measured);

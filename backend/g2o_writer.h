@@ -3,6 +3,7 @@
 // (and any tool that reads its files) solves the same problem pidloc does.
 //
 //   VERTEX_SE3:QUAT id x y z qx qy qz qw
+//   FIX id                                       (a pose of PoseGraph::fixed, held at its value)
 //   EDGE_SE3:QUAT from to x y z qx qy qz qw  I(0,0) I(0,1) .. I(0,5) I(1,1) .. I(5,5)
 //   PARAMS_SE3OFFSET 0 0 0 0 0 0 0 1            (identity sensor offset used by the priors)
 //   EDGE_SE3_PRIOR id 0 x y z qx qy qz qw  I(upper triangle, 21 values)

@@ -149,10 +149,18 @@ SmootherUpdate KeyframeSmoother::addFrame(Key key, const Pose3& odometry,
   return addFrame(key, odometry, odometry_covariance, std::move(measurements));
 }
 
-SmootherUpdate KeyframeSmoother::addAbsolute(Key key, const AbsoluteMeasurement& absolute) {
+SmootherUpdate KeyframeSmoother::addMeasurements(Key key,
+                                                 std::vector<UnaryMeasurement> measurements) {
   window_.estimate(key);  // throws std::out_of_range for a key not in the window
+  for (const UnaryMeasurement& m : measurements) {
+    if (m.key() != key) {
+      throw std::invalid_argument("KeyframeSmoother::addMeasurements: a " + m.gate().stream +
+                                  " measurement for key " + std::to_string(m.key()) +
+                                  " came with key " + std::to_string(key));
+    }
+  }
   NewFactors factors;
-  factors.unaries.push_back(this->absolute(key, absolute));
+  factors.unaries = std::move(measurements);
   SmootherUpdate update;
   update.keyframe = true;
   update.measurements = window_.update(std::move(factors)).unaries;
@@ -160,6 +168,12 @@ SmootherUpdate KeyframeSmoother::addAbsolute(Key key, const AbsoluteMeasurement&
   update.pose = window_.estimate(key);
   update.covariance = window_.marginalCovariance(key);
   return update;
+}
+
+SmootherUpdate KeyframeSmoother::addAbsolute(Key key, const AbsoluteMeasurement& absolute) {
+  std::vector<UnaryMeasurement> measurements;
+  measurements.push_back(this->absolute(key, absolute));
+  return addMeasurements(key, std::move(measurements));
 }
 
 Key KeyframeSmoother::lastKey() const {

@@ -95,8 +95,9 @@ class KeyframeSmoother {
                           const std::optional<GravityMeasurement>& gravity = std::nullopt,
                           const std::optional<HeightMeasurement>& height = std::nullopt);
 
-  // A late fix for a keyframe still in the window (e.g. the localizer's latency). Throws
-  // std::out_of_range for a key that is not a keyframe in the window.
+  // Late measurements for a keyframe still in the window (e.g. the localizer's latency), each
+  // for `key`. Throws std::out_of_range for a key that is not a keyframe in the window.
+  SmootherUpdate addMeasurements(Key key, std::vector<UnaryMeasurement> measurements);
   SmootherUpdate addAbsolute(Key key, const AbsoluteMeasurement& absolute);
 
   bool initialized() const { return !window_.empty(); }

@@ -23,6 +23,7 @@ void validatePoseGraph(const PoseGraph& graph) {
   for (const auto& [key, pose] : graph.poses) {
     validatePose(pose, ("pose graph: pose " + std::to_string(key)).c_str());
   }
+  for (const Key key : graph.fixed) requireKey(graph, key, "the fixed set");
   for (size_t i = 0; i < graph.relatives.size(); ++i) {
     const RelativeEdge& e = graph.relatives[i];
     const std::string name = "relative edge " + std::to_string(i);

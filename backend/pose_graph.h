@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "pidloc/factors/height_factor.h"
@@ -57,6 +58,9 @@ struct HeightEdge {
 
 struct PoseGraph {
   std::map<Key, Pose3> poses;
+  // Poses held at their values in `poses` (g2o's FIX, Ceres' SetParameterBlockConstant): the
+  // gauge of a graph that has no prior, e.g. its first pose.
+  std::set<Key> fixed;
   std::vector<RelativeEdge> relatives;
   std::vector<PriorEdge> priors;
   std::vector<AbsoluteEdge> absolutes;
@@ -64,8 +68,9 @@ struct PoseGraph {
   std::vector<HeightEdge> heights;
 };
 
-// Throws std::invalid_argument on an edge naming a pose the graph lacks, a non-finite value or
-// a covariance that is not symmetric positive definite; the message names the edge.
+// Throws std::invalid_argument on an edge or a fixed key naming a pose the graph lacks, a
+// non-finite value or a covariance that is not symmetric positive definite; the message names
+// the edge.
 void validatePoseGraph(const PoseGraph& graph);
 
 }  // namespace pidloc

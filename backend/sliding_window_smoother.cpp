@@ -185,7 +185,12 @@ UpdateResult SlidingWindowSmoother::update(NewFactors factors, const NewValues& 
     changed = true;
   }
   if (!changed) return result;
-  optimize();
+  const ceres::Solver::Summary summary = optimize();
+  // Ceres' iterations begin with iteration 0, the evaluation at the initial values.
+  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
   while (window_.size() > 1 && leaves(window_.begin()->second)) {
     result.marginalized.push_back(window_.begin()->first);
     marginalizeOldest();
@@ -223,11 +228,13 @@ double* SlidingWindowSmoother::parameters(Key key) const {
   return const_cast<double*>(window_.at(key).x.data());
 }
 
-void SlidingWindowSmoother::optimize() {
+ceres::Solver::Summary SlidingWindowSmoother::optimize() {
   ceres::Problem problem(problemOptions());
   const std::vector<double*> blocks = buildProblem(&problem);
-  solveQuietly(&problem, config_.linear_solver, config_.max_iterations, config_.num_threads);
+  ceres::Solver::Summary summary =
+      solveQuietly(&problem, config_.linear_solver, config_.max_iterations, config_.num_threads);
   newest_covariance_ = poseMarginalCovariance(&problem, blocks, blocks.size() - 1);
+  return summary;
 }
 
 Matrix6d SlidingWindowSmoother::windowMarginal(Key key) const {

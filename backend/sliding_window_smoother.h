@@ -1,10 +1,10 @@
 #pragma once
 // SlidingWindowSmoother: a fixed-lag smoother over 6-DoF poses, in the shape of GTSAM's
-// FixedLagSmoother: one entry point,
+// FixedLagSmoother: one entry point, update(new factors, new values, timestamps),
 //
-//   update(new factors, new values, timestamps)
+//   const UpdateResult result = window.update(std::move(factors), values, timestamps);
 //
-// adds poses with their initial values, relative factors (odometry) between them and unary
+// which adds poses with their initial values, relative factors (odometry) between them and unary
 // measurements on them (smoother_factors.h: fixes, gravity, height, priors, or a factor type of
 // the user's own), re-solves the window with Ceres and marginalizes what left it. Which frames
 // become poses is the caller's choice (KeyframeSmoother does it for a frame-rate front end).
@@ -28,6 +28,7 @@
 // std::invalid_argument and leaves the smoother as it was.
 
 #include <ceres/problem.h>
+#include <ceres/solver.h>
 #include <ceres/types.h>
 
 #include <array>
@@ -68,9 +69,18 @@ struct UnaryDecision {
   double mahalanobis_squared = 0.0;  // the gate statistic (0 for an ungated measurement)
 };
 
+// What one update did, as GTSAM's ISAM2Result and FixedLagSmoother::Result report it: the gate's
+// decisions, the poses marginalized, and the window's solve (from its ceres::Solver::Summary;
+// costs are Ceres', 1/2 sum rho(|r|^2), robust losses applied). An update that adds nothing runs
+// no solve and reports zero iterations, zero costs and converged = false.
 struct UpdateResult {
   std::vector<UnaryDecision> unaries;
   std::vector<Key> marginalized;  // poses that left the window in this update
+  int iterations = 0;             // the solver's iterations (Ceres' iteration 0 not counted)
+  double initial_cost = 0.0;      // at the values before the solve: new poses at their inputs
+  double final_cost = 0.0;
+  // Ceres stopped on one of its convergence tolerances, not on max_iterations or a failure.
+  bool converged = false;
 };
 
 class SlidingWindowSmoother {
@@ -134,7 +144,7 @@ class SlidingWindowSmoother {
   bool leaves(const Pose& oldest) const;
   std::vector<double*> buildProblem(ceres::Problem* problem) const;
   double* parameters(Key key) const;
-  void optimize();
+  ceres::Solver::Summary optimize();
   void marginalizeOldest();
   void appendPose(const Pose& pose, PoseGraph* graph) const;
   Matrix6d windowMarginal(Key key) const;

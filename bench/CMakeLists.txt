@@ -8,6 +8,11 @@ function(pidloc_add_benchmark name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endfunction()
 
+# A pose's marginal covariance in a user's problem, with and without a constant block listed.
+if(TARGET pidloc::factors)
+  pidloc_add_benchmark(marginal_covariance_benchmark SOURCES marginal_covariance_benchmark.cpp LIBS pidloc::factors)
+endif()
+
 # Back end (issue 4): window-update timings, and the KITTI 00 fusion report (which reads KITTI
 # through pidloc::io and shares its simulation with tests/backend/support).
 if(TARGET pidloc::backend)
@@ -27,7 +32,7 @@ endif()
 # PIDLoc network (issue 6): one frame's inference, all levels and iterations, CPU config.
 if(TARGET pidloc::pidloc)
   find_package(Torch REQUIRED)
-  pidloc_add_benchmark(pidloc_benchmark SOURCES pidloc_benchmark.cpp LIBS pidloc::pidloc pidloc::io ${TORCH_LIBRARIES})
+  pidloc_add_benchmark(pidloc_benchmark SOURCES pidloc_benchmark.cpp LIBS pidloc::training pidloc::pidloc pidloc::io ${TORCH_LIBRARIES})
   target_include_directories(pidloc_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(pidloc_benchmark PRIVATE PIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -9,9 +9,9 @@
 #include <exception>
 #include <opencv2/imgproc.hpp>
 
-#include "pidloc/frontend/io/geodesy.h"
-#include "pidloc/frontend/io/satellite_map.h"
-#include "pidloc/frontend/io/sequence.h"
+#include "pidloc/io/geodesy.h"
+#include "pidloc/io/satellite_map.h"
+#include "pidloc/io/sequence.h"
 
 int main(int argc, char** argv) {
   if (argc < 6) {

@@ -18,11 +18,11 @@
 #include <random>
 #include <vector>
 
-#include "pidloc/frontend/io/point_cloud.h"
 #include "pidloc/frontend/odometry/deskew.h"
 #include "pidloc/frontend/odometry/lidar_odometry.h"
 #include "pidloc/frontend/odometry/preprocessing.h"
 #include "pidloc/frontend/odometry/voxel_hash_map.h"
+#include "pidloc/io/point_cloud.h"
 
 namespace {
 using pidloc::PointCloud;

@@ -2,17 +2,18 @@
 // training step (batch of 4: forward, backward, Adam) with the CPU configuration
 // (configs/pidloc_cpu.yaml) on synthetic inputs of the KITTI sizes.
 //
-// Like the pidloc program, it keeps freed memory in the process (frontend/io/process_memory.h);
+// Like the pidloc program, it keeps freed memory in the process (io/process_memory.h);
 // PIDLOC_KEEP_FREED_MEMORY=0 runs it with glibc's defaults, for the comparison.
 #include <benchmark/benchmark.h>
 #include <spdlog/spdlog.h>
 
 #include <random>
 
-#include "pidloc/frontend/io/process_memory.h"
-#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/frame.h"
 #include "pidloc/frontend/pidloc/internal/network.h"
 #include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/frontend/training/internal/losses.h"
+#include "pidloc/io/process_memory.h"
 
 namespace {
 using namespace pidloc;

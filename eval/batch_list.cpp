@@ -2,8 +2,8 @@
 
 #include <set>
 
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/text.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/text.h"
 
 namespace pidloc::eval {
 

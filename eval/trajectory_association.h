@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/trajectory.h"
 
 namespace pidloc::eval {
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "pidloc/eval/plot_canvas.h"
-#include "pidloc/frontend/io/image.h"
+#include "pidloc/io/image.h"
 
 namespace pidloc::eval {
 namespace {

@@ -6,9 +6,11 @@
 //
 //   ceres::Problem problem;
 //   problem.AddParameterBlock(x, kPoseAmbientSize, new PoseManifold);
-//   addFactor(&problem,
-//             std::make_unique<AbsolutePoseFactor>(fix, RobustNoise<3>(cov, MEstimator::huber())),
-//             x);
+//   RobustNoise<3> noise(GaussianNoise3::fromCovariance(fix_covariance), MEstimator::huber());
+//   addFactor(&problem, std::make_unique<AbsolutePoseFactor>(fix, noise), x);
+//
+// for a pose x (double[kPoseAmbientSize]), a fix (Pose2: map-frame x, y, yaw) and its covariance
+// (Eigen::Matrix3d).
 //
 // The problem owns the factor and its loss afterwards, as Ceres' default Problem::Options
 // (TAKE_OWNERSHIP) expect. A problem built with DO_NOT_TAKE_OWNERSHIP for losses would leak the

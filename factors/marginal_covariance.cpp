@@ -5,6 +5,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <stdexcept>
+#include <string>
 
 #include "pidloc/factors/pose_manifold.h"
 
@@ -14,8 +15,29 @@ Matrix6d poseMarginalCovariance(ceres::Problem* problem, const std::vector<doubl
                                 std::size_t index) {
   if (index >= pose_blocks.size())
     throw std::out_of_range("poseMarginalCovariance: index beyond the pose blocks");
+  // A constant block is known exactly: it is conditioned on like an unlisted one. Passing it to
+  // Evaluate would give it zero Jacobian columns, a singular Hessian and the dense fallback.
+  std::vector<double*> variable;
+  variable.reserve(pose_blocks.size());
+  std::size_t column = 0;
+  for (std::size_t i = 0; i < pose_blocks.size(); ++i) {
+    double* x = pose_blocks[i];
+    if (!problem->HasParameterBlock(x))
+      throw std::invalid_argument("poseMarginalCovariance: pose block " + std::to_string(i) +
+                                  " is not a parameter block of the problem");
+    if (problem->IsParameterBlockConstant(x)) continue;
+    if (problem->ParameterBlockTangentSize(x) != kPoseTangentSize)
+      throw std::invalid_argument("poseMarginalCovariance: pose block " + std::to_string(i) +
+                                  " has a tangent of " +
+                                  std::to_string(problem->ParameterBlockTangentSize(x)) +
+                                  " values, expected a pose's 6 (PoseManifold)");
+    if (i == index) column = variable.size() * kPoseTangentSize;
+    variable.push_back(x);
+  }
+  if (problem->IsParameterBlockConstant(pose_blocks[index])) return Matrix6d::Zero();
+
   ceres::Problem::EvaluateOptions options;
-  options.parameter_blocks = pose_blocks;
+  options.parameter_blocks = variable;
   options.apply_loss_function = true;
   ceres::CRSMatrix crs;
   problem->Evaluate(options, nullptr, nullptr, nullptr, &crs);
@@ -30,7 +52,7 @@ Matrix6d poseMarginalCovariance(ceres::Problem* problem, const std::vector<doubl
   j.setFromTriplets(triplets.begin(), triplets.end());
   const Eigen::SparseMatrix<double> h = j.transpose() * j;
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(crs.num_cols, kPoseTangentSize);
-  rhs.middleRows(index * kPoseTangentSize, kPoseTangentSize).setIdentity();
+  rhs.middleRows(column, kPoseTangentSize).setIdentity();
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(h);
   Eigen::MatrixXd solution;
   if (ldlt.info() == Eigen::Success) {
@@ -38,7 +60,7 @@ Matrix6d poseMarginalCovariance(ceres::Problem* problem, const std::vector<doubl
   } else {  // unobservable direction: pseudo-inverse through the dense Hessian
     solution = Eigen::MatrixXd(h).completeOrthogonalDecomposition().solve(rhs);
   }
-  Matrix6d covariance = solution.middleRows(index * kPoseTangentSize, kPoseTangentSize);
+  Matrix6d covariance = solution.middleRows(column, kPoseTangentSize);
   return 0.5 * (covariance + covariance.transpose());
 }
 

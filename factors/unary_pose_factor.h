@@ -1,11 +1,13 @@
 #pragma once
 // UnaryPoseFactor: what every factor on one pose shares (GTSAM's NoiseModelFactor1): the noise
-// model, GTSAM's evaluateError, and Ceres' Evaluate, all from the derived factor's
-//   Error error(const Pose3& x, Jacobian* H) const;   // unwhitened e(x), H = de/dd
-// in pidloc's tangent x [+] d = (p + d_p, R Exp(d_theta)). Ceres gets the whitened residual
-// r = S e and the ambient Jacobian S H (dd/dx) (pose_manifold.h). The robust part of the noise
-// model is Ceres' loss beside the factor: add factors with addFactor() (add_factor.h), which
-// passes it.
+// model, GTSAM's evaluateError, and Ceres' Evaluate, all from the derived factor's unwhitened
+// error e(x) and its Jacobian H = de/dd in pidloc's tangent x [+] d = (p + d_p, R Exp(d_theta)),
+//
+//   Error error(const Pose3& x, Jacobian* H) const;
+//
+// Ceres gets the whitened residual r = S e and the ambient Jacobian S H (dd/dx)
+// (pose_manifold.h). The robust part of the noise model is Ceres' loss beside the factor: add
+// factors with addFactor() (add_factor.h), which passes it.
 
 #include <ceres/sized_cost_function.h>
 

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/kitti_calibration.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -3,11 +3,11 @@
 #include <cstdint>
 #include <string_view>
 
-#include "pidloc/frontend/io/cross_view.h"
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/oxts.h"
-#include "pidloc/frontend/io/timestamps.h"
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/cross_view.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/timestamps.h"
+#include "pidloc/io/trajectory.h"
 
 namespace {
 template <typename F>

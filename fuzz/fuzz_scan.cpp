@@ -2,8 +2,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/point_cloud.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

@@ -51,9 +51,9 @@ Eigen::Matrix3d rightJacobianInverseSO3(const Eigen::Vector3d& theta) {
   const double a2 = angle * angle, sine = std::sin(angle);
   // At |theta| = pi the (1 + cos) / sin term tends to 0; at 2 pi Jr^-1 is singular (logSO3
   // never returns more than pi). Neither may put an inf into a solver.
-  const double coefficient =
-      std::abs(sine) < 1e-9 ? (std::cos(angle) < 0.0 ? 1.0 / a2 : 0.0)
-                            : 1.0 / a2 - (1.0 + std::cos(angle)) / (2.0 * angle * sine);
+  const double coefficient = std::abs(sine) < 1e-9
+                                 ? (std::cos(angle) < 0.0 ? 1.0 / a2 : 0.0)
+                                 : 1.0 / a2 - (1.0 + std::cos(angle)) / (2.0 * angle * sine);
   return Eigen::Matrix3d::Identity() + 0.5 * w + coefficient * w * w;
 }
 
@@ -98,6 +98,17 @@ Eigen::RowVector3d yawJacobianRightPerturbation(const Eigen::Matrix3d& r) {
   j << 0.0, (-r(0, 0) * r(1, 2) + r(1, 0) * r(0, 2)) / n,
       (r(0, 0) * r(1, 1) - r(1, 0) * r(0, 1)) / n;
   return j;
+}
+
+Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
+                                    const Matrix6d& covariance) {
+  const Eigen::Matrix3d R_V = V.linear();
+  const Eigen::Vector3d a = R_V.transpose() * V.translation();
+  Matrix6d J = Matrix6d::Zero();
+  J.topLeftCorner<3, 3>() = R_V;
+  J.topRightCorner<3, 3>() = R_V * motion.linear() * skew(a);
+  J.bottomRightCorner<3, 3>() = R_V;
+  return J * covariance * J.transpose();
 }
 
 }  // namespace pidloc

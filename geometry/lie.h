@@ -39,4 +39,13 @@ Vector6d localCoordinates(const Pose3& x, const Pose3& y);
 // rotation perturbation (1x3; equals (0, 0, 1) when roll and pitch are zero).
 Eigen::RowVector3d yawJacobianRightPerturbation(const Eigen::Matrix3d& rotation);
 
+// The covariance of a motion M seen from another frame, V M V^-1 (e.g. a LiDAR's motion as the
+// vehicle's, V = T_vehicle_lidar), from the covariance of M. In this file's tangent the
+// perturbed M = (t + d_t, R Exp(d_theta)) gives, to first order,
+//   d_theta_v = R_V d_theta,   d_t_v = R_V d_t + R_V R [a]x d_theta,   a = R_V^T t_V
+// (from R_V R Exp(d_theta) R_V^T = R_v Exp(R_V d_theta) and the translation
+// t_v = R_V t + t_V - R_V R a), so Sigma_v = J Sigma J^T with J = [ R_V  R_V R [a]x ; 0  R_V ].
+Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
+                                    const Matrix6d& covariance);
+
 }  // namespace pidloc

@@ -2,41 +2,17 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
-#include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
-#include "pidloc/factors/absolute_pose_factor.h"
-#include "pidloc/factors/chi_square.h"
-#include "pidloc/factors/innovation_gate.h"
-#include "pidloc/frontend/io/data_error.h"
 #include "pidloc/geometry/lie.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/pipeline/gravity_source.h"
+#include "pidloc/pipeline/height_source.h"
+#include "pidloc/pipeline/search_source.h"
+#include "pidloc/pipeline/stopwatch.h"
+#include "pidloc/pipeline/tracker_source.h"
 
 namespace pidloc {
-namespace {
-constexpr double kDegree = M_PI / 180.0;
-
-double millisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
-// What a fix told the window, as an offset from the prediction it started at.
-FixOffset offsetFromPrediction(const FixAttempt& fix) {
-  if (!fix.factor) return {};
-  return {planarError(fix.factor->pose, fix.predicted), fix.factor->covariance};
-}
-
-// Pixels of a BGR tile that are black in every band: GDAL's usual no-data value for imagery,
-// and what a mosaic shows where it has no picture.
-double noDataFraction(const cv::Mat& bgr) {
-  std::vector<cv::Mat> bands;
-  cv::split(bgr, bands);
-  cv::Mat brightest;
-  cv::max(bands[0], bands[1], brightest);
-  cv::max(brightest, bands[2], brightest);
-  return 1.0 - double(cv::countNonZero(brightest)) / double(brightest.total());
-}
-}  // namespace
 
 const char* gapName(GapKind kind) {
   switch (kind) {
@@ -54,44 +30,6 @@ const char* gapName(GapKind kind) {
   return "";
 }
 
-Pose3 initialFixPose(const Pose3& true_pose, const InitialFixConfig& c) {
-  Pose3 pose = true_pose;
-  pose.translation() += Eigen::Vector3d(c.error_x_m, c.error_y_m, 0.0);
-  pose.linear() =
-      Eigen::AngleAxisd(c.error_yaw_deg * kDegree, Eigen::Vector3d::UnitZ()) * true_pose.linear();
-  return pose;
-}
-
-Matrix6d initialFixCovariance(const InitialFixConfig& c) {
-  Vector6d sigma;
-  const double tilt = c.sigma_roll_pitch_deg * kDegree;
-  sigma << c.sigma_xy_m, c.sigma_xy_m, c.sigma_z_m, tilt, tilt, c.sigma_yaw_deg * kDegree;
-  // The rotation part of lie.h's tangent is body-frame; for a vehicle that is nearly level,
-  // body roll/pitch/yaw are the map's, close enough for a prior this loose.
-  return sigma.cwiseAbs2().asDiagonal();
-}
-
-Vector6d twistOf(const OxtsPacket& p) {
-  Vector6d twist;
-  twist << p.vf, p.vl, p.vu, p.wf, p.wl, p.wu;
-  return twist;
-}
-
-Eigen::Vector3d specificForceOf(const OxtsPacket& p) {
-  return {p.ax, p.ay, p.az};
-}
-
-Matrix6d conjugatedMotionCovariance(const Pose3& V, const Pose3& motion,
-                                    const Matrix6d& covariance) {
-  const Eigen::Matrix3d R_V = V.linear();
-  const Eigen::Vector3d a = R_V.transpose() * V.translation();
-  Matrix6d J = Matrix6d::Zero();
-  J.topLeftCorner<3, 3>() = R_V;
-  J.topRightCorner<3, 3>() = R_V * motion.linear() * skew(a);
-  J.bottomRightCorner<3, 3>() = R_V;
-  return J * covariance * J.transpose();
-}
-
 CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& sequence,
                                  const SatelliteMap& map, const PidlocLocalizer& localizer,
                                  const Pose3& initial_pose,
@@ -99,65 +37,31 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
                                  const ElevationMap* elevation, const PidlocLocalizer* wide)
     : config_(config),
       sequence_(sequence),
-      map_(map),
-      localizer_(localizer),
+      map_(sequence, map, config.localization),
+      vehicle_from_lidar_(map_.vehicleFromLidar()),
       initial_pose_(initial_pose),
       odometry_(config.odometry),
-      smoother_(config.smoother),
-      gravity_(config.gravity),
       odometry_check_(config.odometry_check),
-      lock_(config.relocalization) {
-  if (!sequence.vehicleFromLidar()) {
-    throw DataError(sequence.path().string(), "",
-                    "a KITTI raw drive (calib_imu_to_velo.txt gives the vehicle frame PIDLoc "
-                    "estimates)",
-                    "a " + sequence.layout() + " sequence");
-  }
-  vehicle_from_lidar_ = *sequence.vehicleFromLidar();
-  const PidlocDataConfig& data = localizer.config().data;
-  if (std::abs(map.metresPerPixel() / data.tile_metres_per_pixel - 1.0) > 0.01) {
-    throw DataError(map.path().string(), "resolution",
-                    fmt::format("{:.5f} m per pixel, the model's data.tile_metres_per_pixel",
-                                data.tile_metres_per_pixel),
-                    fmt::format("{:.5f}", map.metresPerPixel()));
-  }
-  if (!localizer.hasCovariance()) {
-    throw DataError(config.localization.model, "",
-                    "a PIDLoc model with a covariance head (network.covariance_head: diagonal)",
-                    "a model without one");
-  }
+      smoother_(config.smoother),
+      lock_(config.localization.interval_m, config.relocalization) {
   if (sequence.size() == 0) throw DataError(sequence.path().string(), "", "at least one scan");
-  wide_ = config.relocalization.enabled ? wide : nullptr;
-  if (wide_) {
-    const PidlocDataConfig& w = wide_->config().data;
-    if (w.tile_size != data.tile_size ||
-        std::abs(w.tile_metres_per_pixel / data.tile_metres_per_pixel - 1.0) > 0.01) {
-      throw DataError(
-          config.relocalization.model, "data",
-          fmt::format("the tracker's tiles ({} px at {:.5f} m per pixel)", data.tile_size,
-                      data.tile_metres_per_pixel),
-          fmt::format("{} px at {:.5f} m per pixel", w.tile_size, w.tile_metres_per_pixel));
-    }
+  // The sources, in the order their measurements enter the window.
+  const bool relocalization = config.relocalization.enabled && wide;
+  sources_.push_back(
+      std::make_unique<TrackerSource>(config, map_, localizer, smoother_, lock_, relocalization));
+  if (relocalization) {
+    sources_.push_back(std::make_unique<SearchSource>(config.relocalization, map_, *wide, localizer,
+                                                      smoother_, lock_));
   }
-  elevation_ = config.elevation.enabled ? elevation : nullptr;
-  if (elevation_ && map.origin()) {
-    const GeodeticPoint a = elevation_->origin();
-    const GeodeticPoint b = *map.origin();
-    if (std::abs(a.lat - b.lat) > 1e-9 || std::abs(a.lon - b.lon) > 1e-9 ||
-        std::abs(a.alt - b.alt) > 1e-3) {
-      throw DataError(
-          elevation_->path().string(), "metadata PIDLOC_ORIGIN_LAT/LON/ALT",
-          fmt::format("the satellite map's origin ({:.9f}, {:.9f}, {:.3f})", b.lat, b.lon, b.alt),
-          fmt::format("({:.9f}, {:.9f}, {:.3f})", a.lat, a.lon, a.alt));
-    }
+  if (config.gravity.enabled) {
+    sources_.push_back(std::make_unique<GravitySource>(config.gravity, sequence, smoother_));
   }
-  const bool accelerometers = config.gravity.enabled || config.odometry_check.enabled;
-  if (accelerometers && (!sequence.oxts() || sequence.oxts()->size() < sequence.size())) {
-    throw DataError(sequence.path().string() + "/oxts", "",
-                    "one OXTS packet per scan for the accelerometers (or gravity.enabled and "
-                    "odometry_check.enabled: false)",
-                    fmt::format("{} packets for {} scans",
-                                sequence.oxts() ? sequence.oxts()->size() : 0, sequence.size()));
+  if (config.elevation.enabled && elevation) {
+    sources_.push_back(
+        std::make_unique<HeightSource>(config.elevation, *elevation, map, smoother_));
+  }
+  if (config.odometry_check.enabled) {
+    requireOxtsPerScan(sequence, "or odometry_check.enabled: false");
   }
   if (initial_twist) {
     // The vehicle's motion over one scan interval, carried to the LiDAR: M_l = V^-1 M_v V.
@@ -178,6 +82,28 @@ CrossViewFusion::~CrossViewFusion() {
   if (prefetch_.valid()) prefetch_.wait();
 }
 
+void CrossViewFusion::addSource(std::unique_ptr<MeasurementSource> source) {
+  if (!source) throw std::invalid_argument("CrossViewFusion::addSource: null source");
+  sources_.push_back(std::move(source));
+}
+
+FusionFrame CrossViewFusion::step() {
+  if (done()) throw std::logic_error("CrossViewFusion::step: every frame is processed");
+  FusionFrame out;
+  out.index = next_;
+  out.time = sequence_.time(next_);
+  const OdometryStep odometry = trackOdometry(&out);
+  const SourceFrame frame = predict(odometry, out.time);
+  std::vector<SourceOutput> measured = measure(frame, &out);
+  std::vector<std::size_t> counts;
+  for (const SourceOutput& m : measured) counts.push_back(m.measurements.size());
+  update(odometry, std::move(measured), &out);
+  feedBack(counts, &out);
+  keepAnchor(odometry.motion, out.keyframe);
+  ++next_;
+  return out;
+}
+
 std::optional<PointCloud> CrossViewFusion::nextScan(std::string* error) {
   std::optional<PointCloud> scan;
   try {
@@ -194,85 +120,8 @@ std::optional<PointCloud> CrossViewFusion::nextScan(std::string* error) {
   return scan;
 }
 
-FixAttempt CrossViewFusion::attemptFix(std::size_t frame, const std::optional<PointCloud>& scan,
-                                       const Pose2& start, const PidlocLocalizer& model,
-                                       GapKind* gap, std::string* warning) const {
-  FixAttempt fix;
-  fix.predicted = start;
-  const PidlocDataConfig& data = model.config().data;
-  const Eigen::Vector2d centre = fix.predicted.translation();
-  auto skip = [&](GapKind kind, const std::string& why) {
-    *gap = kind;
-    *warning = fmt::format("frame {}: no PIDLoc fix: {}", frame, why);
-    return fix;
-  };
-  if (!scan) return skip(GapKind::kScan, "the scan is unreadable");
-  if (!map_.covers(centre, data.tile_size, data.tile_size)) {
-    return skip(GapKind::kMap, fmt::format("the satellite map {} does not cover ({:.1f}, {:.1f}) m",
-                                           map_.path().string(), centre.x(), centre.y()));
-  }
-  SatelliteTile tile;
-  try {
-    tile = map_.tileAround(centre, data.tile_size, data.tile_size);
-  } catch (const DataError& e) {
-    return skip(GapKind::kMap, e.what());  // an unreadable block of the GeoTIFF
-  }
-  const double nodata = noDataFraction(tile.image);
-  if (nodata > config_.localization.max_nodata_fraction) {
-    return skip(GapKind::kMap, fmt::format("{:.0f} % of the satellite tile at ({:.1f}, {:.1f}) m "
-                                           "has no data",
-                                           100.0 * nodata, centre.x(), centre.y()));
-  }
-  if (!sequence_.hasImage(frame)) return skip(GapKind::kImage, "the camera image is missing");
-  cv::Mat image;
-  try {
-    image = sequence_.image(frame);
-  } catch (const DataError& e) {
-    return skip(GapKind::kImage, e.what());
-  }
-  PidlocFrame input;
-  try {
-    const Pose3& velo_to_camera = sequence_.camera().velo_to_camera;
-    input = makeFrame(data, image, tile.image, transformPoints(*scan, velo_to_camera),
-                      sequence_.camera().K, vehicle_from_lidar_ * velo_to_camera.inverse(),
-                      tile.metres_per_pixel,
-                      sequence_.path().string() + fmt::format(" frame {}", frame), frame);
-  } catch (const DataError& e) {
-    return skip(GapKind::kView, e.what());  // too few LiDAR points in the camera's view
-  }
-  // The tile is centred on the start: PIDLoc starts at (0, 0, start yaw) in its frame.
-  input.initial = Pose2{0.0, 0.0, fix.predicted.yaw};
-  input.ground_truth = input.initial;
-  const PidlocResult result = model.localize(input);
-  fix.measured = Pose2{centre.x() + result.pose.x, centre.y() + result.pose.y, result.pose.yaw};
-  if (!result.covariance) return fix;  // the wide model has no covariance head
-  const double floor_yaw = config_.localization.floor_sigma_yaw_deg * kDegree;
-  // The network computes in float: symmetrize before the factor checks it.
-  fix.covariance = 0.5 * (*result.covariance + result.covariance->transpose());
-  fix.covariance.diagonal() +=
-      Eigen::Vector3d(std::pow(config_.localization.floor_sigma_xy_m, 2),
-                      std::pow(config_.localization.floor_sigma_xy_m, 2), floor_yaw * floor_yaw);
-  return fix;
-}
-
-// The loop body, as KISS-ICP's RegisterFrame: odometry, predict, measure what is due, update the
-// window, keep the books.
-FusionFrame CrossViewFusion::step() {
-  if (done()) throw std::logic_error("CrossViewFusion::step: every frame is processed");
-  FusionFrame out;
-  out.index = next_;
-  out.time = sequence_.time(next_);
-  const OdometryStep odometry = trackOdometry(&out);
-  const Pose3 predicted = next_ == 0 ? initial_pose_ : smoother_.currentPose() * odometry.motion;
-  const DueMeasurements due = measure(odometry, predicted, &out);
-  updateWindow(odometry, due, &out);
-  keepAnchor(odometry.motion, out.keyframe);
-  ++next_;
-  return out;
-}
-
 CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
-  const auto started = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   std::string scan_error;
   OdometryStep step;
   step.scan = nextScan(&scan_error);
@@ -302,7 +151,7 @@ CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
   if (config_.odometry_check.enabled && next_ > 0) {
     checkAgainstAccelerometers(odo.flags, &step, out);
   }
-  out->odometry_ms = millisecondsSince(started);
+  out->odometry_ms = stopwatch.milliseconds();
   return step;
 }
 
@@ -327,227 +176,75 @@ void CrossViewFusion::checkAgainstAccelerometers(unsigned flags, OdometryStep* s
   }
 }
 
-CrossViewFusion::DueMeasurements CrossViewFusion::measure(const OdometryStep& odometry,
-                                                          const Pose3& predicted,
-                                                          FusionFrame* out) {
-  DueMeasurements due;
-  const double travelled = next_ == 0 ? 0.0 : odometry.motion.translation().norm();
-
-  // PIDLoc at the first frame and then every interval_m metres, from the predicted pose: the
-  // tracker while it has lock, else a relocalization search with the wide model.
-  distance_since_fix_ += travelled;
-  if (!lock_.lost()) {
-    grid_.reset();  // a loss starts its hypotheses afresh
-  } else if (grid_) {
-    grid_->addMotion(toPose2(odometry.motion));
+SourceFrame CrossViewFusion::predict(const OdometryStep& odometry, double time) const {
+  SourceFrame frame;
+  frame.index = next_;
+  frame.time = time;
+  frame.scan = odometry.scan ? &*odometry.scan : nullptr;
+  frame.motion = odometry.motion;
+  frame.travelled_m = next_ == 0 ? 0.0 : odometry.motion.translation().norm();
+  frame.odometry_tracked =
+      !(odometry.flags & (odometry::kOdometryFailed | odometry::kOdometryInitial));
+  if (next_ == 0) {
+    frame.predicted = initial_pose_;
+    frame.predicted_covariance = initialFixCovariance(config_.initial_fix);
+  } else {
+    frame.predicted = smoother_.currentPose() * odometry.motion;
+    frame.predicted_covariance = smoother_.currentCovariance();
   }
-  const double interval =
-      lock_.lost() ? config_.relocalization.search_interval_m : config_.localization.interval_m;
-  if (next_ == 0 || distance_since_fix_ >= interval) {
-    distance_since_fix_ = 0.0;
-    const auto started = std::chrono::steady_clock::now();
-    // Whether the prediction is beyond the tracker's range, and how far from it a search may land.
-    const Matrix6d predicted_covariance =
-        next_ == 0 ? initialFixCovariance(config_.initial_fix) : smoother_.currentCovariance();
-    if (wide_ && !lock_.lost()) {
-      if (auto why = lock_.beforeFix(predicted_covariance)) {
-        out->lock_events.push_back({LockEvent::Kind::kLost, std::move(*why)});
-      }
-    }
-    GapKind gap = GapKind::kNone;
-    std::string warning;
-    if (lock_.lost()) {
-      out->search = search(next_, odometry.scan, predicted, &gap, &warning);
-      if (out->search->found) {
-        out->search->lookalike_log_odds =
-            lookalikeLogOdds(config_.relocalization, out->search->start,
-                             lock_.doubtForSearches(predicted_covariance.topLeftCorner<2, 2>()),
-                             out->search->found->pose);
-        weighInGrid(predicted, predicted_covariance, &*out->search, &due);
-      }
-      // Overruled, the window takes the grid's estimate (weighInGrid) instead of the search.
-      if (out->search->found && !out->search->lookalike() && !out->search->overruled) {
-        // The search enters the window as a wide fix: the searches, the start prior and the
-        // odometry together are the estimate the next search starts from.
-        due.absolute =
-            AbsoluteMeasurement{out->search->found->pose, out->search->found->covariance};
-      }
-    } else {
-      out->fix = attemptFix(next_, odometry.scan, toPose2(predicted), localizer_, &gap, &warning);
-      if (out->fix->measured) {
-        out->fix->factor = config_.localization.fix_errors.factorFor(
-            *out->fix->measured, out->fix->covariance, out->fix->predicted);
-        due.absolute = out->fix->factor;
-        if (wide_) reanchorOnAgreeingFixes(predicted, predicted_covariance, out, &due);
-      }
-    }
-    if (out->gap == GapKind::kNone) {
-      out->gap = gap;
-      // The odometry check's warning, if any, stays beside the fix's.
-      out->warning = out->warning.empty() || warning.empty() ? out->warning + warning
-                                                             : out->warning + "; " + warning;
-    }
-    out->pidloc_ms = millisecondsSince(started);
-  }
-
-  // Gravity when an accelerometer window closes, from frames the odometry tracked.
-  if (config_.gravity.enabled) {
-    const OxtsPacket& imu = (*sequence_.oxts())[next_];
-    const bool tracked =
-        !(odometry.flags & (odometry::kOdometryFailed | odometry::kOdometryInitial));
-    out->gravity = gravity_.addFrame(out->time, specificForceOf(imu), odometry.motion, tracked);
-    if (out->gravity && out->gravity->accepted) {
-      due.gravity = GravityMeasurement{out->gravity->up, config_.gravity.sigma_deg * kDegree};
-    }
-  }
-
-  // The terrain model's plane at the predicted position every elevation.interval_m metres.
-  if (elevation_ && next_ > 0) {
-    distance_since_height_ += travelled;
-    if (distance_since_height_ >= config_.elevation.interval_m) {
-      distance_since_height_ = 0.0;
-      out->height_attempted = true;
-      TerrainPlane plane;
-      plane.centre = predicted.translation().head<2>();
-      if (const auto z = elevation_->heightAt(plane.centre, &plane.gradient)) {
-        plane.height = *z;
-        out->terrain = plane;
-        due.height =
-            HeightMeasurement{plane, config_.elevation.body_height_m, config_.elevation.sigma_m};
-      }
-    }
-  }
-  return due;
+  return frame;
 }
 
-void CrossViewFusion::updateWindow(const OdometryStep& odometry, const DueMeasurements& due,
-                                   FusionFrame* out) {
-  const auto started = std::chrono::steady_clock::now();
+std::vector<SourceOutput> CrossViewFusion::measure(const SourceFrame& frame, FusionFrame* out) {
+  std::vector<SourceOutput> measured;
+  for (const std::unique_ptr<MeasurementSource>& source : sources_) {
+    measured.push_back(source->measure(frame));
+    const SourceOutput& m = measured.back();
+    // A frame's first gap is what it reports (a lost scan before a missing fix); the odometry
+    // check's warning, if any, stays beside a source's.
+    if (out->gap != GapKind::kNone) continue;
+    out->gap = m.gap;
+    out->warning = out->warning.empty() || m.warning.empty() ? out->warning + m.warning
+                                                             : out->warning + "; " + m.warning;
+  }
+  return measured;
+}
+
+void CrossViewFusion::update(const OdometryStep& odometry, std::vector<SourceOutput> measured,
+                             FusionFrame* out) {
+  const Stopwatch stopwatch;
   const Key key = Key(next_);
+  std::vector<UnaryMeasurement> measurements;
+  Matrix6d forget = Matrix6d::Zero();
+  for (SourceOutput& m : measured) {
+    forget += m.forget;
+    for (UnaryMeasurement& u : m.measurements) measurements.push_back(std::move(u));
+  }
   SmootherUpdate update;
   if (next_ == 0) {
     smoother_.initialize(key, initial_pose_, initialFixCovariance(config_.initial_fix));
-    if (due.absolute) update = smoother_.addAbsolute(key, *due.absolute);
+    if (!measurements.empty()) update = smoother_.addMeasurements(key, std::move(measurements));
     update.keyframe = true;
   } else {
-    update = smoother_.addFrame(key, odometry.motion, odometry.covariance + due.forget,
-                                due.absolute, due.gravity, due.height);
+    update = smoother_.addFrame(key, odometry.motion, odometry.covariance + forget,
+                                std::move(measurements));
   }
-  out->backend_ms = millisecondsSince(started);
-  if (out->fix) {
-    out->fix->decision = update.absolute;
-    out->fix->mahalanobis_squared = update.absolute_mahalanobis_squared;
-    const bool gated = update.absolute == GateDecision::kAccepted ||
-                       update.absolute == GateDecision::kRejectedByGate;
-    if (wide_ && gated) {
-      if (auto why = lock_.afterFix(update.absolute == GateDecision::kAccepted,
-                                    offsetFromPrediction(*out->fix))) {
-        out->lock_events.push_back({LockEvent::Kind::kLost, std::move(*why)});
-      }
-    }
-  }
+  out->backend_ms = stopwatch.milliseconds();
+  out->decisions = std::move(update.measurements);
+  out->keyframe = update.keyframe;
   out->online_pose = smoother_.currentPose();
   out->online_covariance = smoother_.currentCovariance();
-  if (out->search) {
-    out->search->decision = update.absolute;
-    const bool confirmed = !out->search->overruled && update.absolute == GateDecision::kAccepted &&
-                           lock_.confirms(out->search->found->pose, out->search->start);
-    if (auto how = lock_.afterSearch(confirmed, out->online_covariance)) {
-      out->lock_events.push_back({LockEvent::Kind::kRecovered, std::move(*how)});
-    }
-  }
-  out->lost = lock_.lost();
-  out->gravity_decision = update.gravity;
-  out->height_decision = update.height;
-  out->keyframe = update.keyframe;
 }
 
-void CrossViewFusion::reanchorOnAgreeingFixes(const Pose3& predicted,
-                                              const Matrix6d& predicted_covariance,
-                                              FusionFrame* out, DueMeasurements* due) {
-  // Without a gate no fix fails it, and none can disprove the window.
-  const double gate_confidence = config_.smoother.gate_confidence;
-  if (gate_confidence <= 0.0) return;
-  // The gate's test (innovation_gate.h) ahead of the window, against the last pose's covariance
-  // without this step's odometry noise: a little stricter than the window's own.
-  const AbsoluteMeasurement& m = *out->fix->factor;
-  const FixOffset fix = offsetFromPrediction(*out->fix);
-  const bool fails_gate =
-      !innovationOf(AbsolutePoseFactor(m.pose, m.covariance), predicted, predicted_covariance)
-           .accepts(gate_confidence);
-  std::optional<std::string> why = lock_.reanchors(fix, fails_gate, gate_confidence);
-  if (!why) return;
-  // Forgetting by the offset (at least the tracker's trained range) lets the fix pass the gate
-  // and place the window; the keyframes before this one stay where they were.
-  const RelocalizationConfig& c = config_.relocalization;
-  const double xy =
-      std::max(fix.offset.head<2>().squaredNorm(), std::pow(2.0 * c.capture_sigma_xy_m, 2));
-  const double yaw =
-      std::max(fix.offset(2) * fix.offset(2), std::pow(2.0 * c.capture_sigma_yaw_deg * kDegree, 2));
-  due->forget.diagonal() << xy, xy, 0.0, 0.0, 0.0, yaw;
-  out->lock_events.push_back({LockEvent::Kind::kReanchored, std::move(*why)});
-}
-
-void CrossViewFusion::weighInGrid(const Pose3& predicted, const Matrix6d& predicted_covariance,
-                                  SearchAttempt* attempt, DueMeasurements* due) {
-  const RelocalizationConfig& c = config_.relocalization;
-  if (!c.grid.enabled) return;
-  const Pose2 prediction = toPose2(predicted);
-  Eigen::Matrix3d doubt = planarCovariance(predicted_covariance);
-  doubt.topLeftCorner<2, 2>() = lock_.doubtForSearches(doubt.topLeftCorner<2, 2>());
-  if (!grid_) grid_.emplace(c.grid, searchErrorModel(c), prediction, doubt);
-  grid_->addSearch(attempt->found->pose, attempt->start.yaw);
-  const HypothesisGrid::Estimate estimate = grid_->estimate();
-  attempt->grid = estimate;
-  const Eigen::Vector3d e = planarError(prediction, estimate.pose);
-  attempt->grid_mahalanobis_squared = e.dot((doubt + estimate.covariance).ldlt().solve(e));
-  attempt->overruled =
-      grid_->searches() >= c.grid.min_searches && estimate.mass >= c.grid.confidence &&
-      !estimate.at_edge &&
-      attempt->grid_mahalanobis_squared > chiSquareQuantile(3, c.grid.overrule_gate_confidence);
-  if (!attempt->overruled) return;
-  // The window forgets what it took since the loss: its motion into this frame is as unsure as
-  // the window was at the loss, so the grid's estimate, not the past, places it.
-  const Eigen::Matrix3d& prior = grid_->prior();
-  const double xy = std::max(prior(0, 0), prior(1, 1));
-  due->forget.diagonal() << xy, xy, 0.0, 0.0, 0.0, prior(2, 2);
-  due->absolute = AbsoluteMeasurement{estimate.pose, estimate.covariance};
-}
-
-SearchAttempt CrossViewFusion::search(std::size_t frame, const std::optional<PointCloud>& scan,
-                                      const Pose3& predicted, GapKind* gap,
-                                      std::string* warning) const {
-  const RelocalizationConfig& c = config_.relocalization;
-  SearchAttempt attempt;
-  attempt.start = toPose2(predicted);
-  std::vector<Pose2> outputs;  // of the probes that completed
-  for (const Pose2& start : probeStarts(c, attempt.start)) {
-    SearchProbe probe{start, {}};
-    Pose2 current = start;
-    for (int pass = 0; pass < c.passes; ++pass) {
-      GapKind probe_gap = GapKind::kNone;
-      std::string probe_warning;
-      const FixAttempt fix = attemptFix(frame, scan, current, *wide_, &probe_gap, &probe_warning);
-      if (!fix.measured) {  // a gap (its tile off the map, say): this probe ends here
-        if (*gap == GapKind::kNone) {
-          *gap = probe_gap;
-          *warning = probe_warning;
-        }
-        break;
-      }
-      current = *fix.measured;
-      probe.passes.push_back(current);
-    }
-    if (int(probe.passes.size()) == c.passes) outputs.push_back(current);
-    attempt.probes.push_back(std::move(probe));
+void CrossViewFusion::feedBack(const std::vector<std::size_t>& counts, FusionFrame* out) {
+  const WindowAfter window{out->online_pose, out->online_covariance, out->keyframe};
+  auto first = out->decisions.begin();
+  for (std::size_t i = 0; i < sources_.size(); ++i) {
+    const auto last = first + long(counts[i]);
+    sources_[i]->decided(std::vector<UnaryDecision>(first, last), window);
+    first = last;
   }
-  if (!outputs.empty()) {
-    attempt.found = combineProbes(c, attempt.start, outputs);
-    // A frame's gap is what kept it from a measurement; the search gave one.
-    *gap = GapKind::kNone;
-    warning->clear();
-  }
-  return attempt;
+  for (const std::unique_ptr<MeasurementSource>& source : sources_) source->record(out);
 }
 
 void CrossViewFusion::keepAnchor(const Pose3& motion, bool keyframe) {

@@ -1,5 +1,8 @@
 #include "pidloc/pipeline/fusion_config.h"
 
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include "pidloc/frontend/odometry/odometry_config.h"
 
 namespace pidloc {
@@ -15,7 +18,25 @@ MEstimator readLoss(ConfigSection s, const MEstimator& fallback) {
   if (kind == "tukey") return MEstimator::tukey(k);
   return MEstimator::huber(k);
 }
+constexpr double kDegree = M_PI / 180.0;
 }  // namespace
+
+Pose3 initialFixPose(const Pose3& true_pose, const InitialFixConfig& c) {
+  Pose3 pose = true_pose;
+  pose.translation() += Eigen::Vector3d(c.error_x_m, c.error_y_m, 0.0);
+  pose.linear() =
+      Eigen::AngleAxisd(c.error_yaw_deg * kDegree, Eigen::Vector3d::UnitZ()) * true_pose.linear();
+  return pose;
+}
+
+Matrix6d initialFixCovariance(const InitialFixConfig& c) {
+  Vector6d sigma;
+  const double tilt = c.sigma_roll_pitch_deg * kDegree;
+  sigma << c.sigma_xy_m, c.sigma_xy_m, c.sigma_z_m, tilt, tilt, c.sigma_yaw_deg * kDegree;
+  // The rotation part of lie.h's tangent is body-frame; for a vehicle that is nearly level,
+  // body roll/pitch/yaw are the map's, close enough for a prior this loose.
+  return sigma.cwiseAbs2().asDiagonal();
+}
 
 FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) {
   FusionConfig c = defaults;

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "pidloc/backend/keyframe_smoother.h"
-#include "pidloc/frontend/io/config_reader.h"
 #include "pidloc/frontend/odometry/lidar_odometry.h"
+#include "pidloc/io/config_reader.h"
 #include "pidloc/pipeline/fix_error_model.h"
 #include "pidloc/pipeline/gravity_estimator.h"
 #include "pidloc/pipeline/odometry_check.h"
@@ -50,6 +50,11 @@ struct InitialFixConfig {
   bool use_velocity = true;
 };
 
+// The initial vehicle pose from the first frame's true pose and the configured error (x, y in
+// the map frame, yaw about the map's up axis), and its 6x6 covariance (lie.h tangent).
+Pose3 initialFixPose(const Pose3& true_pose, const InitialFixConfig& config);
+Matrix6d initialFixCovariance(const InitialFixConfig& config);
+
 // An odometry fault injected on purpose, to show what the fusion does with one (bench/
 // run_report.sh's burst): frames [first_frame, first_frame + frames) report a motion along_m
 // longer along the vehicle's heading than the odometry measured, with the odometry's covariance
@@ -67,7 +72,7 @@ struct OdometryFaultConfig {
 };
 
 // The height factor: the vehicle a known height above a terrain model (a DEM/DTM GeoTIFF,
-// frontend/io/elevation_map.h), every interval_m metres, at the smoother's predicted position.
+// io/elevation_map.h), every interval_m metres, at the smoother's predicted position.
 struct ElevationConfig {
   bool enabled = true;  // when the run has a DEM (run --dem, or <root>/satellite/<drive>_dem.tif)
   double interval_m = 10.0;

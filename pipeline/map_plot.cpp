@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "pidloc/frontend/io/image.h"
+#include "pidloc/io/image.h"
 
 namespace pidloc {
 

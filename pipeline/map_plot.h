@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "pidloc/frontend/io/satellite_map.h"
 #include "pidloc/geometry/pose.h"
+#include "pidloc/io/satellite_map.h"
 
 namespace pidloc {
 

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "pidloc/frontend/io/trajectory.h"
 #include "pidloc/geometry/pose.h"
+#include "pidloc/io/trajectory.h"
 
 namespace pidloc {
 

@@ -211,6 +211,24 @@ nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames) {
           {"skipped", skipped}};
 }
 
+nlohmann::json measurementsToJson(const std::vector<FusionFrame>& frames) {
+  nlohmann::json streams = nlohmann::json::object();
+  for (const FusionFrame& f : frames) {
+    for (const UnaryDecision& d : f.decisions) {
+      nlohmann::json& s = streams[d.stream];
+      if (s.is_null())
+        s = {{"given", 0}, {"accepted", 0}, {"rejected_by_gate", 0}, {"not_keyframe", 0}};
+      s["given"] = s["given"].get<int>() + 1;
+      const char* key = d.decision == GateDecision::kAccepted         ? "accepted"
+                        : d.decision == GateDecision::kRejectedByGate ? "rejected_by_gate"
+                        : d.decision == GateDecision::kNotKeyframe    ? "not_keyframe"
+                                                                      : nullptr;
+      if (key) s[key] = s[key].get<int>() + 1;
+    }
+  }
+  return streams;
+}
+
 namespace {
 // Every fix that PIDLoc measured on a frame with a true pose, with that pose.
 std::vector<std::pair<const FixAttempt*, Pose2>> measuredFixes(

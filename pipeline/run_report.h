@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "pidloc/pipeline/cross_view_fusion.h"
+#include "pidloc/pipeline/fusion_frame.h"
 
 namespace pidloc {
 
@@ -16,6 +16,9 @@ namespace pidloc {
 nlohmann::json gapsToJson(const std::vector<FusionFrame>& frames);
 // {attempted, accepted, rejected_by_gate, skipped}.
 nlohmann::json fixesToJson(const std::vector<FusionFrame>& frames);
+// Every measurement the window was given, whatever its source: per stream (UnaryDecision::stream)
+// {given, accepted, rejected_by_gate, not_keyframe}.
+nlohmann::json measurementsToJson(const std::vector<FusionFrame>& frames);
 // {odometry, pidloc (the tracker's fixes), search (relocalization searches), backend: {median,
 // mean, max} in ms over the frames that ran the stage}, longest_pidloc_stall_ms (a fix or a
 // search, whichever took longest), frames_per_second = frames / wall_seconds.

@@ -9,7 +9,7 @@ data="$root/../shared/data"
 out="$root/fuzz-out"
 mkdir -p "$out"
 
-io="$root/frontend/io"
+io="$root/io"
 common_sources=("$root/geometry/pose.cpp" "$root/geometry/lie.cpp" "$io/data_error.cpp" "$io/text.cpp"
   "$io/atomic_file.cpp")
 # Headers are spelled <pidloc/FOLDER/...>, as CMake's build tree links them (CMakeLists.txt).

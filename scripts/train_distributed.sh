@@ -8,7 +8,7 @@
 #
 # Environment: PIDLOC (the program, default build/bin/pidloc), MASTER_PORT (default 29500).
 # Exits with the first failing rank's status; a rank that fails makes the others stop within
-# train.rank_timeout_s (see frontend/pidloc/internal/data_parallel.h), and Ctrl-C stops them all.
+# train.rank_timeout_s (see frontend/training/internal/data_parallel.h), and Ctrl-C stops them all.
 set -euo pipefail
 
 if [ $# -lt 2 ] || ! [[ "$1" =~ ^[1-9][0-9]*$ ]]; then

@@ -8,8 +8,8 @@
 
 #include <vector>
 
-#include "pidloc/frontend/io/trajectory.h"
 #include "pidloc/geometry/pose.h"
+#include "pidloc/io/trajectory.h"
 #include "pidloc/sim/kitti_rig.h"
 
 namespace pidloc::sim {

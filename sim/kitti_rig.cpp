@@ -4,7 +4,7 @@
 // against the original files in shared/data.
 #include "pidloc/sim/kitti_rig.h"
 
-#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/io/kitti_calibration.h"
 
 namespace pidloc::sim {
 namespace {

@@ -1,8 +1,8 @@
 #pragma once
 // KITTI's sensor rig (day 2011_09_26): the calibration a simulated drive is written with.
 
-#include "pidloc/frontend/io/kitti_calibration.h"
 #include "pidloc/geometry/pose.h"
+#include "pidloc/io/kitti_calibration.h"
 
 namespace pidloc::sim {
 

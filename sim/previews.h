@@ -5,9 +5,9 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "pidloc/frontend/io/point_cloud.h"
-#include "pidloc/frontend/io/satellite_tile.h"
 #include "pidloc/geometry/pose.h"
+#include "pidloc/io/point_cloud.h"
+#include "pidloc/io/satellite_tile.h"
 
 namespace pidloc::sim {
 

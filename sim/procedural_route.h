@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/trajectory.h"
 
 namespace pidloc::sim {
 

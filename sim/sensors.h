@@ -7,9 +7,9 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "pidloc/frontend/io/point_cloud.h"
 #include "pidloc/geometry/lie.h"
 #include "pidloc/geometry/pose.h"
+#include "pidloc/io/point_cloud.h"
 #include "pidloc/sim/world.h"
 
 namespace pidloc::sim {

@@ -7,15 +7,15 @@
 #include <random>
 #include <stdexcept>
 
-#include "pidloc/frontend/io/atomic_file.h"
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/elevation_map.h"
-#include "pidloc/frontend/io/image.h"
-#include "pidloc/frontend/io/kitti_calibration.h"
-#include "pidloc/frontend/io/oxts.h"
-#include "pidloc/frontend/io/satellite_map.h"
-#include "pidloc/frontend/io/timestamps.h"
 #include "pidloc/geometry/lie.h"
+#include "pidloc/io/atomic_file.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/elevation_map.h"
+#include "pidloc/io/image.h"
+#include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/satellite_map.h"
+#include "pidloc/io/timestamps.h"
 #include "pidloc/sim/drive_path.h"
 #include "pidloc/sim/kitti_rig.h"
 #include "pidloc/sim/previews.h"

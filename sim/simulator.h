@@ -20,9 +20,9 @@
 #include <optional>
 #include <string>
 
-#include "pidloc/frontend/io/cross_view.h"
-#include "pidloc/frontend/io/geodesy.h"
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/cross_view.h"
+#include "pidloc/io/geodesy.h"
+#include "pidloc/io/trajectory.h"
 #include "pidloc/sim/ground_map.h"
 #include "pidloc/sim/sensors.h"
 

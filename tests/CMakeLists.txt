@@ -18,7 +18,7 @@ endfunction()
 # Every folder with code has its suite here.
 foreach(dir geometry factors io odometry sim backend eval apps pidloc pipeline install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    if(dir STREQUAL "geometry" OR dir STREQUAL "factors" OR PIDLOC_BUILD_APPS)
+    if(dir STREQUAL "geometry" OR dir STREQUAL "factors" OR dir STREQUAL "backend" OR PIDLOC_BUILD_APPS)
       add_subdirectory(${dir})
     endif()
   endif()

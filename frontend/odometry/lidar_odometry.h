@@ -16,13 +16,13 @@
 #include <string>
 #include <vector>
 
-#include "pidloc/frontend/io/point_cloud.h"
 #include "pidloc/frontend/odometry/adaptive_threshold.h"
 #include "pidloc/frontend/odometry/localizability.h"
 #include "pidloc/frontend/odometry/registration.h"
 #include "pidloc/frontend/odometry/voxel_hash_map.h"
 #include "pidloc/geometry/lie.h"
 #include "pidloc/geometry/pose.h"
+#include "pidloc/io/point_cloud.h"
 
 namespace pidloc::odometry {
 

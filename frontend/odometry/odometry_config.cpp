@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/io/data_error.h"
 
 namespace pidloc::odometry {
 

@@ -3,8 +3,8 @@
 // every key with its type and range; the caller calls ConfigFile::finish() afterwards so that
 // a misspelt key is an error instead of a silent default.
 
-#include "pidloc/frontend/io/config_reader.h"
 #include "pidloc/frontend/odometry/lidar_odometry.h"
+#include "pidloc/io/config_reader.h"
 
 namespace pidloc::odometry {
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "pidloc/frontend/io/atomic_file.h"
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/text.h"
+#include "pidloc/io/atomic_file.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/text.h"
 
 namespace pidloc::odometry {
 

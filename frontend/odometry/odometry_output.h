@@ -22,7 +22,7 @@ struct FrameCovariance {
 };
 
 std::string formatCovarianceLine(const OdometryFrame& frame);
-// Atomic (frontend/io/atomic_file.h).
+// Atomic (io/atomic_file.h).
 void writeCovariances(const std::filesystem::path& path, const std::vector<OdometryFrame>& frames);
 // DataError naming the line for anything but 22 numbers or flags outside 0..7; the lower
 // triangle is mirrored from the upper one.

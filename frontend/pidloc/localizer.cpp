@@ -1,7 +1,7 @@
 #include "pidloc/frontend/pidloc/localizer.h"
 
-#include "pidloc/frontend/io/data_error.h"
 #include "pidloc/frontend/pidloc/internal/checkpoint.h"
+#include "pidloc/io/data_error.h"
 
 namespace pidloc {
 

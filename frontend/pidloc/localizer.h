@@ -17,7 +17,7 @@
 #include <optional>
 #include <vector>
 
-#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/frame.h"
 #include "pidloc/frontend/pidloc/pidloc_config.h"
 #include "pidloc/geometry/pose.h"
 

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "pidloc/frontend/io/config_reader.h"
-#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/io/config_reader.h"
+#include "pidloc/io/data_error.h"
 
 namespace pidloc {
 namespace {

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/trajectory.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc {

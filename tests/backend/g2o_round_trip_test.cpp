@@ -180,6 +180,61 @@ TEST(G2oExport, AGraphWrittenAndReadBackIsTheSameProblem) {
     EXPECT_LT((b.poses.at(key).translation() - pose.translation()).norm(), 1e-7) << key;
 }
 
+// A graph without a prior, its first pose held fixed: written as g2o's FIX after the vertices,
+// read back into `fixed`, and solved by the batch with that pose where it was.
+TEST(G2oExport, AFixedVertexIsWrittenAsFixAndReadBack) {
+  const testing::ScratchDir scratch;
+  PoseGraph g = drive();
+  g.priors.clear();
+  g.fixed = {0};
+  const std::string text = toG2oString(g);
+  const std::size_t fix_line = text.find("\nFIX 0\n");
+  ASSERT_NE(fix_line, std::string::npos) << text.substr(0, 400);
+  EXPECT_GT(fix_line, text.rfind("VERTEX_SE3:QUAT"));  // g2o fixes only a vertex it has read
+  EXPECT_LT(fix_line, text.find("EDGE_SE3:QUAT"));
+
+  const std::string path = (scratch.path() / "graph.g2o").string();
+  writeG2o(g, path);
+  const PoseGraph back = readG2o(path);
+  EXPECT_EQ(back.fixed, std::set<Key>{0});
+
+  const BatchOptions options{MEstimator::huber(), 0.99};
+  const BatchResult a = optimizeBatch(g, options), b = optimizeBatch(back, options);
+  ASSERT_TRUE(a.usable && b.usable);
+  EXPECT_TRUE(a.poses.at(0).isApprox(g.poses.at(0), 1e-12));
+  EXPECT_TRUE(b.poses.at(0).isApprox(g.poses.at(0), 1e-12));
+  for (const auto& [key, pose] : a.poses)
+    EXPECT_LT((b.poses.at(key).translation() - pose.translation()).norm(), 1e-7) << key;
+  // Nothing else holds that pose: without FIX the fixes move it off its initial guess.
+  PoseGraph loose = g;
+  loose.fixed.clear();
+  EXPECT_GT((optimizeBatch(loose, options).poses.at(0).translation() - g.poses.at(0).translation())
+                .norm(),
+            0.01);
+}
+
+TEST(G2oReader, ReadsAFixLineOfOneOrMoreVertices) {
+  const std::string vertices =
+      "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
+      "VERTEX_SE3:QUAT 2 2 0 0 0 0 0 1\n";
+  EXPECT_EQ(parseG2o(vertices + "FIX 0 2\n", "graph.g2o").fixed, (std::set<Key>{0, 2}));
+  EXPECT_EQ(parseG2o(vertices + "FIX 1\nFIX 2\n", "graph.g2o").fixed, (std::set<Key>{1, 2}));
+  EXPECT_TRUE(parseG2o(vertices, "graph.g2o").fixed.empty());
+  const auto message = [](const std::string& text) {
+    try {
+      parseG2o(text, "graph.g2o");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(vertices + "FIX\n").find("graph.g2o:4: expected an integer id (fixed vertex)"),
+            std::string::npos);
+  EXPECT_NE(message(vertices + "FIX 7\n").find("names pose 7"), std::string::npos);
+  EXPECT_NE(message(vertices + "FIX 1 x\n").find("graph.g2o:4: expected an integer id"),
+            std::string::npos);
+}
+
 TEST(G2oReader, NamesTheFileTheLineAndWhatItExpected) {
   const std::string good = toG2oString(drive());
   const auto message = [](const std::string& text) {

@@ -258,7 +258,27 @@ TEST(KeyframeSmoother, ExportsItsWindowAsAPoseGraph) {
   ASSERT_EQ(g.priors.size(), 1u);  // the marginalization prior, as a 6-DoF prior edge
   EXPECT_EQ(g.priors[0].key, s.window().windowKeys().front());
   EXPECT_LT(localCoordinates(g.priors[0].measured, g.poses.begin()->second).norm(), 0.5);
-  EXPECT_NO_THROW(toG2oString(g));
+  // Written as g2o, the exported window is its poses, the odometry between them and its
+  // priors (the marginalization prior on the oldest pose, one per fix).
+  const std::vector<Key> keys = s.window().windowKeys();
+  std::vector<Key> vertices, prior_keys;
+  std::vector<std::pair<Key, Key>> odometry;
+  std::istringstream lines(toG2oString(g));
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream words(line);
+    std::string tag;
+    Key a = -1, b = -1;
+    words >> tag >> a >> b;
+    if (tag == "VERTEX_SE3:QUAT") vertices.push_back(a);
+    if (tag == "EDGE_SE3:QUAT") odometry.emplace_back(a, b);
+    if (tag == "EDGE_SE3_PRIOR") prior_keys.push_back(a);
+  }
+  EXPECT_EQ(vertices, keys);
+  ASSERT_EQ(odometry.size(), keys.size() - 1);
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i)
+    EXPECT_EQ(odometry[i], std::make_pair(keys[i], keys[i + 1]));
+  ASSERT_EQ(prior_keys.size(), 1u + g.absolutes.size());
+  EXPECT_EQ(prior_keys.front(), keys.front());
 }
 
 // The whole drive, not only the window: every keyframe at the estimate it left the window with,

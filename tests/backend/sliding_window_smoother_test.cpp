@@ -247,6 +247,55 @@ TEST(SlidingWindowSmoother, RejectsUpdatesItCannotPlaceAndChangesNothing) {
   EXPECT_THROW(SlidingWindowSmoother(WindowConfig{0}), std::invalid_argument);
 }
 
+// The update reports its solve as GTSAM's ISAM2Result / FixedLagSmoother::Result do. The chain
+// is at its optimum and the new pose at its odometry's prediction, so the solve starts at the
+// new fix's cost alone, moves the pose and lowers the cost; with one iteration allowed it stops
+// before converging.
+TEST(SlidingWindowSmoother, AnUpdateReportsItsSolve) {
+  const auto pulled = [](int max_iterations) {
+    WindowConfig config;
+    config.max_iterations = max_iterations;
+    SlidingWindowSmoother s(config);
+    NewFactors first;
+    first.addUnary(0,
+                   std::make_unique<PriorFactor>(Pose3::Identity(), Matrix6d::Identity() * 1e-4));
+    s.update(std::move(first), {{0, Pose3::Identity()}});
+    for (Key k = 1; k <= 5; ++k) {
+      NewFactors f;
+      f.addRelative(k - 1, k, step(1.0, 0.02), odometryCovariance());
+      s.update(std::move(f), {{k, s.estimate(k - 1) * step(1.0, 0.02)}});
+    }
+    NewFactors f;
+    f.addRelative(5, 6, step(1.0, 0.02), odometryCovariance());
+    const Pose3 predicted = s.estimate(5) * step(1.0, 0.02);
+    Pose2 off = toPose2(predicted);
+    off.y += 0.3;  // 3 sigma of the fix, 2.3 of the innovation: inside the gate, in Huber's tail
+    f.addUnary(6, fix(off, 0.1), kFixGate);
+    const UpdateResult r = s.update(std::move(f), {{6, predicted}});
+    EXPECT_EQ(r.unaries[0].decision, GateDecision::kAccepted);
+    const double fix_cost = fix(off, 0.1)->noiseModel().loss(Eigen::Vector3d(0.0, 0.3, 0.0));
+    EXPECT_NEAR(r.initial_cost, fix_cost, 1e-6 * fix_cost);
+    EXPECT_GT(toPose2(s.estimate(6)).y - toPose2(predicted).y, 0.05);
+    return r;
+  };
+  const UpdateResult converged = pulled(50);
+  EXPECT_GT(converged.iterations, 0);
+  EXPECT_LT(converged.final_cost, 0.9 * converged.initial_cost);
+  EXPECT_GE(converged.final_cost, 0.0);
+  EXPECT_TRUE(converged.converged);
+  const UpdateResult stopped = pulled(1);
+  EXPECT_EQ(stopped.iterations, 1);
+  EXPECT_LT(stopped.final_cost, stopped.initial_cost);
+  EXPECT_FALSE(stopped.converged);
+
+  // An update that adds nothing runs no solve.
+  SlidingWindowSmoother s = chain(2);
+  const UpdateResult nothing = s.update(NewFactors{});
+  EXPECT_EQ(nothing.iterations, 0);
+  EXPECT_FALSE(nothing.converged);
+  EXPECT_EQ(nothing.initial_cost, 0.0);
+}
+
 // As GTSAM's testBatchFixedLagSmoother: the window's estimate against batch solves of the same
 // factors. A drive up a 2 % slope with a slow turn and tilted odometry, keyframes at every pose:
 // fixes (deterministic 0.3 m "noise") every 4 poses, gravity every 3, a DEM height every 5.

@@ -9,7 +9,7 @@
 
 #include "pidloc/eval/batch_list.h"
 #include "pidloc/eval/trajectory_report.h"
-#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/io/data_error.h"
 #include "synthetic_trajectories.h"
 #include "tests/support/scratch_dir.h"
 
@@ -127,7 +127,7 @@ TEST(BatchList, BadLinesNameTheFileAndLine) {
   EXPECT_THROW(parseBatchList("# nothing\n", "list.txt", "."), DataError);
 }
 
-// The reader is frontend/io's; these check that what reaches the metrics is never a silently
+// The reader is io's; these check that what reaches the metrics is never a silently
 // repaired trajectory.
 class TrajectoryFiles : public ::testing::Test {
  protected:

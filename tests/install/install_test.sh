@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # Installs pidloc from BUILD_DIR into a scratch prefix, then configures, builds and runs a
 # consumer project that uses only find_package(pidloc COMPONENTS factors) and <pidloc/...>
-# headers, with docs/factors.md's Ceres snippet compiled in (and the README's copy of it checked
-# to be the same).
+# headers, with docs/factors.md's Ceres example compiled in.
 set -euo pipefail
 build=$1
 source_dir=$(cd "$(dirname "$0")" && pwd)
@@ -18,23 +17,12 @@ if [ -e "$work/prefix/include/pidloc/frontend/pidloc/internal" ]; then
   exit 1
 fi
 
-# The first C++ block of a Markdown file.
+# The first C++ block of docs/factors.md is a whole translation unit (its includes and
+# fuseOdometryAndFix); the consumer compiles it as it stands, against the installed headers.
 first_cpp_block() { awk '/^```cpp$/ { inside = 1; next } /^```$/ { if (inside) exit } inside' "$1"; }
-first_cpp_block "$repo/docs/factors.md" > "$work/snippet.txt"
-test -s "$work/snippet.txt"
-if ! diff <(first_cpp_block "$repo/README.md") "$work/snippet.txt" > "$work/readme.diff"; then
-  echo "install_test: the README's factor snippet differs from docs/factors.md's:" >&2
-  cat "$work/readme.diff" >&2
-  exit 1
-fi
 cp -r "$source_dir/consumer" "$work/consumer_src"
-{
-  grep '^#include' "$work/snippet.txt"
-  echo 'void docsSnippet(const pidloc::Pose3& odometry, const pidloc::Matrix6d& odometry_covariance,'
-  echo '                 const pidloc::Pose2& fix, const Eigen::Matrix3d& fix_covariance) {'
-  grep -v '^#include' "$work/snippet.txt"
-  echo '}'
-} > "$work/consumer_src/snippet.cpp"
+first_cpp_block "$repo/docs/factors.md" > "$work/consumer_src/snippet.cpp"
+test -s "$work/consumer_src/snippet.cpp"
 cmake -S "$work/consumer_src" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
 cmake --build "$work/consumer" -j 2 > "$work/build.log" || { cat "$work/build.log" >&2; exit 1; }
 "$work/consumer/consumer"

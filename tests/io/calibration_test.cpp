@@ -1,5 +1,5 @@
-#include "pidloc/frontend/io/kitti_calibration.h"
-#include "pidloc/frontend/io/text.h"
+#include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/text.h"
 #include "test_support.h"
 
 namespace pidloc {
@@ -75,7 +75,8 @@ TEST(Calibration, ProjectionWithoutFocalLengthIsAnError) {
   std::string text = readTextFile(rawDate() / "calib_cam_to_cam.txt");
   const std::size_t at = text.find("P_rect_02: ") + std::string("P_rect_02: ").size();
   text.replace(at, std::string("7.215377e+02").size(), "0.000000e+00");
-  expectDataError([&] { parseCamToCamCalibration(text, "cc.txt"); }, {"cc.txt", "key 'P_rect_02'", "fx, fy > 0"});
+  expectDataError([&] { parseCamToCamCalibration(text, "cc.txt"); },
+                  {"cc.txt", "key 'P_rect_02'", "fx, fy > 0"});
 }
 
 TEST(Calibration, WritersRoundTrip) {

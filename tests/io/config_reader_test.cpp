@@ -1,6 +1,6 @@
-#include "pidloc/frontend/io/config_reader.h"
+#include "pidloc/io/config_reader.h"
 
-#include "pidloc/frontend/io/text.h"
+#include "pidloc/io/text.h"
 #include "test_support.h"
 
 namespace pidloc {

@@ -1,4 +1,4 @@
-#include "pidloc/frontend/io/cross_view.h"
+#include "pidloc/io/cross_view.h"
 
 #include "test_support.h"
 

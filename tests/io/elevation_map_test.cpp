@@ -1,13 +1,13 @@
 // ElevationMap: a DEM GeoTIFF written and read back through GDAL; heights and slopes of a known
 // plane, the altitude <-> map-frame conversion, holes, and bad files.
-#include "pidloc/frontend/io/elevation_map.h"
+#include "pidloc/io/elevation_map.h"
 
 #include <gdal_priv.h>
 
 #include <cmath>
 #include <limits>
 
-#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/io/satellite_map.h"
 #include "test_support.h"
 
 namespace pidloc {

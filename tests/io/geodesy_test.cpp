@@ -1,6 +1,6 @@
-#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/io/geodesy.h"
 
-#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/io/oxts.h"
 #include "test_support.h"
 
 namespace pidloc {

@@ -1,4 +1,4 @@
-#include "pidloc/frontend/io/image.h"
+#include "pidloc/io/image.h"
 
 #include "test_support.h"
 

@@ -1,7 +1,7 @@
-#include "pidloc/frontend/io/oxts.h"
+#include "pidloc/io/oxts.h"
 
-#include "pidloc/frontend/io/text.h"
-#include "pidloc/frontend/io/timestamps.h"
+#include "pidloc/io/text.h"
+#include "pidloc/io/timestamps.h"
 #include "test_support.h"
 
 namespace pidloc {

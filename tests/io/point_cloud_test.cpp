@@ -1,4 +1,4 @@
-#include "pidloc/frontend/io/point_cloud.h"
+#include "pidloc/io/point_cloud.h"
 
 #include <fmt/format.h>
 

@@ -1,6 +1,6 @@
 // keepFreedMemoryInProcess: freed blocks stay in the process's heap instead of going back to the
 // kernel, and PIDLOC_KEEP_FREED_MEMORY=0 leaves glibc's defaults.
-#include "pidloc/frontend/io/process_memory.h"
+#include "pidloc/io/process_memory.h"
 
 #include <gtest/gtest.h>
 

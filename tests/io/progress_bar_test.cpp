@@ -1,6 +1,6 @@
 // The progress line: count, rate and ETA; a resumed run's earlier work is in the count but not in
 // the rate (a training resumed at step 10,000 is not 10,000 steps faster).
-#include "pidloc/frontend/io/progress_bar.h"
+#include "pidloc/io/progress_bar.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/io/satellite_map.h"
 
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>

@@ -1,13 +1,13 @@
-#include "pidloc/frontend/io/sequence.h"
+#include "pidloc/io/sequence.h"
 
 #include <fmt/format.h>
 
-#include "pidloc/frontend/io/geodesy.h"
-#include "pidloc/frontend/io/image.h"
-#include "pidloc/frontend/io/kitti_calibration.h"
-#include "pidloc/frontend/io/oxts.h"
-#include "pidloc/frontend/io/text.h"
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/geodesy.h"
+#include "pidloc/io/image.h"
+#include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/text.h"
+#include "pidloc/io/trajectory.h"
 #include "test_support.h"
 
 namespace pidloc {

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/io/data_error.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc::testing {

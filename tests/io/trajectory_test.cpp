@@ -1,8 +1,8 @@
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/trajectory.h"
 
 #include <fmt/format.h>
 
-#include "pidloc/frontend/io/text.h"
+#include "pidloc/io/text.h"
 #include "test_support.h"
 
 namespace pidloc {

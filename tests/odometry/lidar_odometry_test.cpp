@@ -7,9 +7,9 @@
 #include <cmath>
 #include <limits>
 
-#include "pidloc/frontend/io/config_reader.h"
-#include "pidloc/frontend/io/data_error.h"
 #include "pidloc/frontend/odometry/odometry_config.h"
+#include "pidloc/io/config_reader.h"
+#include "pidloc/io/data_error.h"
 #include "tests/odometry/test_support.h"
 
 namespace pidloc::odometry {

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <string>
 
-#include "pidloc/frontend/io/kitti_calibration.h"
-#include "pidloc/frontend/io/trajectory.h"
 #include "pidloc/frontend/odometry/odometry_output.h"
+#include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/trajectory.h"
 #include "tests/odometry/test_support.h"
 #include "tests/support/scratch_dir.h"
 

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/io/data_error.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc::odometry {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "pidloc/frontend/io/point_cloud.h"
 #include "pidloc/geometry/lie.h"
+#include "pidloc/io/point_cloud.h"
 
 namespace pidloc::odometry::testing {
 

@@ -11,9 +11,9 @@ pidloc_add_test(test_pidloc
     shipped_models_test.cpp
     start_search_test.cpp
     trainer_test.cpp
-  LIBS pidloc::pidloc pidloc::io pidloc::sim ${TORCH_LIBRARIES})
+  LIBS pidloc::training pidloc::pidloc pidloc::io pidloc::sim ${TORCH_LIBRARIES})
 
 # Runs the real build/bin/pidloc, so the program must be built first.
 pidloc_add_test(test_pidloc_cli SOURCES pidloc_cli_test.cpp data_parallel_test.cpp
-  LIBS pidloc::pidloc pidloc::io nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+  LIBS pidloc::training pidloc::pidloc pidloc::io nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
 add_dependencies(test_pidloc_cli pidloc)

@@ -1,8 +1,8 @@
 // The PIDLoc configurations: validation, the shipped files, fingerprints.
 #include <gtest/gtest.h>
 
-#include "pidloc/frontend/io/data_error.h"
 #include "pidloc/frontend/pidloc/pidloc_config.h"
+#include "pidloc/io/data_error.h"
 
 namespace pidloc {
 namespace {

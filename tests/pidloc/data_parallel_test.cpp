@@ -13,9 +13,9 @@
 #include <sstream>
 #include <thread>
 
-#include "pidloc/frontend/io/data_error.h"
 #include "pidloc/frontend/pidloc/internal/checkpoint.h"
-#include "pidloc/frontend/pidloc/launch_environment.h"
+#include "pidloc/frontend/training/launch_environment.h"
+#include "pidloc/io/data_error.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/support/run_program.h"

@@ -1,18 +1,18 @@
 // Frames from the cross-view layout, and bad input: wrong image size, too few LiDAR points,
 // no point in the camera's view.
-#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/training/frame_loader.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "pidloc/frontend/io/cross_view.h"
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/image.h"
-#include "pidloc/frontend/io/kitti_calibration.h"
-#include "pidloc/frontend/io/oxts.h"
-#include "pidloc/frontend/io/point_cloud.h"
-#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/io/cross_view.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/image.h"
+#include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/point_cloud.h"
+#include "pidloc/io/satellite_map.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
 

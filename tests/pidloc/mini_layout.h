@@ -1,15 +1,15 @@
 #pragma once
-// A tiny cross-view KITTI layout on disk, written with frontend/io's writers.
+// A tiny cross-view KITTI layout on disk, written with io's writers.
 #include <fmt/format.h>
 
 #include <filesystem>
 
-#include "pidloc/frontend/io/cross_view.h"
-#include "pidloc/frontend/io/image.h"
-#include "pidloc/frontend/io/kitti_calibration.h"
-#include "pidloc/frontend/io/oxts.h"
-#include "pidloc/frontend/io/point_cloud.h"
-#include "pidloc/frontend/io/satellite_map.h"
+#include "pidloc/io/cross_view.h"
+#include "pidloc/io/image.h"
+#include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/point_cloud.h"
+#include "pidloc/io/satellite_map.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/support/scratch_dir.h"
 

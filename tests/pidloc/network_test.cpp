@@ -7,10 +7,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/satellite_tile.h"
 #include "pidloc/frontend/pidloc/internal/checkpoint.h"
 #include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/frontend/training/internal/losses.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/satellite_tile.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/support/scratch_dir.h"
 
@@ -54,7 +55,7 @@ TEST(PidlocProjection, KnownPointProjectsToKnownPixelInBothViews) {
   EXPECT_NEAR(p.v.item<double>(), 256 - north / 0.2, 1e-9);
   EXPECT_NEAR(p.u.item<double>(), 309.3013, 1e-3);
   EXPECT_NEAR(p.v.item<double>(), 242.3397, 1e-3);
-  // The same pixel as frontend/io's SatelliteTile geometry.
+  // The same pixel as io's SatelliteTile geometry.
   SatelliteTile t;
   t.image = cv::Mat(512, 512, CV_8UC3);
   t.metres_per_pixel = 0.2;

@@ -9,9 +9,9 @@
 #include <ostream>
 #include <string>
 
-#include "pidloc/frontend/pidloc/frame_loader.h"
 #include "pidloc/frontend/pidloc/localization_metrics.h"
 #include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/frontend/training/frame_loader.h"
 #include "tests/pidloc/tiny.h"
 #include "tests/pipeline/pipeline_test_support.h"
 

@@ -3,7 +3,7 @@
 #include <random>
 #include <string>
 
-#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/frame.h"
 #include "pidloc/frontend/pidloc/pidloc_config.h"
 
 namespace pidloc::testing {

@@ -1,6 +1,6 @@
 // The training loop: checkpoints, --resume equal to an uninterrupted run, fingerprint check on
 // resume, and the evaluation loop on a tiny on-disk layout.
-#include "pidloc/frontend/pidloc/trainer.h"
+#include "pidloc/frontend/training/trainer.h"
 
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <stdexcept>
 #include <utility>
 
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/point_cloud.h"
-#include "pidloc/frontend/pidloc/frame_loader.h"
 #include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/frontend/training/frame_loader.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/point_cloud.h"
 #include "tests/pidloc/mini_layout.h"
 #include "tests/pidloc/tiny.h"
 

@@ -1,4 +1,4 @@
-# `pidloc run`'s loop (issue 7): real simulated drives, real GeoTIFFs, a real (untrained) PIDLoc
+# `pidloc run`'s loop: real simulated drives, real GeoTIFFs, a real (untrained) PIDLoc
 # network with a covariance head, real Ceres solves.
 pidloc_add_test(test_pipeline
   SOURCES
@@ -6,6 +6,7 @@ pidloc_add_test(test_pipeline
     fusion_test.cpp
     gravity_estimator_test.cpp
     hypothesis_grid_test.cpp
+    measurement_source_test.cpp
     odometry_check_test.cpp
     relocalization_test.cpp
     run_cli_test.cpp

@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
-#include "pidloc/frontend/io/data_error.h"
 #include "pidloc/geometry/lie.h"
+#include "pidloc/io/data_error.h"
 #include "pidloc/pipeline/cross_view_fusion.h"
 #include "pidloc/pipeline/map_plot.h"
 #include "pidloc/pipeline/run_report.h"

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <string>
 
-#include "pidloc/frontend/io/trajectory.h"
 #include "pidloc/frontend/pidloc/localizer.h"
+#include "pidloc/io/trajectory.h"
 #include "pidloc/sim/simulator.h"
 
 namespace pidloc::testing {

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "pidloc/factors/chi_square.h"
-#include "pidloc/frontend/io/geodesy.h"
+#include "pidloc/io/geodesy.h"
 #include "pidloc/pipeline/cross_view_fusion.h"
 #include "pidloc/pipeline/run_report.h"
 #include "tests/pipeline/pipeline_test_support.h"

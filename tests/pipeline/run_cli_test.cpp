@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pidloc/backend/g2o_reader.h"
-#include "pidloc/frontend/io/text.h"
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/text.h"
+#include "pidloc/io/trajectory.h"
 #include "tests/pipeline/pipeline_test_support.h"
 #include "tests/support/run_program.h"
 #include "tests/support/scratch_dir.h"

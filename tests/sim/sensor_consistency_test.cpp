@@ -2,7 +2,7 @@
 // satellite image shows from above.
 #include <gtest/gtest.h>
 
-#include "pidloc/frontend/io/kitti_calibration.h"
+#include "pidloc/io/kitti_calibration.h"
 #include "pidloc/sim/drive_path.h"
 #include "pidloc/sim/kitti_rig.h"
 #include "pidloc/sim/sensors.h"

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/trajectory.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc::sim::testing {

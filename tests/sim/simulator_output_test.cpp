@@ -7,14 +7,14 @@
 #include <fstream>
 #include <sstream>
 
-#include "pidloc/frontend/io/cross_view.h"
-#include "pidloc/frontend/io/data_error.h"
-#include "pidloc/frontend/io/geodesy.h"
-#include "pidloc/frontend/io/image.h"
-#include "pidloc/frontend/io/oxts.h"
-#include "pidloc/frontend/io/satellite_map.h"
-#include "pidloc/frontend/io/sequence.h"
-#include "pidloc/frontend/io/text.h"
+#include "pidloc/io/cross_view.h"
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/geodesy.h"
+#include "pidloc/io/image.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/satellite_map.h"
+#include "pidloc/io/sequence.h"
+#include "pidloc/io/text.h"
 #include "pidloc/sim/drive_path.h"
 #include "pidloc/sim/kitti_rig.h"
 #include "pidloc/sim/simulator.h"

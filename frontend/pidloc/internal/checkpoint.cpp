@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "pidloc/frontend/io/atomic_file.h"
-#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/io/atomic_file.h"
+#include "pidloc/io/data_error.h"
 
 namespace pidloc {
 namespace net {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "pidloc/frontend/pidloc/frame_loader.h"
+#include "pidloc/frontend/pidloc/frame.h"
 
 namespace pidloc::net {
 

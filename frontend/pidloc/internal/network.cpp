@@ -187,4 +187,18 @@ PidlocOutput PidlocNetImpl::forward(const FrameBatch& batch) {
   return out;
 }
 
+torch::Tensor mapCovariance(const PidlocOutput& output, const torch::Tensor& range,
+                            const torch::Tensor& covariance_scale) {
+  const torch::Tensor sigma = range.view({1, 3}) * torch::exp(output.log_sigma);  // [B, 3]
+  const torch::Tensor yaw = output.levels.back().select(1, 2);
+  const torch::Tensor c = torch::cos(yaw), s = torch::sin(yaw), zero = torch::zeros_like(yaw),
+                      one = torch::ones_like(yaw);
+  // Columns of J: the estimate's longitudinal and lateral axes in the map, and yaw.
+  const torch::Tensor J =
+      torch::stack({torch::stack({c, -s, zero}, 1), torch::stack({s, c, zero}, 1),
+                    torch::stack({zero, zero, one}, 1)},
+                   1);  // [B, 3, 3], rows x, y, yaw
+  return J.matmul(torch::diag_embed(sigma.pow(2))).matmul(J.transpose(1, 2)) * covariance_scale;
+}
+
 }  // namespace pidloc::net

@@ -1,14 +1,15 @@
 #pragma once
-// The PIDLoc network in LibTorch. Internal: only frontend/pidloc sources, its tests and its
-// benchmark include this header (it pulls in torch/torch.h); everything else uses localizer.h.
+// The PIDLoc network in LibTorch. Internal: only frontend/pidloc and frontend/training sources,
+// their tests and the benchmark include this header (it pulls in torch/torch.h); everything else
+// uses localizer.h.
 //
 // Pose p = (x, y, yaw): vehicle (IMU) pose in the tile frame, East / North metres from the tile
-// centre, yaw in radians counter-clockwise from East (see frame_loader.h).
+// centre, yaw in radians counter-clockwise from East (see frame.h).
 //
 // One file per concern: frame_batch (frames as tensors), projection (points into the tile and
 // the image, bilinear sampling, the pose update), unet (the shared feature encoder), heads (SPE
-// pose regressor, covariance head), losses; this file wires them into the P, I and D branches
-// and the coarse-to-fine iterations.
+// pose regressor, covariance head); the training losses are frontend/training's. This file wires
+// them into the P, I and D branches and the coarse-to-fine iterations.
 
 #include <torch/torch.h>
 
@@ -16,7 +17,6 @@
 
 #include "pidloc/frontend/pidloc/internal/frame_batch.h"
 #include "pidloc/frontend/pidloc/internal/heads.h"
-#include "pidloc/frontend/pidloc/internal/losses.h"
 #include "pidloc/frontend/pidloc/internal/projection.h"
 #include "pidloc/frontend/pidloc/internal/unet.h"
 #include "pidloc/frontend/pidloc/pidloc_config.h"
@@ -54,5 +54,10 @@ struct PidlocNetImpl : torch::nn::Module {
   torch::Tensor range;             // [3] shift range (m, m, rad), a buffer
 };
 TORCH_MODULE(PidlocNet);
+
+// Map-frame covariances [B, 3, 3] (x, y, yaw) of the final estimates, scaled by
+// covariance_scale.
+torch::Tensor mapCovariance(const PidlocOutput& output, const torch::Tensor& range,
+                            const torch::Tensor& covariance_scale);
 
 }  // namespace pidloc::net

@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "pidloc/frontend/io/data_error.h"
+#include "pidloc/io/data_error.h"
 
 namespace pidloc::net {
 namespace F = torch::nn::functional;

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "pidloc/backend/keyframe_smoother.h"
-#include "pidloc/frontend/io/trajectory.h"
+#include "pidloc/io/trajectory.h"
 
 namespace pidloc::fusion_sim {
 

@@ -2,8 +2,8 @@
 // a 200-pose drive, odometry with a slow heading drift, and a PIDLoc-like fix every 5 poses of
 // which 10 % are gross outliers (15-40 m off). Each fix is added with addFactor and a robust
 // noise model and nothing else; the fused x-y ATE with the outliers must stay within 1.5x the
-// ATE without them. The docs' Ceres snippet is compiled in beside it (snippet.cpp, extracted
-// from docs/factors.md by install_test.sh).
+// ATE without them. The docs' Ceres example is compiled in beside it (snippet.cpp, extracted
+// from docs/factors.md by install_test.sh) and must move the pose towards its fix.
 #include <ceres/ceres.h>
 #include <pidloc/factors/absolute_pose_factor.h>
 #include <pidloc/factors/add_factor.h>
@@ -16,8 +16,9 @@
 #include <random>
 #include <vector>
 
-void docsSnippet(const pidloc::Pose3& odometry, const pidloc::Matrix6d& odometry_covariance,
-                 const pidloc::Pose2& fix, const Eigen::Matrix3d& fix_covariance);
+pidloc::Pose3 fuseOdometryAndFix(const pidloc::Pose3& odometry,
+                                 const pidloc::Matrix6d& odometry_covariance,
+                                 const pidloc::Pose2& fix, const Eigen::Matrix3d& fix_covariance);
 
 namespace {
 using namespace pidloc;
@@ -113,7 +114,10 @@ int main() {
               dirty);
   Vector6d sigma;
   sigma << 0.02, 0.02, 0.02, 0.005, 0.005, 0.005;
-  docsSnippet(toPose3({1.0, 0.0, 0.0}), Matrix6d(sigma.cwiseAbs2().asDiagonal()), {1.2, 0.1, 0.02},
-              Eigen::Vector3d(0.25, 0.25, 0.001).asDiagonal());
-  return dirty <= 1.5 * clean && clean < 1.0 ? 0 : 1;
+  // The docs' example: a fix 0.22 m from the odometry's pose, well inside the gate, pulls it.
+  const Pose3 fused =
+      fuseOdometryAndFix(toPose3({1.0, 0.0, 0.0}), Matrix6d(sigma.cwiseAbs2().asDiagonal()),
+                         {1.2, 0.1, 0.02}, Eigen::Vector3d(0.25, 0.25, 0.001).asDiagonal());
+  const bool example_fused = fused.translation().x() > 1.0 && fused.translation().y() > 0.0;
+  return dirty <= 1.5 * clean && clean < 1.0 && example_fused ? 0 : 1;
 }

@@ -1,0 +1,96 @@
+#include "pidloc/io/kitti_sequences.h"
+
+#include <fmt/format.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "pidloc/io/data_error.h"
+#include "pidloc/io/geodesy.h"
+#include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/timestamps.h"
+#include "pidloc/io/trajectory.h"
+
+namespace pidloc {
+namespace fs = std::filesystem;
+namespace {
+void requireCount(const fs::path& file, std::size_t found, std::size_t expected, const char* what) {
+  if (found != expected) {
+    throw DataError(file.string(), "", fmt::format("{} {} (one per scan)", expected, what),
+                    std::to_string(found));
+  }
+}
+}  // namespace
+
+KittiRawDrive::KittiRawDrive(const fs::path& drive) {
+  path_ = drive;
+  const fs::path date = drive.parent_path();
+  const CamToCamCalibration cam = readCamToCamCalibration(date / "calib_cam_to_cam.txt");
+  const RigidCalibration velo_to_cam = readRigidCalibration(date / "calib_velo_to_cam.txt");
+  const RigidCalibration imu_to_velo = readRigidCalibration(date / "calib_imu_to_velo.txt");
+
+  camera_.K = cam.cameras[2].P_rect.leftCols<3>();
+  camera_.velo_to_camera = velodyneToRectifiedCamera(cam, velo_to_cam, 2);
+  camera_.image_size =
+      cv::Size(int(cam.cameras[2].rectified_size.x()), int(cam.cameras[2].rectified_size.y()));
+
+  scan_files_ = listFrames(drive / "velodyne_points" / "data", ".bin");
+  const fs::path stamps_file = drive / "velodyne_points" / "timestamps.txt";
+  const std::vector<Timestamp> stamps = readTimestamps(stamps_file);
+  requireCount(stamps_file, stamps.size(), scan_files_.size(), "timestamps");
+  for (const Timestamp& t : stamps) times_.push_back(t.seconds());
+
+  std::vector<OxtsPacket> packets;
+  const fs::path oxts_dir = drive / "oxts" / "data";
+  std::error_code ec;
+  if (fs::exists(drive / "oxts" / "dataformat.txt", ec))
+    checkOxtsDataFormat(drive / "oxts" / "dataformat.txt");
+  for (const fs::path& scan : scan_files_) {
+    image_files_.push_back(drive / "image_02" / "data" / (scan.stem().string() + ".png"));
+    packets.push_back(readOxtsPacket(oxts_dir / (scan.stem().string() + ".txt")));
+  }
+  const LocalEnuFrame enu({packets.front().lat, packets.front().lon, packets.front().alt});
+  const Pose3 velo_to_imu = imu_to_velo.transform().inverse();
+  std::vector<Pose3> poses;
+  for (const OxtsPacket& packet : packets) poses.push_back(enu.poseOf(packet) * velo_to_imu);
+  ground_truth_ = std::move(poses);
+  oxts_ = std::move(packets);
+  vehicle_from_lidar_ = velo_to_imu;
+}
+
+KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
+  path_ = sequence;
+  const OdometryCalibration calibration = readOdometryCalibration(sequence / "calib.txt");
+  Eigen::Vector3d offset;
+  splitRectifiedProjection(calibration.P[2], &camera_.K, &offset);
+  camera_.velo_to_camera = Eigen::Translation3d(offset) * calibration.velo_to_cam;
+  body_from_lidar_ = calibration.velo_to_cam;
+
+  scan_files_ = listFrames(sequence / "velodyne", ".bin");
+  times_ = readTimes(sequence / "times.txt");
+  requireCount(sequence / "times.txt", times_.size(), scan_files_.size(), "times");
+  for (const fs::path& scan : scan_files_) {
+    image_files_.push_back(sequence / "image_2" / (scan.stem().string() + ".png"));
+  }
+  std::error_code ec;
+  if (fs::is_regular_file(image_files_.front(), ec)) {
+    const cv::Mat first = cv::imread(image_files_.front().string(), cv::IMREAD_COLOR);
+    if (!first.empty()) camera_.image_size = first.size();
+  }
+
+  const fs::path candidates[] = {
+      sequence / "poses.txt",
+      sequence.parent_path().parent_path() / "poses" / (sequence.filename().string() + ".txt")};
+  for (const fs::path& file : candidates) {
+    if (!fs::is_regular_file(file, ec)) continue;
+    const Trajectory camera_poses = readTrajectory(file, TrajectoryFormat::kKitti);
+    requireCount(file, camera_poses.size(), scan_files_.size(), "poses");
+    const Pose3& tr = calibration.velo_to_cam;
+    std::vector<Pose3> poses;
+    for (const Pose3& p : camera_poses.poses) poses.push_back(tr.inverse() * p * tr);
+    ground_truth_ = std::move(poses);
+    break;
+  }
+}
+
+}  // namespace pidloc

@@ -1,0 +1,24 @@
+#include "pidloc/io/process_memory.h"
+
+#include <cstdlib>
+#include <cstring>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace pidloc {
+
+bool keepFreedMemoryInProcess() {
+  const char* setting = std::getenv("PIDLOC_KEEP_FREED_MEMORY");
+  if (setting != nullptr && std::strcmp(setting, "0") == 0) return false;
+#if defined(__GLIBC__)
+  // 32 MiB is the largest mmap threshold glibc accepts on 64-bit; setting it also stops glibc's
+  // own adaptive threshold, which never rose far enough for LibTorch's pattern.
+  return mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1 &&
+         mallopt(M_TOP_PAD, 64 << 20) == 1;
+#else
+  return false;
+#endif
+}
+
+}  // namespace pidloc

@@ -1,0 +1,78 @@
+#pragma once
+// One reading interface for every drive on disk: a KITTI raw drive, a KITTI odometry sequence,
+// or a simulated drive (which is written as a KITTI raw drive). Frames are indexed by the LiDAR
+// scans; images and ground truth are looked up for the same index.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pidloc/geometry/pose.h"
+#include "pidloc/io/oxts.h"
+#include "pidloc/io/point_cloud.h"
+
+namespace pidloc {
+
+// The front colour camera (KITTI camera 2), rectified.
+struct CameraRig {
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // intrinsics of the rectified image
+  // LiDAR point -> rectified camera-2 frame (x right, y down, z forward), including the
+  // baseline of camera 2 to camera 0 and the rectifying rotation.
+  Pose3 velo_to_camera = Pose3::Identity();
+  cv::Size image_size;
+};
+
+class Sequence {
+ public:
+  virtual ~Sequence() = default;
+
+  // Detects the layout of `path`: a raw drive (velodyne_points/ and oxts/, calibration in the
+  // parent folder) or an odometry sequence (velodyne/ and calib.txt). DataError otherwise.
+  static std::unique_ptr<Sequence> open(const std::filesystem::path& path);
+
+  virtual std::string layout() const = 0;  // "kitti_raw" or "kitti_odometry"
+  const std::filesystem::path& path() const { return path_; }
+  std::size_t size() const { return scan_files_.size(); }
+  double time(std::size_t frame) const { return times_.at(frame); }
+  const std::vector<double>& times() const { return times_; }
+
+  PointCloud scan(std::size_t frame) const;
+  // The rectified colour image of `frame`; DataError when it is missing or unreadable.
+  cv::Mat image(std::size_t frame) const;
+  bool hasImage(std::size_t frame) const;
+  const CameraRig& camera() const { return camera_; }
+
+  // Ground-truth LiDAR poses in the sequence's map frame, one per frame, when the sequence has
+  // them (OXTS for raw drives: East-North-Up at the first packet; poses/XX.txt for odometry).
+  const std::optional<std::vector<Pose3>>& groundTruth() const { return ground_truth_; }
+  // The frame whose poses the layout's own ground-truth files hold, from the LiDAR: camera 0
+  // for odometry sequences (poses/XX.txt), the LiDAR itself otherwise. A LiDAR trajectory T
+  // becomes B T B^-1 in that frame, so it compares with those files directly.
+  const Pose3& groundTruthBodyFromLidar() const { return body_from_lidar_; }
+  // Raw drives only: the OXTS packet of every frame (the GNSS/INS the ground truth comes from)
+  // and the IMU (vehicle) frame from the LiDAR, T_imu_velo, from calib_imu_to_velo.txt.
+  const std::optional<std::vector<OxtsPacket>>& oxts() const { return oxts_; }
+  const std::optional<Pose3>& vehicleFromLidar() const { return vehicle_from_lidar_; }
+
+ protected:
+  Sequence() = default;
+  std::filesystem::path path_;
+  std::vector<std::filesystem::path> scan_files_;
+  std::vector<std::filesystem::path> image_files_;  // same index as scans; may not exist
+  std::vector<double> times_;
+  CameraRig camera_;
+  std::optional<std::vector<Pose3>> ground_truth_;
+  Pose3 body_from_lidar_ = Pose3::Identity();
+  std::optional<std::vector<OxtsPacket>> oxts_;
+  std::optional<Pose3> vehicle_from_lidar_;
+};
+
+// The sorted files with `extension` in `folder`; a missing or empty folder is a DataError.
+std::vector<std::filesystem::path> listFrames(const std::filesystem::path& folder,
+                                              const std::string& extension);
+
+}  // namespace pidloc

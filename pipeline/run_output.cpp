@@ -1,0 +1,195 @@
+#include "pidloc/pipeline/run_output.h"
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "pidloc/backend/g2o_writer.h"
+#include "pidloc/eval/trajectory_metrics.h"
+#include "pidloc/eval/trajectory_plots.h"
+#include "pidloc/io/atomic_file.h"
+#include "pidloc/io/trajectory.h"
+#include "pidloc/pipeline/map_plot.h"
+#include "pidloc/pipeline/run_evaluation.h"
+#include "pidloc/pipeline/run_report.h"
+
+namespace pidloc {
+namespace fs = std::filesystem;
+namespace {
+
+// Odometry alone, online (what the vehicle knew at each frame: causal) and fused (smoothed once
+// the run is over), and the truth.
+struct Estimates {
+  std::vector<Pose3> odometry, online;
+  EstimateEvaluation odometry_eval, online_eval, fused_eval;
+};
+
+Estimates evaluate(const FinishedRun& run) {
+  Estimates e;
+  for (const FusionFrame& f : run.frames) {
+    e.odometry.push_back(f.odometry_pose);
+    e.online.push_back(f.online_pose);
+  }
+  e.fused_eval = evaluateEstimate(run.fused, run.truth, run.stamps);
+  e.online_eval = evaluateEstimate(e.online, run.truth, run.stamps);
+  e.odometry_eval = evaluateEstimate(e.odometry, run.truth, run.stamps);
+  return e;
+}
+
+void writeTrajectories(const FinishedRun& run, const Estimates& e, const fs::path& folder) {
+  const std::pair<const char*, const std::vector<Pose3>*> outputs[] = {
+      {"fused", &run.fused},
+      {"online", &e.online},
+      {"odometry", &e.odometry},
+      {"ground_truth", &run.truth}};
+  for (const auto& [name, poses] : outputs) {
+    const Trajectory t = withStamps(*poses, run.stamps);
+    writeTrajectory(folder / (std::string(name) + ".txt"), t, TrajectoryFormat::kKitti);
+    writeTrajectory(folder / (std::string(name) + ".tum"), t, TrajectoryFormat::kTum);
+  }
+}
+
+void writeCsvs(const FinishedRun& run, const fs::path& folder) {
+  const std::vector<Pose3>* truth = &run.truth;
+  writeFileAtomically(folder / "fixes.csv", fixesCsv(run.frames, truth));
+  writeFileAtomically(folder / "online.csv", onlineCsv(run.frames, truth));
+  writeFileAtomically(folder / "gravity.csv", gravityCsv(run.frames, truth));
+  writeFileAtomically(folder / "searches.csv",
+                      searchesCsv(run.frames, truth, run.config.relocalization.probes,
+                                  run.config.relocalization.passes));
+}
+
+nlohmann::json metrics(const FinishedRun& run, const Estimates& e) {
+  const FusionConfig& c = run.config;
+  const std::vector<FusionFrame>& f = run.frames;
+  return {
+      {"sequence", fs::absolute(run.sequence).string()},
+      {"map", fs::absolute(run.map).string()},
+      {"dem", run.dem.empty() ? nlohmann::json(nullptr) : nlohmann::json(fs::absolute(run.dem))},
+      {"model", fs::absolute(run.model).string()},
+      {"frames", f.size()},
+      {"fused", e.fused_eval.json},
+      {"online", e.online_eval.json},
+      {"odometry", e.odometry_eval.json},
+      {"odometry_to_fused_horizontal_rmse_ratio", improvementRatio(e.odometry_eval, e.fused_eval)},
+      {"odometry_to_online_horizontal_rmse_ratio",
+       improvementRatio(e.odometry_eval, e.online_eval)},
+      {"fixes", fixesToJson(f)},
+      {"fix_refinement", fixRefinementToJson(f, run.truth)},
+      {"fix_error_correlation", fixErrorCorrelationToJson(f, run.truth)},
+      {"fix_error_model",
+       {{"echo_slope_xy", c.localization.fix_errors.echo_slope_xy},
+        {"echo_slope_yaw", c.localization.fix_errors.echo_slope_yaw},
+        {"covariance_inflation", c.localization.fix_errors.covariance_inflation}}},
+      {"online_consistency", onlineConsistencyToJson(f, run.truth)},
+      {"odometry_consistency", odometryConsistencyToJson(f, run.truth)},
+      {"relocalization", relocalizationToJson(f, run.truth, c.relocalization)},
+      {"measurements", measurementsToJson(f)},
+      {"gaps", gapsToJson(f)},
+      {"gravity", gravityToJson(f, &run.truth)},
+      {"odometry_check", odometryCheckToJson(f, &run.truth)},
+      {"height", heightToJson(f, &run.truth, c.elevation.body_height_m)},
+      {"timings", timingsToJson(f, run.wall_seconds)},
+      {"initial_fix",
+       {{"error_x_m", c.initial_fix.error_x_m},
+        {"error_y_m", c.initial_fix.error_y_m},
+        {"error_yaw_deg", c.initial_fix.error_yaw_deg}}},
+      {"odometry_fault",
+       {{"first_frame", c.odometry_fault.first_frame},
+        {"frames", c.odometry_fault.frames},
+        {"along_m", c.odometry_fault.along_m}}}};
+}
+
+std::vector<Eigen::Vector2d> planar(const std::vector<Pose3>& poses) {
+  std::vector<Eigen::Vector2d> p;
+  for (const Pose3& x : poses) p.push_back(x.translation().head<2>());
+  return p;
+}
+
+void plotOverMap(const FinishedRun& run, const Estimates& e, const SatelliteMap& map,
+                 const fs::path& path) {
+  std::vector<Eigen::Vector2d> accepted_fixes, rejected_fixes, searches, lookalikes, overrules,
+      losses, recoveries, reanchors;
+  for (const FusionFrame& f : run.frames) {
+    if (f.search && f.search->overruled) overrules.push_back(f.search->grid->pose.translation());
+    if (f.search && f.search->found) {
+      (f.search->lookalike() ? lookalikes : searches)
+          .push_back(f.search->found->pose.translation());
+    }
+    for (const LockEvent& event : f.lock_events) {
+      (event.kind == LockEvent::Kind::kLost         ? losses
+       : event.kind == LockEvent::Kind::kReanchored ? reanchors
+                                                    : recoveries)
+          .push_back(f.online_pose.translation().head<2>());
+    }
+    if (!f.fix || !f.fix->measured) continue;
+    (f.fix->decision == GateDecision::kAccepted ? accepted_fixes : rejected_fixes)
+        .push_back(f.fix->measured->translation());
+  }
+  writeTrajectoriesOverMap(
+      path, map,
+      {{"ground truth", planar(run.truth), cv::Scalar(80, 220, 80), 3},
+       {"LiDAR odometry", planar(e.odometry), cv::Scalar(60, 60, 230), 2},
+       {"fused (odometry + PIDLoc)", planar(run.fused), cv::Scalar(250, 180, 40), 2}},
+      {{"PIDLoc fix, accepted", accepted_fixes, cv::Scalar(0, 255, 255)},
+       {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)},
+       {"relocalization search", searches, cv::Scalar(255, 255, 255)},
+       {"search set aside (look-alike)", lookalikes, cv::Scalar(0, 140, 255)},
+       {"window overruled by the grid", overrules, cv::Scalar(255, 0, 0)},
+       {"lock lost", losses, cv::Scalar(0, 0, 255)},
+       {"relocalized", recoveries, cv::Scalar(0, 160, 0)},
+       {"re-anchored by agreeing fixes", reanchors, cv::Scalar(160, 0, 160)}},
+      run.drive_name);
+}
+
+void plotOverDistance(const FinishedRun& run, const Estimates& e, const fs::path& plots) {
+  const std::vector<double> distance = eval::travelledDistances(run.truth);
+  const std::string& drive = run.drive_name;
+  eval::writeErrorOverDistancePlot(plots / "ape_over_distance.png",
+                                   {{"LiDAR odometry", distance, e.odometry_eval.horizontal_m},
+                                    {"online (causal)", distance, e.online_eval.horizontal_m},
+                                    {"fused", distance, e.fused_eval.horizontal_m}},
+                                   "horizontal position error, " + drive, "horizontal APE (m)");
+  eval::writeErrorOverDistancePlot(
+      plots / "height_over_distance.png",
+      {{"LiDAR odometry", distance, e.odometry_eval.height_m},
+       {run.dem.empty() ? "fused (no DEM: odometry's height)" : "fused (with the DEM)", distance,
+        e.fused_eval.height_m}},
+      "height error, " + drive, "|z error| (m)");
+  // Roll and pitch together: the angle between the estimated and the true up direction.
+  eval::writeErrorOverDistancePlot(plots / "tilt_over_distance.png",
+                                   {{"LiDAR odometry", distance, e.odometry_eval.tilt_deg},
+                                    {"fused (with gravity)", distance, e.fused_eval.tilt_deg}},
+                                   "roll and pitch: angle to the true up direction, " + drive,
+                                   "tilt error (deg)");
+}
+
+std::string summary(const FinishedRun& run, const Estimates& e, const fs::path& folder) {
+  const nlohmann::json fixes = fixesToJson(run.frames);
+  const double fused = e.fused_eval.horizontal_rmse, odometry = e.odometry_eval.horizontal_rmse;
+  const std::size_t frames = run.frames.size();
+  return fmt::format(
+      "run: {} frames in {:.1f} s ({:.1f} Hz); fixes {} accepted of {} attempted\n"
+      "  horizontal ATE RMSE fused {:.3f} m, odometry only {:.3f} m (ratio {:.1f})\n"
+      "  results in {} (metrics.json, fused.txt, plots/trajectory_map.png)\n",
+      frames, run.wall_seconds, run.wall_seconds > 0 ? frames / run.wall_seconds : 0.0,
+      fixes["accepted"].get<int>(), fixes["attempted"].get<int>(), fused, odometry,
+      fused > 0 ? odometry / fused : 0.0, folder.string());
+}
+
+}  // namespace
+
+std::string writeRunFolder(const FinishedRun& run, const SatelliteMap& map,
+                           const fs::path& folder) {
+  const Estimates estimates = evaluate(run);
+  fs::create_directories(folder / "plots");
+  writeTrajectories(run, estimates, folder);
+  writeCsvs(run, folder);
+  writeFileAtomically(folder / "metrics.json", metrics(run, estimates).dump(2) + "\n");
+  writeG2o(run.drive_graph, (folder / "graph.g2o").string());
+  plotOverMap(run, estimates, map, folder / "plots" / "trajectory_map.png");
+  plotOverDistance(run, estimates, folder / "plots");
+  return summary(run, estimates, folder);
+}
+
+}  // namespace pidloc

@@ -1,0 +1,35 @@
+#pragma once
+// What `pidloc run` writes of a finished run into its folder (apps/run.cpp lists the files):
+// the four trajectories in KITTI and TUM form, the per-fix, per-frame, per-reading and
+// per-search CSVs, metrics.json (run_report.h's objects), the drive's pose graph as g2o, and the
+// plots over the satellite map and over distance.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pidloc/backend/pose_graph.h"
+#include "pidloc/io/satellite_map.h"
+#include "pidloc/pipeline/fusion_config.h"
+#include "pidloc/pipeline/fusion_frame.h"
+
+namespace pidloc {
+
+struct FinishedRun {
+  std::filesystem::path sequence, map, dem, model;  // dem empty: the run had none
+  std::string drive_name;                           // for the plots' titles
+  FusionConfig config;
+  std::vector<FusionFrame> frames;
+  std::vector<double> stamps;  // one per frame (at least)
+  std::vector<Pose3> truth;    // vehicle poses in the map frame, one per frame
+  std::vector<Pose3> fused;    // the smoothed trajectory (CrossViewFusion::smoothedTrajectory)
+  PoseGraph drive_graph;       // the smoother's driveGraph()
+  double wall_seconds = 0.0;
+};
+
+// Writes every file of `run` into `folder` (which exists) and returns the summary the program
+// prints once the folder is in place.
+std::string writeRunFolder(const FinishedRun& run, const SatelliteMap& map,
+                           const std::filesystem::path& folder);
+
+}  // namespace pidloc
