@@ -13,7 +13,7 @@ if(TARGET pidloc::factors)
   pidloc_add_benchmark(marginal_covariance_benchmark SOURCES marginal_covariance_benchmark.cpp LIBS pidloc::factors)
 endif()
 
-# Back end (issue 4): window-update timings, and the KITTI 00 fusion report (which reads KITTI
+# Back end: window-update timings, and the KITTI 00 fusion report (which reads KITTI
 # through pidloc::io and shares its simulation with tests/backend/support).
 if(TARGET pidloc::backend)
   pidloc_add_benchmark(smoother_benchmark SOURCES smoother_benchmark.cpp LIBS pidloc::backend)
@@ -23,13 +23,13 @@ if(TARGET pidloc::backend AND TARGET pidloc::io)
   target_include_directories(kitti_fusion_report PRIVATE ${PROJECT_SOURCE_DIR}/tests/backend)
 endif()
 
-# LiDAR odometry (issue 5): frames per second on real and synthetic scans, serial vs TBB, and
+# LiDAR odometry: frames per second on real and synthetic scans, serial vs TBB, and
 # the voxel-hash correspondence search against a nanoflann kd-tree.
 if(TARGET pidloc::odometry)
   pidloc_add_benchmark(odometry_benchmark SOURCES odometry_benchmark.cpp LIBS pidloc::odometry pidloc::io)
 endif()
 
-# PIDLoc network (issue 6): one frame's inference, all levels and iterations, CPU config.
+# PIDLoc network: one frame's inference, all levels and iterations, CPU config.
 if(TARGET pidloc::pidloc)
   find_package(Torch REQUIRED)
   pidloc_add_benchmark(pidloc_benchmark SOURCES pidloc_benchmark.cpp LIBS pidloc::training pidloc::pidloc pidloc::io ${TORCH_LIBRARIES})
@@ -37,7 +37,7 @@ if(TARGET pidloc::pidloc)
   target_compile_definitions(pidloc_benchmark PRIVATE PIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-# The main job (issue 7): a satellite map with a gap for bench/run_report.sh.
+# The main job: a satellite map with a gap for bench/run_report.sh.
 if(TARGET pidloc::io)
   add_executable(blank_map_stretch blank_map_stretch.cpp)
   target_compile_options(blank_map_stretch PRIVATE -Wall -Wextra)

@@ -6,35 +6,27 @@
 #
 #   calibration  c06, c06b (KITTI 06, 1101 frames, two headings) and c04 (04): the trajectories
 #                the networks were calibrated on and never trained on (scripts/cross_view_data.sh),
-#                so their fixes are as new to the networks as the held-out drives' are.
-#   calibration, more (2026-12-18): c06c, c06d (06), c04b, c04c (04), seeds 1101-1104: other
-#                styles and headings on the same two trajectories, so the fusion's one fitted
-#                number (localization.covariance_inflation) rests on seven drives, not three.
+#                so their fixes are as new to the networks as the held-out drives' are; and
+#                c06c, c06d (06), c04b, c04c (04), seeds 1101-1104: other styles and headings on
+#                the same two trajectories, so the fusion's one fitted number
+#                (localization.covariance_inflation) rests on seven drives, not three.
 #   reference    c05 (05 from frame 1000), c08 (08 from 1000, 3000 frames): training
 #                trajectories of the networks, in areas of their own. Their fixes are better than
 #                on unseen roads (c08: fused 0.43 m, online NEES 0.88), so they are not used to
 #                choose the fusion's parameters; they show what the fusion does with good fixes.
-#   held out     k07, k10, k09, k09b, k10b, k02 (KITTI 02, all 4661 frames): trajectories 02, 07,
-#                09 and 10, which neither the networks nor the fusion's parameters ever saw,
-#                with seeds no training or tuning used.
-#   held out, second set (2026-12-17): h07, h10, h09, h09b, h10b, h02 (KITTI 02, all 4661
-#                frames): the same four trajectories from other starts and headings, seeds
-#                701-706. The first set had prompted two design choices (the confirm rule, the
-#                look-alike test); this one had been seen by nothing when the README's table was
-#                made of it. Its kidnapped h07 failed and prompted the hypothesis grid
-#                (pipeline/hypothesis_grid.h), so it is no longer held out for relocalization.
-#   held out, third set (2026-12-17): t07, t10, t09, t02, t09b: the same four trajectories from
-#                starts and headings of their own, seeds 801-805, simulated before the grid was
-#                written (its one number was chosen on calibration drives and the first set's
-#                k10 and k07) and run once after, with the second set's h02.
-#   held out, fourth set (2026-12-18): u07, u10, u09, u02: the same four trajectories from
-#                starts and headings of their own, seeds 901-904, simulated after the re-anchoring
-#                rule (pipeline/relocalization.h) was written, which the third set's kidnapped t07
-#                and t09 had prompted; the rule has no parameter of its own to choose.
-#   held out, fifth set (2026-12-18): v07, v10, v09, v02: the same four trajectories from
-#                starts and headings of their own, seeds 1001-1004, simulated when the yaw
-#                tracker (models/pidloc_cpu_track_yaw.pt) became `pidloc run`'s default, to
-#                measure it in the loop beside the tracker before it.
+#   held out     trajectories 02, 07, 09 and 10, which neither the networks nor the fusion's
+#                parameters were fitted on, in five sets, each with starts, headings and seeds
+#                no training or tuning used (k02 and h02: all 4661 frames of KITTI 02):
+#                  k07, k10, k09, k09b, k10b, k02   seeds 401-406
+#                  h07, h10, h09, h09b, h10b, h02   seeds 701-706
+#                  t07, t10, t09, t02, t09b         seeds 801-805
+#                  u07, u10, u09, u02               seeds 901-904
+#                  v07, v10, v09, v02               seeds 1001-1004
+#                A drive whose failure prompted a design choice is not held out for that
+#                choice: the k set for the confirm rule and the look-alike test (and, with the
+#                calibration drives, k10 and k07 for the grid's overrule gate), h07 for the
+#                hypothesis grid (pipeline/hypothesis_grid.h), t07 and t09 for the re-anchoring
+#                rule (pipeline/relocalization.h, which has no parameter of its own to choose).
 #
 # A finished drive is kept, so an interrupted run continues. About 4 minutes per 1,000 frames
 # on 2 cores.

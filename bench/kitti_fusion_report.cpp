@@ -13,7 +13,8 @@
 using namespace pidloc;
 
 int main(int argc, char** argv) {
-  const std::string path = argc > 1 ? argv[1] : fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00");
+  const std::string path =
+      argc > 1 ? argv[1] : fusion_sim::kittiPosesPath(PIDLOC_SHARED_DATA, "00");
   const std::vector<Pose3> truth = fusion_sim::loadKittiPoses(path);
   const size_t n = truth.size(), half = n / 2;
   std::printf("%s: %zu poses. Horizontal (x, y) ATE RMSE in metres unless marked 3-D.\n",
@@ -60,10 +61,11 @@ int main(int argc, char** argv) {
         seed, drift.translation_percent, drift.rotation_deg_per_m,
         fusion_sim::ateRmse(truth, odometry, 0, n, true), fused_ate,
         fusion_sim::ateRmse(truth, fused.online, 0, half, true),
-        fusion_sim::ateRmse(truth, fused.online, half, n, true), fusion_sim::ateRmse(truth, fused.online),
-        robust_ate, 100.0 * (robust_ate / fused_ate - 1.0), robust.outliers_accepted,
-        robust.outliers, fused.nees(), fused.neesPlanar(),
-        fusion_sim::ateRmse(truth, batch_poses, 0, n, true), seconds, 1e3 * seconds / n);
+        fusion_sim::ateRmse(truth, fused.online, half, n, true),
+        fusion_sim::ateRmse(truth, fused.online), robust_ate,
+        100.0 * (robust_ate / fused_ate - 1.0), robust.outliers_accepted, robust.outliers,
+        fused.nees(), fused.neesPlanar(), fusion_sim::ateRmse(truth, batch_poses, 0, n, true),
+        seconds, 1e3 * seconds / n);
   }
   std::printf(
       "fused: online estimate of each frame right after its update; 1st/2nd: halves of the "

@@ -8,9 +8,9 @@
 #
 # Usage: bench/refinement_report.sh BUILD_DIR [--model M --data DIR [--split S] [--tiles T]]
 #                                   [RUN_DIR ...]
-# Example (the note's tracker figures):
-#   bench/refinement_report.sh build --model models/pidloc_cpu_track.pt --data /tmp/xv/merged \
-#     --split test2 /tmp/heldout/run_k07 /tmp/heldout/run_k09
+# Example (the tracker on test2 of scripts/cross_view_data.sh's OUT, and two finished runs):
+#   bench/refinement_report.sh build --model models/pidloc_cpu_track.pt --data OUT/merged \
+#     --split test2 runs/k07 runs/k09
 set -euo pipefail
 build=$1
 shift

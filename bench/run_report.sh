@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The figures of issues 7 and 14 from `pidloc run` on simulated drives, as one set of tables:
+# The fusion figures of `pidloc run` on simulated drives, as one set of tables:
 #  - every drive from the configured start: odometry-only, fused (smoothed) and online (causal)
 #    horizontal ATE RMSE, whether fusion is never worse, the online x-y-yaw NEES, losses of lock
 #    and relocalizations, frames per second; the median and worst fused ATE and the NEES over

@@ -5,7 +5,7 @@
 # there are two). Prints the steady-state samples per second of each trial and the medians.
 #
 #   bench/train_throughput.sh BUILD DATA [SECONDS] [TRIALS]
-#   bench/train_throughput.sh build /tmp/xv/merged 90 3
+#   bench/train_throughput.sh build OUT/merged 90 3
 #
 # DATA is a cross-view layout (scripts/cross_view_data.sh). Every trial trains from scratch on
 # the first 200 frames of its training split, so that the in-memory frame cache is full after 50

@@ -41,8 +41,8 @@ odometry:
     floor_sigma_rotation_deg: 0.05   # deg, likewise for roll and pitch
     floor_sigma_yaw_deg: 0.01        # deg, and for the heading (about the LiDAR's up axis): with
                                      # it the per-frame heading NEES of the calibration drives
-                                     # c06/c06b/c04 is 0.95/0.83/0.46 (1 when honest), with
-                                     # 0.05 it was 0.10/0.07/0.04; roll and pitch keep 0.05
-                                     # (with 0.01 their rotation NEES was 13-20 per frame)
+                                     # is 0.46-0.95 (1 when honest; 0.05 gives 0.04-0.10); roll
+                                     # and pitch keep 0.05 (0.01 gives them a rotation NEES of
+                                     # 13-20 per frame)
     failed_sigma_translation: 1.0    # m, a failed frame's constant-velocity prediction
     failed_sigma_rotation_deg: 5.0   # deg, likewise

@@ -12,18 +12,16 @@ localization:                   # PIDLoc as an absolute pose factor
                                 # A fix echoes the pose it starts from: its error is about
                                 # s x the prediction's (pipeline/fix_error_model.h). The factor
                                 # scales the fix's innovation by 1 / (1 - s) and its covariance
-                                # by covariance_inflation / (1 - s)^2. bench/fix_error_model.py
-                                # fits them on calibration data; for the shipped tracker it gave
-                                # 0.52, 0.56 and 3.7, which made 4 of 5 held-out drives worse
-                                # than leaving the echo in (README).
+                                # by covariance_inflation / (1 - s)^2. tools/fix_error_model.py
+                                # fits them on calibration data; for the shipped tracker the
+                                # fitted slopes made 4 of 5 held-out drives worse than leaving
+                                # the echo in (README), so they are 0.
   echo_slope_xy: 0.0            # s for x and y, in [0, 0.95]; 0 = the fix is independent
   echo_slope_yaw: 0.0           # s for yaw
   covariance_inflation: 3.5     # kappa tau >= 1: the residuals' scale times their correlation
                                 # time in fixes (1 = independent fixes with honest sigmas).
-                                # 3.5 puts the online x-y-yaw NEES of the seven calibration
-                                # drives (bench/fusion_drives.sh: c06, c06b, c06c, c06d, c04,
-                                # c04b, c04c) at 3.04 with the yaw tracker (2.7 fits the first
-                                # three alone, whose fix errors are less correlated in time)
+                                # 3.5 puts the online x-y-yaw NEES of the calibration drives
+                                # (bench/fusion_drives.sh) at 3.04 with the shipped tracker
 
 initial_fix:                    # the one coarse fix at the start (no GNSS after it)
   error_x_m: 1.5                # m, error applied to the first true pose, east
@@ -74,8 +72,9 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
   search_interval_m: 10.0       # metres travelled between searches while lost (the tracker's
                                 # fixes keep localization.interval_m)
   probes: 1                     # wide-model starts per search, spread along the predicted heading;
-                                # 1: the search says nothing along the road (with today's wide
-                                # model 3 probes agreed along it only by chance: relocalization.h)
+                                # 1: the search says nothing along the road (with the shipped
+                                # wide model 3 probes agree along it only by chance:
+                                # relocalization.h)
   probe_spacing_m: 10.0         # m between them; the middle one is the window's prediction
   passes: 2                     # wide-model refinements per probe, each from the last's output
   agree_probes: 2               # the search places the car along the road only when this many
@@ -91,7 +90,7 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
   lookalike_sigma_m: 9.85       # m; ... or, on a look-alike place, N(0, this^2) ...
   lookalike_weight: 0.17        # ... with this probability (0: no test). A search that the
                                 # look-alike explains better, given the window's own doubt, is
-                                # not fed (relocalization.h); bench/search_error_model.py fits
+                                # not fed (relocalization.h); tools/search_error_model.py fits
                                 # the three on calibration runs' searches.csv
   agree_searches: 3             # searches in a row that must pass the window's gate (agree through
                                 # the odometry with those before) and land within the tracker's
@@ -119,8 +118,8 @@ relocalization:                 # when the tracker loses lock (pipeline/relocali
                                 # gate against the grid's estimate for the grid to overrule it:
                                 # the window then forgets its past at that frame (its odometry
                                 # as unsure as the window was at the loss) and takes the estimate.
-                                # 0.99 rather than the window's 0.999: on the first set's k10,
-                                # kidnapped, the grid was 0.8 m off, the window 10 m, at 13.2
+                                # 0.99 rather than the window's 0.999, which let a window 10 m
+                                # off stand against a grid 0.8 m off (Mahalanobis squared 13.2)
 
 smoother:                       # the sliding window (backend/sliding_window_smoother.h)
   window_size: 40               # keyframes optimized together; older ones are marginalized
@@ -175,8 +174,8 @@ odometry:
     floor_sigma_rotation_deg: 0.05   # deg, likewise for roll and pitch
     floor_sigma_yaw_deg: 0.01        # deg, and for the heading (about the LiDAR's up axis): with
                                      # it the per-frame heading NEES of the calibration drives
-                                     # c06/c06b/c04 is 0.95/0.83/0.46 (1 when honest), with
-                                     # 0.05 it was 0.10/0.07/0.04; roll and pitch keep 0.05
-                                     # (with 0.01 their rotation NEES was 13-20 per frame)
+                                     # is 0.46-0.95 (1 when honest; 0.05 gives 0.04-0.10); roll
+                                     # and pitch keep 0.05 (0.01 gives them a rotation NEES of
+                                     # 13-20 per frame)
     failed_sigma_translation: 1.0    # m, a failed frame's constant-velocity prediction
     failed_sigma_rotation_deg: 5.0   # deg, likewise

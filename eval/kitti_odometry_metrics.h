@@ -1,7 +1,7 @@
 #pragma once
 // The KITTI odometry benchmark's segment errors, as the devkit's evaluate_odometry.cpp computes
 // them (Geiger et al., CVPR 2012):
-//   - distances along the ground truth (trajectoryDistances);
+//   - distances along the ground truth (travelledDistances, the devkit's trajectoryDistances);
 //   - for every 10th first frame (step_size 10) and each length 100, 200, ..., 800 m, the last
 //     frame is the first whose distance exceeds the first frame's by more than the length
 //     (lastFrameFromSegmentLength); segments that run past the end are skipped;

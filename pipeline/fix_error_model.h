@@ -17,15 +17,15 @@
 // its marginal prior weighs them right when each carries Sigma tau. With kappa the residuals'
 // mean squared whitened error per axis (the network's covariance scale on such drives),
 //   Sigma_z = kappa tau J Sigma J^T,   J = diag(1/(1-s), 1/(1-s), 1/(1-s_yaw)).  (3)
-// s, s_yaw and kappa tau are fitted on calibration drives (bench/fix_error_model.py), never on
+// s, s_yaw and kappa tau are fitted on calibration drives (tools/fix_error_model.py), never on
 // the drives a result is reported for. s = 0 and kappa tau = 1 give the network's fix unchanged.
 //
 // kappa cannot be estimated online from the innovations (covariance matching, Mehra 1972:
 // E[nu nu^T] = P + kappa C for a fix independent of its prediction). A fix that echoes its
 // prediction has nu = m - p = (s - 1)(p - x) + n, so the innovations stay small however far
-// both are from the truth. Tried (2026-12-17, kappa averaged over 30 fixes, tau 5 and 10): on
-// the calibration drive c06 the estimate fell to 0.1-0.4 within a few fixes, the window trusted
-// the fixes two to eight times more, and the fused ATE went from 0.98 to 1.47-1.54 m.
+// both are from the truth. Tried and not adopted (kappa averaged over 30 fixes, tau 5 and 10):
+// on a calibration drive the estimate fell to 0.1-0.4 within a few fixes, the window trusted the
+// fixes two to eight times more, and the fused error grew by half.
 
 #include <Eigen/Core>
 

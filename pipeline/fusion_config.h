@@ -29,9 +29,9 @@ struct LocalizationConfig {
   // inflated for the fixes' correlation (fix_error_model.h). The echo is left in: the slopes
   // fitted on calibration data (s 0.52 / 0.56, with kappa tau 3.7) made 4 of 5 held-out drives
   // worse. The covariance is inflated by 3.5, which brings the online estimate's x-y-yaw NEES
-  // on the calibration drives (c06b, c04, c06 of bench/fusion_drives.sh) to 3.0 with the tracker
-  // of 2026-12-18 (3.7 at the 2.4 fitted for the tracker before): fixes correlated over several
-  // neighbours, counted as independent, made the window overconfident.
+  // on the calibration drives of bench/fusion_drives.sh to about 3 with the shipped tracker:
+  // fixes correlated over several neighbours, counted as independent, made the window
+  // overconfident.
   FixErrorModel fix_errors = [] {
     FixErrorModel m;
     m.covariance_inflation = 3.5;
@@ -86,9 +86,9 @@ struct FusionConfig {
   odometry::LidarOdometryConfig odometry;
   // A longer window and a looser gate than SmootherConfig's defaults: with fixes 10 m apart
   // and keyframes every metre, 20 keyframes hold only two fixes, and at 0.99 the gate rejected
-  // good fixes after stretches where odometry had drifted along the track. Chosen on the
-  // simulated KITTI 00 / 05 / 08 runs, before gravity and height (horizontal ATE 1.36 / 1.00 /
-  // 1.91 m with 20 and 0.99, 1.14 / 0.91 / 1.53 m with 40 and 0.999); not tuned again since.
+  // good fixes after stretches where odometry had drifted along the track. Chosen on simulated
+  // KITTI 00 / 05 / 08 runs without gravity and height: 40 and 0.999 lowered the horizontal ATE
+  // of each by 9-20 % against 20 and 0.99.
   SmootherConfig smoother = [] {
     SmootherConfig c;
     c.window.window_size = 40;
@@ -104,9 +104,9 @@ struct FusionConfig {
   RelocalizationConfig relocalization;  // when the tracker loses lock (pipeline/relocalization.h)
 };
 
-// Reads sections odometry, smoother, localization, initial_fix, gravity, elevation and
-// relocalization; the caller
-// calls ConfigFile::finish() so that unknown keys are errors.
+// Reads sections odometry, smoother, localization, initial_fix, odometry_fault, odometry_check,
+// gravity, elevation and relocalization; the caller calls ConfigFile::finish() so that unknown
+// keys are errors.
 FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults = {});
 
 }  // namespace pidloc

@@ -6,12 +6,10 @@
 // at that moment, and after ~40 keyframes it marginalizes that choice for good. The wide
 // model's searches fail in runs (look-alike places, 17 % of them, about 10 m across the road),
 // so a window can take a run of look-alikes while it is wide, become sure of itself, and then
-// set aside every good search that would correct it as a look-alike (calibration drive c06
-// kidnapped from (9, 12) m: four searches 8-11 m off across the road taken, then from frame 54
-// every good search set aside, within 1.5 m only after 734 m; second held-out set's h07: one
-// search 21 m off and a bend, then 44 set aside, never). No single search can tell; the
-// searches together can, if each is weighed against every hypothesis rather than against the
-// window's one. With the grid: c06 305 m, h07 156 m.
+// set aside every good search that would correct it as a look-alike (a kidnapped window that
+// took four searches 8-11 m off across the road set aside every good search after them, for
+// hundreds of metres). No single search can tell; the searches together can, if each is
+// weighed against every hypothesis rather than against the window's one.
 //
 // The hypotheses. From the first search after the loss, the odometry's own chain of motions is
 // a reference trajectory r_t, anchored at the window's prediction a there. The truth is r_t
@@ -37,16 +35,16 @@
 // within component_m of the mode's across the mode's heading and whose yaw is within
 // component_yaw_deg; along the road it keeps every cell, so a straight road's doubt along it
 // stays in the estimate. Its mass, mean pose and covariance at the current frame.
-// CrossViewFusion overrules the window with it when the mass is at least `confidence` after at
-// least `min_searches`, and the window's prediction fails the chi-square(3) gate (at
-// overrule_gate_confidence) against it: the window's odometry covariance into that frame grows
-// by the grid's prior (the doubt at the loss), so the estimate, a fix with the component's
-// covariance, and not the window's past places it.
+// SearchSource (search_source.h) overrules the window with it when the mass is at least
+// `confidence` after at least `min_searches`, and the window's prediction fails the
+// chi-square(3) gate (at overrule_gate_confidence) against it: the window's odometry covariance
+// into that frame grows by the grid's prior (the doubt at the loss), so the estimate, a fix with
+// the component's covariance, and not the window's past places it.
 //
 // A mode on the grid's edge (the truth may lie beyond it) never overrules.
 //
 // Not solved: where the window is wrong along a straight road only, the grid is as unsure there
-// as the window, and neither can tell (kidnapped c06 from (-9, -12) m: 13 m off to the end).
+// as the window, and neither can tell.
 // Approximations: the estimate carries the grid's prior and searches the window may have taken
 // too, so where it is given as a fix they count twice (the forgetting frees the window from its
 // past, not from those); and the drift is per metre travelled, whatever the odometry's own
@@ -85,8 +83,8 @@ struct HypothesisGridConfig {
 };
 
 // The mixture each search is weighed with (relocalization.h's look-alike model; these defaults
-// are RelocalizationConfig's, fitted by bench/search_error_model.py on the kidnapped calibration
-// runs c06, c06b and c04).
+// are RelocalizationConfig's, fitted by tools/search_error_model.py on the kidnapped calibration
+// runs).
 struct SearchErrorModel {
   double core_sigma_m = 0.96;
   double lookalike_sigma_m = 9.85;
@@ -114,7 +112,7 @@ class HypothesisGrid {
     double mass = 0.0;                                     // its posterior probability
     Pose2 mode;                                            // the most probable hypothesis, now
     // The mode lies on the grid's edge: the truth may be outside it, and `mass` is then only
-    // the mass within the grid. CrossViewFusion does not overrule the window on such a verdict.
+    // the mass within the grid. SearchSource does not overrule the window on such a verdict.
     bool at_edge = false;
   };
   Estimate estimate() const;

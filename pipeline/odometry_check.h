@@ -4,10 +4,10 @@
 // usual confidence) or an under-tracked start-up is caught before the window absorbs it.
 //
 // Why the accelerometers. A satellite fix cannot catch an error along the road: the tracker's
-// fix echoes a prediction that is off along the road, and it passes the gate (issue 14: a burst
-// of 7 x 1.5 m on calibration drive c06 was absorbed whole, 10.3 m, and never corrected). The
-// car's own physics can: 0.3 m per frame too far at 10 Hz is a speed 3 m/s too high, reached
-// within one frame, 30 m/s^2 of acceleration that the accelerometers did not feel.
+// fix echoes a prediction that is off along the road, and it passes the gate (without this
+// check, a burst of 7 x 1.5 m is absorbed whole, 10.3 m, and never corrected). The car's own
+// physics can: 0.3 m per frame too far at 10 Hz is a speed 3 m/s too high, reached within one
+// frame, 30 m/s^2 of acceleration that the accelerometers did not feel.
 //
 // The filter. State: the vehicle's velocity v at the previous frame, in that frame's vehicle
 // axes, with covariance P. The accelerometer reads the specific force f = R^T (a + g e_z), so the

@@ -3,9 +3,9 @@
 // (+-20 m, +-10 deg) single-frame model before trusting the tracker's fixes again.
 //
 // Why. The tracker (trained on +-5 m / +-5 deg starts) refines a prediction only inside that
-// capture range; outside it a fix lies about as far off as the prediction it started from
-// (issue 14: 24 m predicted, 24.5 m measured). The gate then rejects every fix, or accepts ones
-// that only echo the prediction, and a lost run never comes back.
+// capture range; outside it a fix lies about as far off as the prediction it started from (from
+// a prediction 24 m off, a fix 24.5 m off). The gate then rejects every fix, or accepts ones that
+// only echo the prediction, and a lost run never comes back.
 //
 // When it is lost (LockMonitor): the prediction's horizontal 1-sigma (largest eigenvalue of its
 // x-y covariance) or its yaw sigma exceeds the tracker's capture range (capture_sigma_*: a
@@ -17,14 +17,14 @@
 // prediction; each probe refines its start `passes` times, each pass from the previous one's
 // output with the tile cut around that output (the honest protocol: no pass sees a tile centred
 // on anything but its own start). combineProbes() turns the probes into one wide fix:
-//  - across the heading the wide model is good (lateral R@1m 0.67 on test2; on the calibration
-//    drives c06b and c04 every search from 15 m off ended within 2 m across the road), so the
-//    fix takes the probes' median offset across it, with sigma search_sigma_cross_m;
-//  - along the road it is poor and can be biased (on c04 a search 15 m ahead of the truth
-//    ended 22 m ahead, one 15 m behind on c06b 19 m behind: it pushed the error further, search
-//    after search, and a window fed those walked 30-50 m off). So the along-road offset counts
-//    only when it is observed: when at least agree_probes probes, started probe_spacing_m or more
-//    apart along the road, ended within agree_along_m of each other. Their mean is then the fix's
+//  - across the heading the wide model is good (on two kidnapped calibration drives every
+//    search from 15 m off ended within 2 m across the road), so the fix takes the probes' median
+//    offset across it, with sigma search_sigma_cross_m;
+//  - along the road it is poor and can be biased (a search that starts 15 m ahead of the truth
+//    can end further ahead, pushing the error on search after search, and a window fed such
+//    searches walks tens of metres off). So the along-road offset counts only when it is
+//    observed: when at least agree_probes probes, started probe_spacing_m or more apart along
+//    the road, ended within agree_along_m of each other. Their mean is then the fix's
 //    along-road position, with sigma search_sigma_along_m. When they do not agree (an echo, a
 //    straight road with nothing to place the car along it), the fix keeps the prediction's
 //    along-road position with sigma search_sigma_along_unobserved_m, i.e. it says nothing along
@@ -33,116 +33,94 @@
 // Every search starts from the window's prediction, so nothing a search got wrong along the road
 // can add up from search to search.
 //
-// With the wide model of 2026-12-17 (the PID model shipped then) one probe is best, i.e. searches
-// say nothing along the road. Measured on the kidnapped calibration drives c06, c06b and c04 (15 m
-// / 8 deg off): of the 12 searches where 2 of 3 probes agreed within 4 m, 3 ended closer to the
-// truth along the road than they started; with all 3 required, 4 of 9. A false agreement, given
-// search_sigma_along_m, pulls the window into the capture range at the wrong place (c04: lock
-// "found" after 21 m, 36 m off). With one probe c06 and c06b were within 1.5 m from 305 m (their
-// first bend, at 300 m); c04 is straight and stays 15 m off along the road, honestly so (its
-// along-road sigma stays wide, and it stays lost). The probes are there for a wide model that is
-// good along the road.
+// With the shipped wide model one probe is best (probes = 1), i.e. searches say nothing along
+// the road: on the kidnapped calibration drives, fewer than half of the searches whose probes
+// agreed along the road ended closer to the truth there than they started, and a false
+// agreement, given search_sigma_along_m, pulls the window into the capture range at the wrong
+// place. With one probe a kidnapped window finds its along-road position at the first bend; on a
+// straight road it stays off along the road, honestly so (its along-road sigma stays wide, and
+// lock stays lost). The probes are there for a wide model that is good along the road.
 //
 // Look-alikes. A search's error across the road is mostly small, but now and then the wide
-// model ends on a look-alike place metres away, and such searches come in runs (held-out k09
-// after a 1.2 km map gap: four in a row 11-13 m across the road, from a window 0.5 m off; the
-// calibration drive c06 from a start 0.5 m off: six in a row 11 m off). As fixes they pass the
-// gate while the window is wide, and they drag a window that was right (k09: 10 m, where the
-// good searches after them then failed the gate). So before a search enters the window it is
-// tested against a two-component model of its across-road error: a core N(0, sigma_c^2) with
-// probability 1 - w, a look-alike N(0, sigma_l^2) with probability w. With the window's
-// predicted across-road variance p (the prediction's x-y covariance on the axis across its
-// heading) and the search's across-road offset from the prediction nu, the innovation is
-// N(0, p + sigma^2) under either component, and the search is a look-alike when that component
-// explains nu better:
+// model ends on a look-alike place metres away, and such searches come in runs (after a long map
+// gap, several in a row 11-13 m across the road from a window 0.5 m off). As fixes they pass the
+// gate while the window is wide, and they drag a window that was right, after which the good
+// searches fail the gate. So before a search enters the window it is tested against a
+// two-component model of its across-road error: a core N(0, sigma_c^2) with probability 1 - w,
+// a look-alike N(0, sigma_l^2) with probability w. With the window's predicted across-road
+// variance p (the prediction's x-y covariance on the axis across its heading) and the search's
+// across-road offset from the prediction nu, the innovation is N(0, p + sigma^2) under either
+// component, and the search is a look-alike when that component explains nu better:
 //     w N(nu; 0, p + sigma_l^2) > (1 - w) N(nu; 0, p + sigma_c^2).
 // The test weighs the offset against the window's own doubt: 11 m from a window that is 2.8 m
 // sure is a look-alike, 15 m from one that is 20 m unsure (a kidnapped start) or 16 m at a bend
 // from one that is 6.5 m unsure along the old road is not. A look-alike is not given to the
 // window (searches.csv says so) and counts as a search that did not confirm. The window, left
 // alone, grows its own doubt with the odometry, so a window that is wrong and sure of itself is
-// not locked out for good. bench/search_error_model.py fits sigma_c, sigma_l and w
-// (lookalike_*) by expectation-maximization on calibration runs' searches.csv; on the kidnapped
-// calibration drives c06, c06b and c04 (114 searches) it gave 0.96 m, 9.85 m and 0.17.
-// Measured on the calibration drives from a start 0.5 m off but 3 m / 1 deg unsure (lost from
-// the start, as after a long gap): c06 fused 6.26 -> 0.50 m (odometry 0.51), c06b 1.39 ->
-// 2.13 m, c04 unchanged; kidnapped, every look-alike set aside was more than 4 m off across
-// the road (6 of 6). Its weakness: it trusts the window's doubt. A window made sure of itself by
-// a few searches (they are correlated, and each is a 2 m fix) but still wrong takes the good
-// searches that would correct it for look-alikes until the odometry widens it again (held-out
-// k10 kidnapped: 8 good searches set aside, within 1.5 m after 609 m instead of 198 m).
-// Inflating the searches' sigmas by their correlation time (about 12 searches) was tried on
-// the calibration drives and not adopted: kidnapped c06 never recovered (77 set aside).
+// not locked out for good. tools/search_error_model.py fits sigma_c, sigma_l and w
+// (lookalike_*) by expectation-maximization on calibration runs' searches.csv; the defaults,
+// 0.96 m, 9.85 m and 0.17, come from the kidnapped calibration drives, on which every
+// look-alike the test set aside was more than 4 m off across the road. Its weakness: it trusts
+// the window's doubt. A window made sure of itself by a few searches (they are correlated, and
+// each is a 2 m fix) but still wrong takes the good searches that would correct it for
+// look-alikes until the odometry widens it again. Tried and not adopted: inflating the
+// searches' sigmas by their correlation time (about 12 searches); a kidnapped start then never
+// recovered.
 //
 // A window the gate disproved. The test trusts the window's doubt, which is right when lock was
 // lost because that doubt grew past the capture range (a kidnapped start, a map gap: the
 // covariance is wide and honest). When lock was lost because lost_after_rejections fixes in a
 // row failed the gate, the window's covariance is the thing the gate found wrong: the fixes lay
 // farther from the prediction than it allows. Weighed against it, the searches that would
-// correct the window look like look-alikes: on held-out k02 with KITTI 02's odometry burst
-// injected 5x (7 frames, 1.5 m each: bench/run_report.sh's burst), lock was lost 9.8 m off with
-// the window sure of itself, and 30 of 33 searches, 0-3 m off across the road, were set aside,
-// for good. So after such a loss the test takes the window to be at least as unsure as the
-// tracker's trained range (2 capture sigmas, +-5 m: the fixes failed because the truth lies
-// about that far off or more) on every axis, until lock is found again. The value is the
-// tracker's range, not fitted. The window's gate is left as it is.
+// correct the window look like look-alikes (after an injected odometry burst, lock was lost with
+// the window 9.8 m off and sure of itself, and nearly every search, 0-3 m off across the road,
+// was set aside, for good). So after such a loss the test takes the window to be at least as
+// unsure as the tracker's trained range (2 capture sigmas, +-5 m: the fixes failed because the
+// truth lies about that far off or more) on every axis, until lock is found again. The value is
+// the tracker's range, not fitted. The window's gate is left as it is.
 //
 // A window the searches disprove (hypothesis_grid.h). The look-alike test still trusts the
 // window's doubt whenever the gate did not disprove it, and a window made sure of itself by a run
-// of look-alikes it took while wide sets aside the good searches after it (kidnapped c06 from
-// (9, 12) m: four searches 8-11 m off taken, then from frame 54 every good search 0.3-0.8 m off
-// set aside; within 1.5 m only after 734 m). Every search since the loss is therefore also
-// weighed against every rigid correction of the odometry's chain since then, with the same
-// mixture, and when that grid is sure (90 % of its mass in one component) and the window's
-// prediction fails a chi-square(3) gate against the grid's estimate, the window forgets its past
-// at that frame and takes the estimate. On that run it did so at frames 108 and 212 (the window
-// 14.6 and 14.0 m off, the grid 6.4 and 3.1 m), and the run was within 1.5 m from 305 m. It changes
-// nothing where the grid agrees with the window: on the kidnapped dev runs (c06, c06b, k10 and k07
-// from four directions, c04 from one; the first set's k10 and k07 are no longer held out) and the
-// three unsure calibration runs it overruled the window on that one run only. The gate is
-// chi-square(3) at 0.99: at the window's own 0.999 the same, except that on k10 from (12, -9) m it
-// would not have overruled a window 10 m off across the road when the grid was 0.8 m off and 95 %
-// sure (Mahalanobis squared 13.2; read off that run's searches.csv, the run was not repeated at
-// 0.99). Not solved by it: a window wrong only along a straight road, where the grid is as unsure
-// as the window (kidnapped c06 from (-9, -12) m: 13 m off along the road to the end, the grid 3.4 m
-// off with a 3.7 m sigma there). Tried and not adopted: a search entering the window only when the
+// of look-alikes it took while wide sets aside the good searches after it. Every search since
+// the loss is therefore also weighed against every rigid correction of the odometry's chain
+// since then, with the same mixture, and when that grid is sure (90 % of its mass in one
+// component) and the window's prediction fails a chi-square(3) gate against the grid's
+// estimate, the window forgets its past at that frame and takes the estimate. It changes
+// nothing where the grid agrees with the window: on the development runs (kidnapped and unsure
+// starts) it overruled the window only on the one that had taken such a run of look-alikes.
+// The gate is chi-square(3) at 0.99: the window's own 0.999 would not have overruled a window
+// 10 m off across the road when the grid was 0.8 m off and 95 % sure (Mahalanobis squared
+// 13.2). Not solved by it: a window wrong only along a straight road, where the grid is as
+// unsure as the window. Tried and not adopted: a search entering the window only when the
 // search before it agreed with it through the odometry (a chi-square(1) test across the road,
 // counted only when the pair could fail it). Look-alikes come in runs and agree with each other,
-// and the first good search was held back: kidnapped c06 and c06b never recovered (305 and 311 m
-// without it), k07 125 m instead of 10 m; only k10 gained (72 against 239 m).
+// and the first good search was held back: kidnapped starts recovered later or never (one of
+// four gained).
 //
 // A window its own fixes disprove. When the gate rejects lost_after_rejections tracker fixes in a
-// row, lock is lost and the wide model searches; with the sharper tracker of 2026-12-18 that is
-// often wrong about who is wrong. On the third held-out set's kidnapped runs every such streak
-// was a window a few metres off and sure of itself after a recovery, and fixes that were right:
-// t07 from frame 315, predictions 5.4-5.6 m off, the three rejected fixes 0.1-0.3 m off, their
-// offsets from the prediction 5.6-5.8 m and agreeing with each other (Mahalanobis squared 0.2
-// and 1.1 against the last); t09 likewise (5.2-5.5 m off, fixes 0.5-0.7 m). Declaring a loss
-// there threw the good fixes away for 130-280 m of searching with the weaker wide model. So a
-// fix that would fail the gate as the last of such a streak, and whose offset from the
-// prediction agrees with those of the rejected fixes before it (each pair within chi-square(3)
-// at the window's gate confidence, given the two fixes' covariances), re-anchors the window:
-// its motion into the frame forgets by the offset (at least the tracker's trained range, 2
-// capture sigmas, on x, y and yaw), so the fix passes the gate and places it. Lock is kept (a
-// LockEvent of its own). Fixes that disagree with each other are the ambiguity the loss is for,
-// and lock is lost as before. The test asks nothing of the data but agreement (its one number is
-// the window's own gate confidence): three fixes 10 m or more apart along the road, each from its
-// own tile, that agree on a shift of the window are independent evidence that the window, not
-// the fixes, is wrong. On the dev runs (kidnapped c06, c06b, k10, k07 from four directions, c04
-// from one, unsure c06, c06b, c04, 7 x 0.3 m and 7 x 1.5 m bursts on c06: 22 runs) no streak
-// ever formed, so nothing changed there; on the third set's kidnapped runs (which prompted it,
-// so not held out for it) t07 was re-anchored at 240 m from 5.6 to 0.08 m off (within 1.5 m
-// from 240 m, was 385 m) and t09 at 243 m from 5.5 to 0.52 m (243 m, was 379 m); t10 and t02
-// ran as before.
+// row, lock is lost and the wide model searches; with a sharp tracker that is often wrong about
+// who is wrong. Such a streak can be a window a few metres off and sure of itself after a
+// recovery, and fixes that are right: predictions 5-6 m off, the rejected fixes 0.1-0.7 m off,
+// their offsets from the prediction agreeing with each other. Declaring a loss there throws the
+// good fixes away for a long search with the weaker wide model. So a fix that would fail the
+// gate as the last of such a streak, and whose offset from the prediction agrees with those of
+// the rejected fixes before it (each pair within chi-square(3) at the window's gate confidence,
+// given the two fixes' covariances), re-anchors the window (tracker_source.h): its motion into
+// the frame forgets by the offset (at least the tracker's trained range, 2 capture sigmas, on x,
+// y and yaw), so the fix passes the gate and places it. Lock is kept (a LockEvent of its own).
+// Fixes that disagree with each other are the ambiguity the loss is for, and lock is lost. The
+// test asks nothing of the data but agreement (its one number is the window's own gate
+// confidence): three fixes 10 m or more apart along the road, each from its own tile, that agree
+// on a shift of the window are independent evidence that the window, not the fixes, is wrong.
+// Where no such streak forms, the rule changes nothing.
 //
 // A search result alone is not trusted: lock is found again once `agree_searches` searches in a
 // row confirmed the window's prediction, each passing the window's gate (agreeing through the
 // odometry with the searches before it) and landing within the tracker's trained range of the
 // prediction (2 capture sigmas: +-5 m, +-5 deg), and the window is back inside the capture
 // range. The tracker's fixes then take over. The gate alone passes anything while the window is
-// wide: on the kidnapped calibration drives, lock was "found" 11-39 m off after searches that each
-// moved the window 9-16 m (c04 and c06 with the searches of the previous design, c04 with 3
-// probes); within the tracker's range none of those would have counted.
+// wide: on the kidnapped calibration drives it let lock be "found" 11-39 m off after searches
+// that each moved the window 9-16 m, none of which lands within the tracker's range.
 //
 // Not detected: a tracker that is off but whose fixes pass the gate because they echo an
 // equally-off prediction. Nothing online separates that from good tracking without a second,

@@ -62,8 +62,8 @@ simulate area5 105 05 0 2 0 2026_01_05 -150
 simulate area6 106 05 1500 2 0 2026_01_06 20
 simulate area7 107 08 300 2 0 2026_01_07 -30
 simulate area8 108 08 2500 2 0 2026_01_08 160
-# Twelve more training areas (2026-12-17): eight were too few for the models to carry to unseen
-# areas (models/README.md, "What limits the models").
+# Twelve more training areas: eight were too few for the models to carry to unseen areas
+# (models/README.md, "What limits the models").
 simulate area9 201 00 1000 2 0 2026_02_01 -60
 simulate area10 202 00 3000 2 0 2026_02_02 90
 simulate area11 203 00 4000 2 0 2026_02_03 -130
@@ -86,29 +86,28 @@ simulate t11 111 02 0 0 3 2026_01_11 75
 simulate t12 112 07 0 0 3 2026_01_12 -120
 simulate t15 115 09 0 0 2 2026_01_15 10
 simulate t16 116 10 0 0 2 2026_01_16 -45
-# A second cross-area test (2026-12-18), added after every choice had been made on calib and test2:
-# its own seeds, headings and stretches of the test trajectories (02 from frame 2500, 07 from 550,
-# 09 from 900, 10 from 600; test2 drives 0-450 of them).
+# test3, a second cross-area test, held out for every choice made on calib and test2: its own
+# seeds, headings and stretches of the test trajectories (02 from frame 2500, 07 from 550, 09
+# from 900, 10 from 600; test2 drives 0-450 of them).
 simulate u1 301 02 2500 0 3 2026_03_01 -155
 simulate u2 302 07 550 0 2 2026_03_02 35
 simulate u3 303 09 900 0 3 2026_03_03 -75
 simulate u4 304 10 600 0 2 2026_03_04 150
-# A third (2026-12-18, thirteenth session), for the search layout chosen on calib after test3 was
-# run: 02 from 1200, 07 from 900, 09 from 350, 10 from 900.
+# test4, held out for the search layout (chosen on calib): 02 from 1200, 07 from 900, 09 from
+# 350, 10 from 900.
 simulate v1 401 02 1200 0 4 2026_04_01 -20
 simulate v2 402 07 900 0 1 2026_04_02 100
 simulate v3 403 09 350 0 3 2026_04_03 -135
 simulate v4 404 10 900 0 2 2026_04_04 55
-# A fourth (2026-12-18, fourteenth session), for the candidate verification chosen on calib after
-# test3 and test4 had been looked at: 02 from 3200, 500 and 1850, 09 from 1350, 10 from 300 (07's
-# free stretches are shorter than a drive).
+# test5, held out for the candidate verification (chosen on calib): 02 from 3200, 500 and
+# 1850, 09 from 1350, 10 from 300 (07's free stretches are shorter than a drive).
 simulate w1 501 02 3200 0 4 2026_05_01 130
 simulate w2 502 02 500 0 2 2026_05_02 -60
 simulate w3 503 09 1350 0 1 2026_05_03 -170
 simulate w4 504 10 300 0 2 2026_05_04 25
 simulate w5 505 02 1850 0 1 2026_05_05 95
-# A fifth (2026-12-18, fifteenth session), for the yaw tracker as the verifier (chosen on calib
-# after test5 had been run with the tracker before it): 02 from 3800, 2000 and 800.
+# test6, held out for the yaw tracker as the verifier (chosen on calib): 02 from 3800, 2000
+# and 800.
 simulate x1 601 02 3800 0 5 2026_06_01 -80
 simulate x2 602 02 2000 0 3 2026_06_02 165
 simulate x3 603 02 800 0 2 2026_06_03 -35

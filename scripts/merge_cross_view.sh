@@ -5,7 +5,7 @@
 # Dates (raw_data/<date>) must differ between the datasets: give each `date:` in its config.
 #
 # Usage: scripts/merge_cross_view.sh OUT DATASET[=SRC:DST,...] ...
-#   scripts/merge_cross_view.sh /tmp/merged /tmp/area2 /tmp/area3 /tmp/val=test2:val
+#   scripts/merge_cross_view.sh merged parts/area2 parts/area3 parts/val=test2:val
 set -euo pipefail
 out=$1
 shift

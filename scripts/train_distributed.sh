@@ -4,7 +4,7 @@
 # MASTER_ADDR=127.0.0.1, MASTER_PORT). Rank 0 writes the checkpoints, the log and loss.png.
 #
 #   bash scripts/train_distributed.sh N CONFIG [pidloc train options...]
-#   bash scripts/train_distributed.sh 2 configs/pidloc_cpu.yaml --data /tmp/xv/merged --out runs/dp
+#   bash scripts/train_distributed.sh 2 configs/pidloc_cpu.yaml --data OUT/merged --out runs/dp
 #
 # Environment: PIDLOC (the program, default build/bin/pidloc), MASTER_PORT (default 29500).
 # Exits with the first failing rank's status; a rank that fails makes the others stop within

@@ -98,6 +98,7 @@ double LidarOdometry::intervalRatio(std::optional<double> time) const {
   return dt > 0.0 ? dt / last_dt_ : 1.0;
 }
 
+// As KISS-ICP's RegisterFrame: predict, preprocess, register, then keep the books.
 OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
                                            std::vector<double> timestamps,
                                            std::optional<double> time) {
@@ -110,14 +111,44 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   OdometryFrame frame;
   frame.index = frames_++;
   frame.input_points = points.size();
-  // The very first scan defines the odometry frame: it is not moved by a seeded velocity.
-  const bool first_scan = !map_started_ && frames_ == 1;
-  const double interval_ratio = intervalRatio(time);
-  const Pose3 predicted_motion = scaleMotion(last_motion_, interval_ratio);
-  const Pose3 prediction = first_scan ? last_pose_ : last_pose_ * predicted_motion;
+  const Prediction predicted = predict(time, frame.index);
+  const Scan scan = preprocess(std::move(points), std::move(timestamps), &frame);
+  Pose3 pose = predicted.pose;
+  bool keep_seeded_motion = false;
+  std::optional<Pose3> registered;
+  if (scan.source.size() < config_.min_points) {
+    fail(&frame, std::to_string(scan.source.size()) + " points after preprocessing (need " +
+                     std::to_string(config_.min_points) + ")");
+  } else if (map_.empty()) {
+    startMap(scan, predicted, &frame);
+    keep_seeded_motion = predicted.first_scan && has_velocity_;
+  } else if ((registered = registerScan(scan, predicted, &frame))) {
+    pose = *registered;
+  }
+  finish(pose, time, keep_seeded_motion, &frame);
+  if (registered) {
+    has_velocity_ = true;
+    // As KISS-ICP: keep the generous initial gate until the vehicle has really left the start.
+    if (!has_moved_) has_moved_ = last_pose_.translation().norm() > 5.0 * config_.min_motion;
+  }
+  return frame;
+}
 
+LidarOdometry::Prediction LidarOdometry::predict(std::optional<double> time,
+                                                 std::size_t index) const {
+  Prediction p;
+  // The very first scan defines the odometry frame: it is not moved by a seeded velocity.
+  p.first_scan = !map_started_ && index == 0;
+  p.interval_ratio = intervalRatio(time);
+  p.pose = p.first_scan ? last_pose_ : last_pose_ * scaleMotion(last_motion_, p.interval_ratio);
+  return p;
+}
+
+LidarOdometry::Scan LidarOdometry::preprocess(std::vector<Eigen::Vector3d> points,
+                                              std::vector<double> timestamps,
+                                              OdometryFrame* frame) const {
   cropRange(&points, &timestamps, config_.min_range, config_.max_range);
-  frame.cropped_points = points.size();
+  frame->cropped_points = points.size();
   if (config_.deskew && has_velocity_ && !points.empty()) {
     if (timestamps.size() != points.size()) timestamps = azimuthTimestamps(points);
     const double sweep = last_dt_ > 0.0 ? config_.scan_period / last_dt_ : 1.0;
@@ -125,94 +156,81 @@ OdometryFrame LidarOdometry::registerFrame(std::vector<Eigen::Vector3d> points,
   }
   // The map takes the finer sampling (denser targets, better matches); ICP the coarser one
   // (fewer, spatially even residuals: the near ground no longer outvotes everything else).
-  const std::vector<Eigen::Vector3d> map_points = voxelDownsample(points, 0.5 * config_.voxel_size);
-  const std::vector<Eigen::Vector3d> source = voxelDownsample(map_points, 1.5 * config_.voxel_size);
-  frame.source_points = source.size();
+  Scan scan;
+  scan.map_points = voxelDownsample(points, 0.5 * config_.voxel_size);
+  scan.source = voxelDownsample(scan.map_points, 1.5 * config_.voxel_size);
+  frame->source_points = scan.source.size();
+  return scan;
+}
 
-  auto finish = [&](const Pose3& pose) {
-    if (time && last_time_ && *time > *last_time_) last_dt_ = *time - *last_time_;
-    if (time) last_time_ = time;
-    last_motion_ = last_pose_.inverse() * pose;
-    last_pose_ = pose;
-    frame.pose = pose;
-    frame.motion = last_motion_;
-  };
+void LidarOdometry::startMap(const Scan& scan, const Prediction& predicted, OdometryFrame* frame) {
+  // Nothing to register against: the scan starts the map where the prediction puts it.
+  map_.update(scan.map_points, predicted.pose);
+  frame->flags |= kOdometryInitial;
+  frame->reason = map_started_ ? "map restarted" : "first scan";
+  // After a restart the motion is only the constant-velocity guess: say so, with the failed
+  // frames' covariance, so that a back end does not trust it.
+  const bool restarted = map_started_;
+  map_started_ = true;
+  if (restarted) frame->flags |= kOdometryFailed;
+  frame->covariance = restarted ? diagonalCovariance(config_.failed_sigma_translation,
+                                                     config_.failed_sigma_rotation_deg * kDegree)
+                                : floorCovariance(config_);
+  frame->sigma = config_.initial_threshold;
+  consecutive_failures_ = 0;
+}
 
-  if (source.size() < config_.min_points) {
-    fail(&frame, std::to_string(source.size()) + " points after preprocessing (need " +
-                     std::to_string(config_.min_points) + ")");
-    finish(prediction);
-    return frame;
-  }
-
-  if (map_.empty()) {
-    // Nothing to register against: the scan starts the map where the prediction puts it.
-    map_.update(map_points, prediction);
-    frame.flags |= kOdometryInitial;
-    frame.reason = map_started_ ? "map restarted" : "first scan";
-    // After a restart the motion is only the constant-velocity guess: say so, with the failed
-    // frames' covariance, so that a back end does not trust it.
-    const bool restarted = map_started_;
-    map_started_ = true;
-    if (restarted) frame.flags |= kOdometryFailed;
-    frame.covariance = restarted ? diagonalCovariance(config_.failed_sigma_translation,
-                                                      config_.failed_sigma_rotation_deg * kDegree)
-                                 : floorCovariance(config_);
-    frame.sigma = config_.initial_threshold;
-    consecutive_failures_ = 0;
-    const Pose3 seeded_motion = last_motion_;
-    finish(prediction);
-    if (first_scan && has_velocity_) last_motion_ = seeded_motion;  // keep setInitialMotion's
-    return frame;
-  }
-
-  frame.sigma = has_moved_ ? threshold_.sigma() : config_.initial_threshold;
-  const RegistrationResult result =
-      registration_.align(source, map_, prediction, 3.0 * frame.sigma, frame.sigma / 3.0);
-  frame.correspondences = result.correspondences;
-  frame.iterations = result.iterations;
+std::optional<Pose3> LidarOdometry::registerScan(const Scan& scan, const Prediction& predicted,
+                                                 OdometryFrame* frame) {
+  frame->sigma = has_moved_ ? threshold_.sigma() : config_.initial_threshold;
+  const RegistrationResult result = registration_.align(scan.source, map_, predicted.pose,
+                                                        3.0 * frame->sigma, frame->sigma / 3.0);
+  frame->correspondences = result.correspondences;
+  frame->iterations = result.iterations;
   const double dof = 3.0 * result.weight_sum - 6.0;
-
   if (result.correspondences < config_.min_correspondences || dof <= 0.0) {
-    fail(&frame, std::to_string(result.correspondences) + " correspondences (need " +
-                     std::to_string(config_.min_correspondences) + ")");
-    finish(prediction);
-    return frame;
+    fail(frame, std::to_string(result.correspondences) + " correspondences (need " +
+                    std::to_string(config_.min_correspondences) + ")");
+    return std::nullopt;
   }
   if (!result.converged) {
-    fail(&frame, "ICP did not converge in " + std::to_string(result.iterations) + " iterations");
-    finish(prediction);
-    return frame;
+    fail(frame, "ICP did not converge in " + std::to_string(result.iterations) + " iterations");
+    return std::nullopt;
   }
   double sum_range2 = 0.0;
-  for (const Eigen::Vector3d& p : source) sum_range2 += p.squaredNorm();
-  const double rms_range = std::sqrt(sum_range2 / source.size());
-  frame.residual_rms = std::sqrt(result.weighted_sse / (3.0 * result.weight_sum));
+  for (const Eigen::Vector3d& p : scan.source) sum_range2 += p.squaredNorm();
+  const double rms_range = std::sqrt(sum_range2 / scan.source.size());
+  frame->residual_rms = std::sqrt(result.weighted_sse / (3.0 * result.weight_sum));
   const PlaneInformation planes =
-      planeInformation(source, map_, result.pose, 1.5 * config_.voxel_size, 3.0 * frame.sigma, 0.1,
-                       config_.registration.max_threads != 1);
-  frame.planes = planes.planes;
-  const Refined refined =
-      refine(result.pose, planes, prediction, interval_ratio, rms_range, &frame.condition);
-  const Matrix6d& covariance = refined.covariance;
-  if (!covariance.allFinite()) {
-    fail(&frame, "singular ICP information");
-    finish(prediction);
-    return frame;
+      planeInformation(scan.source, map_, result.pose, 1.5 * config_.voxel_size, 3.0 * frame->sigma,
+                       0.1, config_.registration.max_threads != 1);
+  frame->planes = planes.planes;
+  const Refined refined = refine(result.pose, planes, predicted.pose, predicted.interval_ratio,
+                                 rms_range, &frame->condition);
+  if (!refined.covariance.allFinite()) {
+    fail(frame, "singular ICP information");
+    return std::nullopt;
   }
-  frame.covariance = covariance;
-  if (frame.condition < config_.degenerate_ratio) {
-    frame.flags |= kOdometryDegenerate;
-    frame.reason = "plane information condition " + std::to_string(frame.condition);
+  frame->covariance = refined.covariance;
+  if (frame->condition < config_.degenerate_ratio) {
+    frame->flags |= kOdometryDegenerate;
+    frame->reason = "plane information condition " + std::to_string(frame->condition);
   }
   consecutive_failures_ = 0;
-  threshold_.update(prediction.inverse() * refined.pose);
-  map_.update(map_points, refined.pose);
-  finish(refined.pose);
-  has_velocity_ = true;
-  // As KISS-ICP: keep the generous initial gate until the vehicle has really left the start.
-  if (!has_moved_) has_moved_ = last_pose_.translation().norm() > 5.0 * config_.min_motion;
-  return frame;
+  threshold_.update(predicted.pose.inverse() * refined.pose);
+  map_.update(scan.map_points, refined.pose);
+  return refined.pose;
+}
+
+void LidarOdometry::finish(const Pose3& pose, std::optional<double> time, bool keep_seeded_motion,
+                           OdometryFrame* frame) {
+  if (time && last_time_ && *time > *last_time_) last_dt_ = *time - *last_time_;
+  if (time) last_time_ = time;
+  frame->motion = last_pose_.inverse() * pose;
+  // The first scan keeps the velocity setInitialMotion seeded for the next prediction.
+  if (!keep_seeded_motion) last_motion_ = frame->motion;
+  last_pose_ = pose;
+  frame->pose = pose;
 }
 
 void LidarOdometry::fail(OdometryFrame* frame, std::string reason) {

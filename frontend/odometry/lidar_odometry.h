@@ -132,6 +132,27 @@ class LidarOdometry {
   std::size_t frames() const { return frames_; }
 
  private:
+  // registerFrame()'s steps.
+  struct Prediction {
+    Pose3 pose = Pose3::Identity();  // the constant-velocity prediction of the scan's pose
+    double interval_ratio = 1.0;     // this frame's interval over the last one's
+    bool first_scan = false;         // the scan that defines the odometry frame
+  };
+  struct Scan {
+    std::vector<Eigen::Vector3d> map_points;  // deskewed, at 0.5 voxel: what the map takes
+    std::vector<Eigen::Vector3d> source;      // at 1.5 voxel: what ICP registers
+  };
+  Prediction predict(std::optional<double> time, std::size_t index) const;
+  Scan preprocess(std::vector<Eigen::Vector3d> points, std::vector<double> timestamps,
+                  OdometryFrame* frame) const;
+  void startMap(const Scan& scan, const Prediction& predicted, OdometryFrame* frame);
+  // The registered pose, or none when the frame failed (fail() said why).
+  std::optional<Pose3> registerScan(const Scan& scan, const Prediction& predicted,
+                                    OdometryFrame* frame);
+  // The frame's pose and motion; the constant-velocity model moves on (unless the first scan
+  // keeps a seeded velocity).
+  void finish(const Pose3& pose, std::optional<double> time, bool keep_seeded_motion,
+              OdometryFrame* frame);
   double intervalRatio(std::optional<double> time) const;
   void fail(OdometryFrame* frame, std::string reason);
   struct Refined {

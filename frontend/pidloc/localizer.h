@@ -50,7 +50,8 @@ class PidlocLocalizer {
   const PidlocConfig& config() const;
   std::size_t parameterCount() const;
   // The covariance head's calibration: every covariance is multiplied by this scalar (stored
-  // in checkpoints; 1 after training). See calibrateCovarianceScale in trainer.h.
+  // in checkpoints; 1 after training). `pidloc eval --calibrate` fits it
+  // (meanMatchingCovarianceScale in localization_metrics.h).
   bool hasCovariance() const;
   double covarianceScale() const;
   void setCovarianceScale(double scale);

@@ -18,17 +18,17 @@ struct PidlocDataConfig {
   int tile_size = 512;                         // pixels of the tiles on disk
   double tile_metres_per_pixel = 0.19583;      // of the tiles on disk
   int num_points = 512;                        // LiDAR points kept in the camera's view
-  int min_points = 16;                         // fewer in view is an error (see frame_loader.h)
+  int min_points = 16;                         // fewer in view is an error (see frame.h)
   double min_depth = 1.0, max_depth = 80.0;    // metres along the camera axis
   std::string point_order = "azimuth";         // azimuth | random
-  // How the num_points are drawn from those in view (frame_loader.h); it changes no tensor's
+  // How the num_points are drawn from those in view (frame.h); it changes no tensor's
   // shape, so it is outside the fingerprint and a model may be evaluated with the other one:
   //   uniform  every point in view equally likely (most then lie within 10 m);
   //   range    evenly over range bins, so far points, which pin yaw, are as many as near ones.
   std::string point_sampling = "uniform";
   double shift_x_m = 20.0, shift_y_m = 20.0, shift_yaw_deg = 10.0;  // initial-pose noise
-  // Where a frame's satellite tile is centred (frame_loader.h); a protocol, not part of the
-  // network, so outside the fingerprint:
+  // Where a frame's satellite tile is centred (frontend/training/frame_loader.h); a protocol,
+  // not part of the network, so outside the fingerprint:
   //   around-start  cut from the drive's GeoTIFF around the perturbed starting pose, as
   //                 `pidloc run` cuts around its prediction (the default: no truth in the input);
   //   ground-truth  the layout's satmap/ PNGs, centred on the true pose (the cross-view KITTI
@@ -80,7 +80,7 @@ struct PidlocTrainConfig {
   double max_minutes = 0.0;         // wall-clock budget, 0 = none
   int log_every = 10;               // steps between progress-bar loss updates
   bool cache_frames = true;         // keep decoded, resized frames in memory after epoch 1
-  double colour_jitter = 0.0;       // photometric augmentation strength (frame_loader.h)
+  double colour_jitter = 0.0;       // photometric augmentation strength (training/frame_loader.h)
   // A checkpoint of any configuration whose parameters of equal name and shape start a new run
   // (the rest from `seed`); empty: all from `seed`. Ignored by --resume, which has its own.
   std::string init_from;

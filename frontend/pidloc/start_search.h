@@ -2,9 +2,9 @@
 // A multi-start search for the wide (first) model of a single-frame estimate.
 //
 // Why: a model trained on starts up to +-20 m captures the truth from most of them, but from the
-// farthest it stops in a look-alike or barely moves (2026-12-17: a quarter of the test2 frames
-// end 10 m or more off, and they carry three quarters of the mean error). Some of a ring of starts
-// around the given one are nearer the truth than it. Estimates that reach the truth from
+// farthest it stops in a look-alike or barely moves (on unseen areas a quarter of the frames
+// end 10 m or more off, and they carry three quarters of the mean error). Some of a ring of
+// starts around the given one are nearer the truth than it. Estimates that reach the truth from
 // different starts end together; estimates that fail end where their own start led them, apart
 // from each other. So the estimate most others agree with is taken, and nothing but the
 // estimates decides (no truth, no score the model was not trained for).
@@ -16,18 +16,19 @@
 // so with no agreement at all the given start's own estimate stands.
 //
 // Verification (candidates > 1): votes alone cannot tell the truth's basin from a look-alike's
-// when both gather as many estimates (2026-12-18, calib: in 76 of the 136 frames whose choice
-// ends 10 m or more off, the truth is the second or third most agreed place). So the `candidates`
-// most agreed places, each more than distinct_m from every one before it, go on to the next stage
-// of the cascade (the tracker), and each is scored by its votes and that stage's covariance there:
+// when both gather as many estimates (calib: in 76 of the 136 frames whose choice ends 10 m or
+// more off, the truth is the second or third most agreed place). So the `candidates` most
+// agreed places, each more than distinct_m from every one before it, go on to the next stage of
+// the cascade (the tracker), and each is scored by its votes and that stage's covariance there:
 //   score = agreeing - covariance_weight * log det(Sigma_xy),
 // the highest wins (ties: the earlier, the more agreed). Why the covariance: the tracker's head was
 // trained to predict its own error, and at a look-alike it is unsure (calib: median log det -2.5
 // where it ends within 1 m of the truth, +2.6 where it ends 10 m or more off). Why not the
 // covariance alone: a lone estimate the tracker happens to be sure of would beat a well-gathered
-// truth (calib, four candidates: covariance alone 3.04 m mean, votes alone 3.41, the score with
-// weight 2 2.24; weights 1-4 within 0.2 m; bench/verify_candidates.py; held out on test5: votes
-// alone 4.40 m, verified 2.76). Without a covariance the votes decide alone.
+// truth (calib, four candidates: mean error 3.04 m by the covariance alone, 3.41 by the votes
+// alone, 2.24 by the score with weight 2, weights 1-4 within 0.2 m of it, by
+// tools/verify_candidates.py; on a held-out split 2.76 m against 4.40 by the votes alone).
+// Without a covariance the votes decide alone.
 
 #include <Eigen/Core>
 #include <optional>

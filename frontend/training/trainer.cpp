@@ -67,204 +67,274 @@ std::string splitIdentity(const CrossViewFrames& frames) {
   return fmt::format("{} frames, names {:016x}", frames.size(), h);
 }
 
-}  // namespace
+// One training run, as named steps: join the job, build the model (from the seed, a warm start
+// or the checkpoint), then per step draw this rank's shard of the global batch, take the loss
+// and its gradient (averaged over the ranks), step the optimizer, and keep the books.
+class TrainingRun {
+ public:
+  TrainingRun(const PidlocConfig& config, const LaunchEnvironment& launch)
+      : config_(config),
+        t_(config.train),
+        launch_(launch),
+        frames_(checkedRoot(config), config.data.train_split, config.data),
+        device_(deviceFor(t_, launch)),
+        leader_(launch.rank == 0),
+        global_batch_((long long)t_.batch_size * launch.world_size),
+        out_(t_.out),
+        last_(out_ / "last.pt"),
+        cache_(frames_.size()),
+        unusable_(frames_.size(), 0) {}
 
-TrainSummary trainPidloc(const PidlocConfig& config, bool resume, const LaunchEnvironment& launch) {
-  const PidlocTrainConfig& t = config.train;
-  torch::set_num_threads(t.threads);
-  if (config.data.root.empty())
-    throw DataError(config.train.out, "", "data.root in the configuration");
-  const CrossViewFrames frames(config.data.root, config.data.train_split, config.data);
-  torch::Device device = net::parseDevice(t.device);
-  if (device.is_cuda() && launch.distributed() && !device.has_index())
-    device = torch::Device(torch::kCUDA, torch::DeviceIndex(launch.local_rank));
-
-  // Step 1: join the job, and refuse to start if the ranks do not train the same thing.
-  std::unique_ptr<net::DataParallelGroup> group;
-  if (launch.distributed()) {
-    group = std::make_unique<net::DataParallelGroup>(
-        launch, device, std::chrono::milliseconds(std::int64_t(t.rank_timeout_s * 1000.0)));
-    group->requireSameOnEveryRank("configuration", trainingIdentity(config));
-    group->requireSameOnEveryRank("training split", splitIdentity(frames));
+  TrainSummary train(bool resume) {
+    joinJob();
+    buildModel(resume);
+    long long step = resume ? resumedStep() : 0;
+    if (group_) group_->broadcastFromRankZero(modelState());
+    const long long total = steps_per_epoch_ * t_.epochs;
+    summary_.checkpoint = last_;
+    summary_.world_size = launch_.world_size;
+    openBooks(step, total);
+    const auto start = std::chrono::steady_clock::now();
+    long long samples = 0;
+    while (step < total) {
+      const std::vector<PidlocFrame> shard = drawShard(step);
+      double step_loss = lossAndGradient(shard);
+      const double elapsed = secondsSince(start);
+      bool out_of_time = t_.max_minutes > 0 && elapsed > t_.max_minutes * 60.0;
+      if (group_) {
+        // Every rank stops at the step the first of them runs out of time (its clock may differ).
+        const std::vector<double> mean = group_->averageGradients(
+            model_->parameters(), {step_loss, out_of_time ? 1.0 : 0.0}, step);
+        step_loss = mean[0];
+        out_of_time = mean[1] > 0.0;
+      }
+      // The clipping the paper uses as the I branch's anti-windup.
+      if (t_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model_->parameters(), t_.grad_clip);
+      optimizer_->step();
+      ++step;
+      samples += global_batch_;
+      summary_.samples_per_second = double(samples) / std::max(elapsed, 1e-9);
+      keepBooks(step, total, step_loss, elapsed, out_of_time);
+      if (out_of_time) {
+        summary_.stopped_by_budget = true;
+        if (leader_)
+          spdlog::warn("train.max_minutes = {} reached at step {}; resume with --resume",
+                       t_.max_minutes, step);
+        break;
+      }
+    }
+    if (bar_) bar_->finish();
+    if (leader_) net::saveCheckpoint(out_ / "model.pt", config_, model_, nullptr, progress(step));
+    summary_.steps = step;
+    summary_.epochs_completed = step / steps_per_epoch_;
+    return summary_;
   }
-  const bool leader = launch.rank == 0;  // the only rank that writes anything
-  const int world = launch.world_size;
-  const long long global_batch = (long long)t.batch_size * world;
 
-  // Step 2: the model and the optimizer, from the seed or the checkpoint, equal on every rank.
-  torch::manual_seed(t.seed);
-  net::PidlocNet model(config);
-  if (!config.network.pretrained.empty()) model->unet->loadVgg16(config.network.pretrained);
-  model->to(device);
-  model->train();
-  if (!resume && !t.init_from.empty()) {
-    const std::size_t copied = net::copyMatchingWeights(t.init_from, model, device);
-    if (leader) {
-      spdlog::info("{} of {} parameters initialised from {}", copied, model->parameters().size(),
-                   t.init_from);
+ private:
+  static const std::string& checkedRoot(const PidlocConfig& config) {
+    if (config.data.root.empty())
+      throw DataError(config.train.out, "", "data.root in the configuration");
+    return config.data.root;
+  }
+  static torch::Device deviceFor(const PidlocTrainConfig& t, const LaunchEnvironment& launch) {
+    torch::set_num_threads(t.threads);
+    torch::Device device = net::parseDevice(t.device);
+    if (device.is_cuda() && launch.distributed() && !device.has_index())
+      device = torch::Device(torch::kCUDA, torch::DeviceIndex(launch.local_rank));
+    return device;
+  }
+  static double secondsSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  TrainingProgress progress(long long at) const {
+    return TrainingProgress{at / steps_per_epoch_, at, at * global_batch_, launch_.world_size};
+  }
+  std::vector<torch::Tensor> modelState() const {
+    std::vector<torch::Tensor> state = model_->parameters();
+    for (const torch::Tensor& b : model_->buffers()) state.push_back(b);
+    return state;
+  }
+
+  // Joins the job, and refuses to start if the ranks do not train the same thing.
+  void joinJob() {
+    if (!launch_.distributed()) return;
+    group_ = std::make_unique<net::DataParallelGroup>(
+        launch_, device_, std::chrono::milliseconds(std::int64_t(t_.rank_timeout_s * 1000.0)));
+    group_->requireSameOnEveryRank("configuration", trainingIdentity(config_));
+    group_->requireSameOnEveryRank("training split", splitIdentity(frames_));
+  }
+
+  // The model and the optimizer from the seed (or a warm start), equal on every rank.
+  void buildModel(bool resume) {
+    torch::manual_seed(t_.seed);
+    model_ = net::PidlocNet(config_);
+    if (!config_.network.pretrained.empty()) model_->unet->loadVgg16(config_.network.pretrained);
+    model_->to(device_);
+    model_->train();
+    if (!resume && !t_.init_from.empty()) {
+      const std::size_t copied = net::copyMatchingWeights(t_.init_from, model_, device_);
+      if (leader_) {
+        spdlog::info("{} of {} parameters initialised from {}", copied, model_->parameters().size(),
+                     t_.init_from);
+      }
+    }
+    optimizer_ = std::make_unique<torch::optim::Adam>(model_->parameters(),
+                                                      torch::optim::AdamOptions(t_.learning_rate));
+    if (leader_) fs::create_directories(out_);
+    steps_per_epoch_ = (long long)frames_.size() / global_batch_;
+    if (steps_per_epoch_ == 0) {
+      throw DataError(config_.data.root, "",
+                      fmt::format("at least one global batch of training frames (train.batch_size "
+                                  "{} x {} rank(s))",
+                                  t_.batch_size, launch_.world_size),
+                      std::to_string(frames_.size()));
     }
   }
-  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(t.learning_rate));
 
-  const fs::path out(t.out), last = fs::path(t.out) / "last.pt";
-  if (leader) fs::create_directories(out);
-  const long long steps_per_epoch = (long long)frames.size() / global_batch;
-  if (steps_per_epoch == 0) {
-    throw DataError(config.data.root, "",
-                    fmt::format("at least one global batch of training frames (train.batch_size "
-                                "{} x {} rank(s))",
-                                t.batch_size, world),
-                    std::to_string(frames.size()));
-  }
-  long long step = 0;
-  if (resume) {
-    const CheckpointInfo info = net::loadCheckpoint(last, config, model, &optimizer, device);
-    // The samples seen carry over between world sizes. Checkpoints from before data-parallel
-    // training count steps of one process, with the batch of the configuration they hold.
+  // The step to resume at from last.pt: the samples seen carry over between world sizes.
+  long long resumedStep() {
+    const CheckpointInfo info =
+        net::loadCheckpoint(last_, config_, model_, optimizer_.get(), device_);
+    // Checkpoints from before data-parallel training count steps of one process, with the batch
+    // of the configuration they hold.
     long long samples = info.samples;
     if (samples == 0) {
-      int then_batch = t.batch_size;
+      int then_batch = t_.batch_size;
       try {
-        then_batch = parsePidlocConfig(info.config_text, last.string()).train.batch_size;
+        then_batch = parsePidlocConfig(info.config_text, last_.string()).train.batch_size;
       } catch (const DataError&) {
-        // A configuration this version no longer reads: assume today's batch.
+        // A configuration this code cannot read: assume this configuration's batch.
       }
       samples = info.step * then_batch;
     }
-    step = samples / global_batch;
-    if (leader)
+    const long long step = samples / global_batch_;
+    if (leader_)
       spdlog::info("resuming from {} after {} samples ({} rank(s) then, {} now): step {}, epoch {}",
-                   last.string(), samples, info.world_size, world, step, step / steps_per_epoch);
+                   last_.string(), samples, info.world_size, launch_.world_size, step,
+                   step / steps_per_epoch_);
+    return step;
   }
-  if (group) {
-    std::vector<torch::Tensor> state = model->parameters();
-    for (const torch::Tensor& b : model->buffers()) state.push_back(b);
-    group->broadcastFromRankZero(state);
+
+  // A plain loss curve beside the checkpoints (the progress bar keeps only the latest value).
+  void openBooks(long long step, long long total) {
+    if (!leader_) return;
+    const bool new_log = !fs::exists(out_ / "train_log.csv");
+    log_.open(out_ / "train_log.csv", std::ios::app);
+    if (new_log) log_ << "step,epoch,loss,samples_per_s,elapsed_s\n";
+    bar_.emplace("train", std::size_t(total), "steps");
+    if (step > 0) bar_->resumeAt(std::size_t(std::min(step, total)));
   }
-  const long long total = steps_per_epoch * t.epochs;
-  TrainSummary summary;
-  summary.checkpoint = last;
-  summary.world_size = world;
-  // A plain loss curve beside the checkpoints: the progress bar only keeps the latest value.
-  std::ofstream log;
-  std::optional<ProgressBar> bar;
-  if (leader) {
-    const bool new_log = !fs::exists(out / "train_log.csv");
-    log.open(out / "train_log.csv", std::ios::app);
-    if (new_log) log << "step,epoch,loss,samples_per_s,elapsed_s\n";
-    bar.emplace("train", std::size_t(total), "steps");
-    if (step > 0) bar->resumeAt(std::size_t(std::min(step, total)));
-  }
-  const auto progress = [&](long long at) {
-    return TrainingProgress{at / steps_per_epoch, at, at * global_batch, world};
-  };
-  const auto start = std::chrono::steady_clock::now();
-  long long samples = 0;
-  double loss_sum = 0.0;
-  int loss_count = 0;
-  std::vector<std::size_t> order;
-  long long order_epoch = -1;
-  std::vector<std::shared_ptr<FrameSource>> cache(frames.size());
-  const double max_shift = std::max(config.data.shift_x_m, config.data.shift_y_m);
-  std::vector<char> unusable(frames.size(), 0);
-  while (step < total) {
-    const long long epoch = step / steps_per_epoch, in_epoch = step % steps_per_epoch;
-    if (epoch != order_epoch) {
-      order = epochOrder(frames.size(), t.seed, epoch);
-      order_epoch = epoch;
+
+  // This rank's shard of the global batch at `step`: samples rank*B .. rank*B + B - 1 of it.
+  std::vector<PidlocFrame> drawShard(long long step) {
+    const long long epoch = step / steps_per_epoch_, in_epoch = step % steps_per_epoch_;
+    if (epoch != order_epoch_) {
+      order_ = epochOrder(frames_.size(), t_.seed, epoch);
+      order_epoch_ = epoch;
     }
-    // Step 3: this rank's shard of the global batch: samples rank*B .. rank*B + B - 1 of it.
-    std::vector<PidlocFrame> batch_frames;
-    for (int b = 0; b < t.batch_size; ++b) {
+    std::vector<PidlocFrame> shard;
+    for (int b = 0; b < t_.batch_size; ++b) {
       const std::size_t k =
-          std::size_t(in_epoch * global_batch + (long long)launch.rank * t.batch_size + b);
-      const Pose2 offset = trainingOffset(config.data, t.seed, epoch, k);
-      // A frame that cannot be a sample (no LiDAR point in the camera's view, a start whose tile
-      // leaves the map) is named once and replaced by the next one in the epoch's order, so one
-      // bad frame does not end an hour of training; a split with no usable frame is an error.
-      PidlocFrame f;
-      for (std::size_t tried = 0;; ++tried) {
-        const std::size_t index = order[(k + tried) % order.size()];
-        if (unusable[index]) continue;
-        try {
-          if (t.cache_frames) {
-            // A frame's points are drawn from a seed of its own, so a cached source is the frame
-            // that loading it again would give; only the start, and the tile cut around it,
-            // change.
-            if (!cache[index])
-              cache[index] = std::make_shared<FrameSource>(frames.source(index, max_shift));
-            f = frames.place(*cache[index], offset);  // jitterColours writes new images
-          } else {
-            f = frames.load(index, offset);
-          }
-          break;
-        } catch (const DataError& e) {
-          unusable[index] = 1;
-          ++summary.skipped_frames;
-          spdlog::warn("training skips {}: {}", frames.entry(index).name(), e.what());
-          if (summary.skipped_frames == frames.size()) throw;
-        }
-      }
-      jitterColours(f, t.colour_jitter, mix(mix(t.seed, std::uint64_t(epoch) + 0xc01), k));
-      batch_frames.push_back(std::move(f));
+          std::size_t(in_epoch * global_batch_ + (long long)launch_.rank * t_.batch_size + b);
+      PidlocFrame f = sample(k, trainingOffset(config_.data, t_.seed, epoch, k));
+      jitterColours(f, t_.colour_jitter, mix(mix(t_.seed, std::uint64_t(epoch) + 0xc01), k));
+      shard.push_back(std::move(f));
     }
-    // Step 4: the loss and its gradient, averaged over the ranks with the step's scalars.
-    const net::FrameBatch batch = net::collate(batch_frames).to(device);
-    optimizer.zero_grad();
-    const net::PidlocOutput output = model->forward(batch);
-    torch::Tensor loss = net::pidlocLoss(output, batch.ground_truth, t.yaw_loss_weight);
-    if (model->covariance_head) {
-      loss = loss + t.nll_weight * net::covarianceNll(output, batch.ground_truth, model->range);
+    return shard;
+  }
+
+  // Sample k of the epoch's order from `offset`. A frame that cannot be a sample (no LiDAR point
+  // in the camera's view, a start whose tile leaves the map) is named once and replaced by the
+  // next one in the order, so one bad frame does not end an hour of training; a split with no
+  // usable frame is an error.
+  PidlocFrame sample(std::size_t k, const Pose2& offset) {
+    for (std::size_t tried = 0;; ++tried) {
+      const std::size_t index = order_[(k + tried) % order_.size()];
+      if (unusable_[index]) continue;
+      try {
+        if (!t_.cache_frames) return frames_.load(index, offset);
+        // A frame's points are drawn from a seed of its own, so a cached source is the frame that
+        // loading it again would give; only the start, and the tile cut around it, change.
+        if (!cache_[index]) {
+          const double max_shift = std::max(config_.data.shift_x_m, config_.data.shift_y_m);
+          cache_[index] = std::make_shared<FrameSource>(frames_.source(index, max_shift));
+        }
+        return frames_.place(*cache_[index], offset);  // jitterColours writes new images
+      } catch (const DataError& e) {
+        unusable_[index] = 1;
+        ++summary_.skipped_frames;
+        spdlog::warn("training skips {}: {}", frames_.entry(index).name(), e.what());
+        if (summary_.skipped_frames == frames_.size()) throw;
+      }
+    }
+  }
+
+  // The shard's loss; its gradient is left in the parameters.
+  double lossAndGradient(const std::vector<PidlocFrame>& shard) {
+    const net::FrameBatch batch = net::collate(shard).to(device_);
+    optimizer_->zero_grad();
+    const net::PidlocOutput output = model_->forward(batch);
+    torch::Tensor loss = net::pidlocLoss(output, batch.ground_truth, t_.yaw_loss_weight);
+    if (model_->covariance_head) {
+      loss = loss + t_.nll_weight * net::covarianceNll(output, batch.ground_truth, model_->range);
     }
     loss.backward();
-    double step_loss = loss.item<double>();
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    bool out_of_time = t.max_minutes > 0 && elapsed > t.max_minutes * 60.0;
-    if (group) {
-      // Every rank stops at the step the first of them runs out of time (its clock may differ).
-      const std::vector<double> mean =
-          group->averageGradients(model->parameters(), {step_loss, out_of_time ? 1.0 : 0.0}, step);
-      step_loss = mean[0];
-      out_of_time = mean[1] > 0.0;
-    }
-    // Step 5: the optimizer step, with the clipping the paper uses as the I branch's anti-windup.
-    if (t.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), t.grad_clip);
-    optimizer.step();
-    ++step;
-    samples += global_batch;
-    summary.last_loss = step_loss;
-    loss_sum += summary.last_loss;
-    ++loss_count;
-    summary.samples_per_second = double(samples) / std::max(elapsed, 1e-9);
-    if (step % t.log_every == 0 || step == total) {
-      if (leader) {
-        bar->setStatus(fmt::format("loss {:.3f} {:.2f} samples/s", loss_sum / loss_count,
-                                   summary.samples_per_second));
-        log << step << ',' << epoch << ',' << loss_sum / loss_count << ','
-            << summary.samples_per_second << ',' << elapsed << std::endl;
+    return loss.item<double>();
+  }
+
+  // The loss curve every log_every steps, the progress bar, and last.pt at every epoch end,
+  // every checkpoint_every steps, at the end and when the time budget is spent.
+  void keepBooks(long long step, long long total, double step_loss, double elapsed,
+                 bool out_of_time) {
+    summary_.last_loss = step_loss;
+    loss_sum_ += step_loss;
+    ++loss_count_;
+    if (step % t_.log_every == 0 || step == total) {
+      if (leader_) {
+        bar_->setStatus(fmt::format("loss {:.3f} {:.2f} samples/s", loss_sum_ / loss_count_,
+                                    summary_.samples_per_second));
+        log_ << step << ',' << step_epoch(step) << ',' << loss_sum_ / loss_count_ << ','
+             << summary_.samples_per_second << ',' << elapsed << std::endl;
       }
-      loss_sum = 0.0;
-      loss_count = 0;
+      loss_sum_ = 0.0;
+      loss_count_ = 0;
     }
-    if (bar) bar->advance();
-    const bool epoch_end = step % steps_per_epoch == 0;
-    if (leader && (epoch_end || step % t.checkpoint_every == 0 || step == total || out_of_time)) {
-      net::saveCheckpoint(last, config, model, &optimizer, progress(step));
-    }
-    if (out_of_time) {
-      summary.stopped_by_budget = true;
-      if (leader)
-        spdlog::warn("train.max_minutes = {} reached at step {}; resume with --resume",
-                     t.max_minutes, step);
-      break;
+    if (bar_) bar_->advance();
+    const bool epoch_end = step % steps_per_epoch_ == 0;
+    if (leader_ && (epoch_end || step % t_.checkpoint_every == 0 || step == total || out_of_time)) {
+      net::saveCheckpoint(last_, config_, model_, optimizer_.get(), progress(step));
     }
   }
-  if (bar) bar->finish();
-  if (leader) net::saveCheckpoint(out / "model.pt", config, model, nullptr, progress(step));
-  summary.steps = step;
-  summary.epochs_completed = step / steps_per_epoch;
-  return summary;
+  // The epoch the step just taken (step - 1 before the increment) belongs to.
+  long long step_epoch(long long step) const { return (step - 1) / steps_per_epoch_; }
+
+  const PidlocConfig& config_;
+  const PidlocTrainConfig& t_;
+  const LaunchEnvironment& launch_;
+  const CrossViewFrames frames_;
+  torch::Device device_;
+  const bool leader_;  // the only rank that writes anything
+  const long long global_batch_;
+  const fs::path out_, last_;
+  std::unique_ptr<net::DataParallelGroup> group_;
+  net::PidlocNet model_{nullptr};
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  long long steps_per_epoch_ = 0;
+  TrainSummary summary_;
+  std::ofstream log_;
+  std::optional<ProgressBar> bar_;
+  double loss_sum_ = 0.0;
+  int loss_count_ = 0;
+  std::vector<std::size_t> order_;
+  long long order_epoch_ = -1;
+  std::vector<std::shared_ptr<FrameSource>> cache_;
+  std::vector<char> unusable_;
+};
+
+}  // namespace
+
+TrainSummary trainPidloc(const PidlocConfig& config, bool resume, const LaunchEnvironment& launch) {
+  return TrainingRun(config, launch).train(resume);
 }
 
 std::vector<FrameError> evaluatePidlocFrames(const PidlocLocalizer& localizer, const fs::path& root,

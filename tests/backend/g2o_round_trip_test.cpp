@@ -1,4 +1,4 @@
-// g2o export in standard types (issue 16): an x-y-yaw fix is an EDGE_SE3_PRIOR with zero
+// g2o export in standard types: an x-y-yaw fix is an EDGE_SE3_PRIOR with zero
 // information on z, roll and pitch; g2o's own error functions (types_slam3d's EdgeSE3 and
 // EdgeSE3Prior, written out below) weigh every edge as pidloc does; and a graph written and read
 // back is the same problem: the same chi-square and the same batch solution.

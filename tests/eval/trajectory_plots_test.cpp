@@ -75,5 +75,40 @@ TEST(TrajectoryPlots, WritesReadablePngs) {
                std::invalid_argument);
 }
 
+// Pixels of exactly `color` in the image's quadrant (left or right half, top or bottom half).
+int colouredPixels(const cv::Mat& image, const cv::Scalar& color, bool left, bool top) {
+  const cv::Rect quadrant(left ? 0 : image.cols / 2, top ? 0 : image.rows / 2, image.cols / 2,
+                          image.rows / 2);
+  cv::Mat mask;
+  cv::inRange(image(quadrant), color, color, mask);
+  return cv::countNonZero(mask);
+}
+
+// What is drawn, not only the size: a rising error curve and a falling one, otherwise the same
+// (the same label, so the legend is the same in both), differ where the curves are. The rising
+// one is low on the left and high on the right, in its series colour.
+TEST(TrajectoryPlots, AnErrorCurveIsDrawnWhereItsValuesAre) {
+  const ScratchDir dir;
+  std::vector<double> distances, rising, falling;
+  for (int k = 0; k <= 100; ++k) {
+    distances.push_back(k);
+    rising.push_back(0.03 * k);
+    falling.push_back(3.0 - 0.03 * k);
+  }
+  writeErrorOverDistancePlot(dir / "rising.png", {{"error", distances, rising}}, "rising");
+  writeErrorOverDistancePlot(dir / "falling.png", {{"error", distances, falling}}, "falling");
+  const cv::Mat up = cv::imread((dir / "rising.png").string());
+  const cv::Mat down = cv::imread((dir / "falling.png").string());
+  ASSERT_FALSE(up.empty());
+  ASSERT_FALSE(down.empty());
+  const cv::Scalar color = seriesColor(0);
+  // Top right: the rising curve ends there, the falling one does not pass.
+  EXPECT_GT(colouredPixels(up, color, false, true), colouredPixels(down, color, false, true) + 50);
+  // Top left: the other way round.
+  EXPECT_GT(colouredPixels(down, color, true, true), colouredPixels(up, color, true, true) + 50);
+  // Bottom left: the rising curve starts there.
+  EXPECT_GT(colouredPixels(up, color, true, false), colouredPixels(down, color, true, false) + 50);
+}
+
 }  // namespace
 }  // namespace pidloc::eval

@@ -112,8 +112,8 @@ class Chain {
     covariance.GetCovarianceBlockInTangentSpace(blocks_[k], blocks_[k], out.data());
     return out;
   }
-  // What poseMarginalCovariance did with a constant block in the list: J of every listed block,
-  // the constant one's columns zero, and a pseudo-inverse of the dense J^T J.
+  // A second reference for a constant block in the list: J of every listed block, the constant
+  // one's columns zero, and a pseudo-inverse of the dense J^T J.
   Matrix6d pseudoInverseCovariance(std::size_t index) {
     ceres::Problem::EvaluateOptions options;
     options.parameter_blocks = blocks_;
@@ -137,7 +137,7 @@ class Chain {
 
 // A constant block in the list (the first pose, or one in the middle) is known: zero marginal,
 // and the others are its conditionals, as Ceres' Covariance has them and as the pseudo-inverse
-// of the dense Hessian used to give them.
+// of the dense Hessian gives them.
 TEST(MarginalCovariance, AConstantBlockHasZeroCovarianceAndTheOthersAreConditionedOnIt) {
   for (const int constant : {0, 2}) {
     Chain chain(5);

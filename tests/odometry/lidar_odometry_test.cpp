@@ -48,8 +48,11 @@ TEST(LidarOdometry, RealScansGivePlausibleMotion) {
     SCOPED_TRACE("frame " + std::to_string(i));
     EXPECT_EQ(f.flags, 0u) << f.reason;
     const double distance = f.motion.translation().norm();
-    EXPECT_GE(distance, 0.0);
     EXPECT_LT(distance, 3.5);  // 126 km/h at 10 Hz
+    if (i >= 2) {
+      // The speed changes by under 1 m/s in 0.1 s (1 g): the steps' lengths differ by < 0.1 m.
+      EXPECT_LT(std::abs(distance - frames[i - 1].motion.translation().norm()), 0.1);
+    }
     EXPECT_LT(logSO3(f.motion.linear()).norm() * 180.0 / M_PI, 10.0);
     expectSymmetricPositiveDefinite(f.covariance);
     EXPECT_TRUE(f.pose.isApprox(frames[i - 1].pose * f.motion, 1e-9));

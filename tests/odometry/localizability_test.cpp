@@ -93,7 +93,7 @@ TEST(Localizability, WithoutAVelocityNothingHoldsTheAlongTrackMotion) {
   const OdometryFrame corridor = secondFrame(std::nullopt, false);
   print("corridor, no velocity", corridor);
   ASSERT_FALSE(corridor.failed()) << corridor.reason;
-  EXPECT_GT(sigma(corridor, 0), 10.0 * sigma(corridor, 1));  // the old covariance: 2 cm each
+  EXPECT_GT(sigma(corridor, 0), 10.0 * sigma(corridor, 1));  // ICP's own: 2 cm each
   EXPECT_LT(sigma(corridor, 1), 0.05);
   EXPECT_LT(sigma(corridor, 2), 0.05);
 }

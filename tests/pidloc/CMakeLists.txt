@@ -1,4 +1,4 @@
-# PIDLoc network (issue 6). The network tests include frontend/pidloc/internal headers and so
+# PIDLoc network. The network tests include frontend/pidloc/internal headers and so
 # need LibTorch themselves; the data and metrics tests use only the public headers.
 find_package(Torch REQUIRED)
 pidloc_add_test(test_pidloc

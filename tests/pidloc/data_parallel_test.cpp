@@ -1,4 +1,4 @@
-// Data-parallel `pidloc train` (issue 15), run as a launcher runs it: real processes, a real
+// Data-parallel `pidloc train`, run as a launcher runs it: real processes, a real
 // TCPStore and Gloo on the loopback. Two ranks of batch 2 follow the weights of one process of
 // batch 4; ranks that disagree do not start; a rank that dies or hangs ends the run with an error
 // that names it, and the checkpoint it leaves resumes on one process.
@@ -28,8 +28,7 @@ using Clock = std::chrono::steady_clock;
 // A port per test process, so that suites running side by side do not meet in one store. The
 // ports stay below Linux's ephemeral range (32768-60999): a port in it can already be bound by
 // any outgoing connection on the machine, Gloo's own among them, and the store then fails to
-// start. (One failure of TwoRanksOfBatchTwo... under ctest -j2 beside other jobs, 2026-12-17,
-// whose log was lost, may have been this; it passed on every rerun.)
+// start.
 int testPort(int k) {
   return 20000 + int(getpid() % 4000) * 3 + k;
 }
@@ -247,7 +246,7 @@ TEST(DataParallelTraining, ALostRankEndsTheRunNamedAndTheCheckpointResumes) {
                 said.substr(std::min(said.size(), said.rfind("[error]"))).c_str());
     EXPECT_NE(status, 0) << said;
     // Within the timeout plus the survivor's own step, which takes seconds on a loaded 2-core
-    // machine (9.3 s was seen beside two trainings); a rank that waited for ever, or for the
+    // machine (over 9 s beside two trainings); a rank that waited for ever, or for the
     // default rank_timeout_s of 300 s, would still fail this.
     EXPECT_LT(took, timeout_s + 20.0) << said;
     EXPECT_NE(said.find("lost rank 1"), std::string::npos) << said;

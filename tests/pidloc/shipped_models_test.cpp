@@ -1,4 +1,4 @@
-// The checkpoints in models/: each loads with the code of this commit, was made with the
+// The checkpoints in models/: each loads with the current code, was made with the
 // configuration file its README names (same fingerprint), localizes a KITTI-size frame to a
 // finite pose, and refines the starts of a simulated drive that no model trained on. A change to
 // a configuration's network keys, or to the network's parameters, that would strand a shipped
@@ -91,8 +91,8 @@ TEST(ShippedModelsOnAnUnseenDrive, PidAndTrackerRefineTheStartsOfAnUnseenDrive) 
 
 // The ablation the P-only model is shipped for: on the same frames the full PID model is the
 // better one, in where it ends (median), in yaw and in how little it echoes its start (slope).
-// Not in the fraction improved: on 32 frames that moves by single frames (2026-12-18: PID 20,
-// P-only 21 of 32, while PID's median was 4.1 m against 7.1 and its yaw 0.5 deg against 1.1).
+// Not in the fraction improved: on 32 frames that moves by single frames (the two models
+// improve about as many, while PID's median and yaw error are well below P-only's).
 TEST(ShippedModelsOnAnUnseenDrive, PidBeatsPOnlyOnTheSameFrames) {
   const Refinement pid = refinementOnTheFixtureDrive("pidloc_cpu_pid.pt");
   const Refinement p = refinementOnTheFixtureDrive("pidloc_cpu_p.pt");

@@ -97,7 +97,12 @@ TEST(PidlocTrainer, ResumeContinuesExactlyLikeAnUninterruptedRun) {
 
   const LocalizationMetrics m = evaluatePidloc(la, layout.root, "test2");
   EXPECT_EQ(m.samples, 1u);
-  EXPECT_GT(m.latency_median_ms, 0.0);
+  // The metrics are the model's own error on that frame, as localizing it by hand gives.
+  const PidlocFrame test_frame = CrossViewFrames(layout.root, "test2", la.config().data).load(0);
+  const Pose2 estimate = la.localize(test_frame).pose;
+  const Pose2& truth = test_frame.ground_truth;
+  EXPECT_NEAR(m.position_median, (estimate.translation() - truth.translation()).norm(), 1e-6);
+  EXPECT_NEAR(m.yaw_median, std::abs(wrapAngle(estimate.yaw - truth.yaw)) * 180.0 / M_PI, 1e-6);
   EXPECT_THROW(evaluatePidloc(la, layout.root, "test1"), DataError);  // no such split
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "pidloc/geometry/lie.h"
@@ -451,6 +452,58 @@ TEST(MapPlot, DrawsTracksOverTheSatelliteImage) {
   EXPECT_GT(cv::countNonZero(red), 50);
   EXPECT_THROW(writeTrajectoriesOverMap(dir / "none.png", map, {}, {}, "empty"),
                std::invalid_argument);
+}
+
+// Each marker class is drawn in its own colour where its points are: moving one class's marker
+// from the left of the track to the right (same legend in both pictures) moves its pixels, and
+// the other class stays where it was.
+TEST(MapPlot, DrawsEachMarkerClassInItsColourAtItsPoints) {
+  ScratchDir dir;
+  const SatelliteMap map = SatelliteMap::open(pipelineData().map);
+  const Eigen::Vector2d c = 0.5 * (map.topLeft() + map.bottomRight());
+  const MapTrack track{
+      "line", {c - Eigen::Vector2d(30, 0), c + Eigen::Vector2d(30, 0)}, cv::Scalar(0, 0, 255), 2};
+  const cv::Scalar accepted(255, 255, 0), rejected(255, 0, 255);
+  const Eigen::Vector2d left = c - Eigen::Vector2d(20, 0), right = c + Eigen::Vector2d(20, 0);
+  auto draw = [&](const std::string& name, const Eigen::Vector2d& moving) {
+    writeTrajectoriesOverMap(dir / name, map, {track},
+                             {{"accepted", {moving}, accepted}, {"rejected", {c}, rejected}},
+                             "markers", 600);
+    const cv::Mat image = cv::imread((dir / name).string(), cv::IMREAD_COLOR);
+    EXPECT_FALSE(image.empty());
+    return image;
+  };
+  const cv::Mat at_left = draw("left.png", left), at_right = draw("right.png", right);
+  ASSERT_EQ(at_left.size(), at_right.size());
+  // Where the two pictures differ, the one with the marker there is nearer its colour.
+  cv::Mat difference, changed;
+  cv::absdiff(at_left, at_right, difference);
+  cv::cvtColor(difference, difference, cv::COLOR_BGR2GRAY);
+  cv::threshold(difference, changed, 30, 255, cv::THRESH_BINARY);
+  auto nearness = [&](const cv::Mat& image, bool left_half) {  // mean distance to the colour
+    double sum = 0.0;
+    int count = 0;
+    for (int r = 0; r < image.rows; ++r) {
+      for (int col = left_half ? 0 : image.cols / 2;
+           col < (left_half ? image.cols / 2 : image.cols); ++col) {
+        if (!changed.at<std::uint8_t>(r, col)) continue;
+        const cv::Vec3b p = image.at<cv::Vec3b>(r, col);
+        sum += cv::norm(cv::Vec3d(p[0], p[1], p[2]) -
+                        cv::Vec3d(accepted[0], accepted[1], accepted[2]));
+        ++count;
+      }
+    }
+    EXPECT_GT(count, 5) << (left_half ? "left" : "right") << " half: nothing changed";
+    return count > 0 ? sum / count : 0.0;
+  };
+  EXPECT_LT(nearness(at_left, true), nearness(at_right, true) - 50.0);
+  EXPECT_LT(nearness(at_right, false), nearness(at_left, false) - 50.0);
+  // The other class did not move: nothing changed around the centre, where it is drawn.
+  const cv::Rect centre(at_left.cols / 2 - 8, at_left.rows / 2 - 8, 16, 16);
+  EXPECT_EQ(cv::countNonZero(changed(centre)), 0);
+  cv::Mat magenta;
+  cv::inRange(at_left(centre), cv::Scalar(150, 0, 150), cv::Scalar(255, 110, 255), magenta);
+  EXPECT_GT(cv::countNonZero(magenta), 3);
 }
 
 }  // namespace

@@ -57,8 +57,8 @@ TEST(LockMonitor, LostAfterEnoughFixesInARowFailTheGate) {
   EXPECT_TRUE(lock.lost());
 }
 
-// The third held-out set's kidnapped t07 after its recovery: three fixes 0.1-0.3 m from the
-// truth, each about 5.6 m from a window that was sure of itself, all on the same side.
+// A window sure of itself after a recovery, but wrong: three fixes 0.1-0.3 m from the truth,
+// each about 5.6 m from the window's prediction, all on the same side.
 TEST(LockMonitor, FixesThatFailTheGateButAgreeReanchorTheWindow) {
   RelocalizationConfig config;
   ASSERT_EQ(config.lost_after_rejections, 3);
@@ -86,7 +86,7 @@ TEST(LockMonitor, FixesThatFailTheGateButAgreeReanchorTheWindow) {
   EXPECT_FALSE(lock.lost());
   EXPECT_FALSE(lock.reanchors(third, true, 0.99));
 
-  // A third fix on the other side of the window: the fixes disagree, and lock is lost as before.
+  // A third fix on the other side of the window: the fixes disagree, and lock is lost.
   EXPECT_FALSE(lock.afterFix(false, first));
   EXPECT_FALSE(lock.afterFix(false, second));
   const FixOffset other_side = fix(3.0, -4.0, 0.0);
@@ -108,7 +108,7 @@ TEST(LockMonitor, FixesThatFailTheGateButAgreeReanchorTheWindow) {
   sharper.afterFix(false, a);
   EXPECT_FALSE(sharper.reanchors(b, true, 0.99));
 
-  config.reanchor = false;  // switched off: lock is lost after the streak, as before
+  config.reanchor = false;  // switched off: lock is lost after the streak
   LockMonitor off(config);
   off.afterFix(false, first);
   off.afterFix(false, second);

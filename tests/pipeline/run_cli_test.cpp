@@ -8,10 +8,14 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "pidloc/backend/g2o_reader.h"
 #include "pidloc/io/text.h"
 #include "pidloc/io/trajectory.h"
+#include "pidloc/pipeline/run_report.h"
 #include "tests/pipeline/pipeline_test_support.h"
 #include "tests/support/run_program.h"
 #include "tests/support/scratch_dir.h"
@@ -24,6 +28,34 @@ using testing::ScratchDir;
 
 using Result = testing::ProgramResult;
 using testing::runPidloc;
+
+// The named columns of a CSV with a header line, one row per line after it.
+std::vector<std::vector<std::string>> csvColumns(const fs::path& path,
+                                                 const std::vector<std::string>& names) {
+  std::istringstream in(readTextFile(path));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream h(line);
+  for (std::string cell; std::getline(h, cell, ',');) header.push_back(cell);
+  std::vector<std::size_t> at;
+  for (const std::string& n : names) {
+    const auto it = std::find(header.begin(), header.end(), n);
+    EXPECT_NE(it, header.end()) << path << " has no column " << n;
+    at.push_back(it == header.end() ? 0 : std::size_t(it - header.begin()));
+  }
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream c(line);
+    for (std::string cell; std::getline(c, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    std::vector<std::string> row;
+    for (std::size_t i : at) row.push_back(i < cells.size() ? cells[i] : "");
+    rows.push_back(row);
+  }
+  return rows;
+}
 
 TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   ScratchDir dir;
@@ -65,14 +97,30 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
         << run;
     EXPECT_NEAR(m[run]["ape_trans_m"]["rmse"].get<double>(), std::sqrt(full / 40), 1e-3) << run;
   }
-  EXPECT_GE(m["fix_error_correlation"]["integrated_time"].get<double>(), 1.0);
+  // The fixes' error correlation is that of the measured fixes' errors in fixes.csv.
+  const std::vector<std::vector<std::string>> fixes =
+      csvColumns(out / "fixes.csv", {"measured_x", "measured_y", "true_x", "true_y"});
+  std::vector<Eigen::Vector2d> fix_errors;
+  for (const std::vector<std::string>& f : fixes) {
+    if (f[0].empty()) continue;  // a fix that was not measured
+    fix_errors.emplace_back(std::stod(f[0]) - std::stod(f[2]), std::stod(f[1]) - std::stod(f[3]));
+  }
+  EXPECT_EQ(m["fix_error_correlation"]["fixes"].get<std::size_t>(), fix_errors.size());
+  EXPECT_NEAR(m["fix_error_correlation"]["integrated_time"].get<double>(),
+              errorCorrelation(fix_errors, 20).integrated_time, 0.05);
   // The default start (sigma 2 m / 2 deg) is inside the tracker's capture range: lock is never
   // lost, and there is no search.
   EXPECT_TRUE(m["relocalization"]["enabled"].get<bool>());
   EXPECT_EQ(m["relocalization"]["losses"].size(), 0u) << m["relocalization"].dump();
   EXPECT_EQ(m["relocalization"]["searches"], 0);
   EXPECT_EQ(m["online_consistency"]["frames"], 40);
-  EXPECT_GT(m["online_consistency"]["nees_mean"].get<double>(), 0.0);
+  // The mean NEES is that of online.csv's frames.
+  double nees_sum = 0.0;
+  const std::vector<std::vector<std::string>> online = csvColumns(out / "online.csv", {"nees"});
+  for (const std::vector<std::string>& f : online) nees_sum += std::stod(f[0]);
+  ASSERT_EQ(online.size(), 40u);
+  EXPECT_NEAR(m["online_consistency"]["nees_mean"].get<double>(), nees_sum / 40.0,
+              1e-3 * nees_sum / 40.0 + 1e-4);
   // The drive's graph in g2o's standard types: one chain of keyframes, every accepted fix.
   const PoseGraph graph = readG2o((out / "graph.g2o").string());
   EXPECT_EQ(graph.relatives.size() + 1, graph.poses.size());
@@ -84,7 +132,9 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   EXPECT_TRUE(m["gaps"].is_array());
   EXPECT_EQ(m["gaps"].size(), 0u);
   EXPECT_GE(m["fixes"]["attempted"].get<int>(), 1);
-  EXPECT_GT(m["timings"]["frames_per_second"].get<double>(), 0.0);
+  EXPECT_NEAR(m["timings"]["frames_per_second"].get<double>(),
+              40.0 / m["timings"]["wall_s"].get<double>(),
+              1e-6 * m["timings"]["frames_per_second"].get<double>());
   // The 40 frames hold one 4 s accelerometer window: one line in gravity.csv.
   const std::string gravity_csv = readTextFile(out / "gravity.csv");
   EXPECT_EQ(gravity_csv.substr(0, 6), "frame,");
@@ -95,7 +145,11 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   // The fixture has a DEM beside its map: the run found it and used it every 10 m.
   EXPECT_EQ(m["dem"], fs::absolute(pipelineData().dem).lexically_normal().string());
   EXPECT_GE(m["height"]["accepted"].get<int>(), 2) << m["height"].dump();
-  EXPECT_GT(m["timings"]["odometry_ms"]["median"].get<double>(), 0.0);
+  // Every frame ran the odometry, every fix attempt PIDLoc.
+  EXPECT_EQ(m["timings"]["odometry_ms"]["count"], 40);
+  EXPECT_EQ(m["timings"]["pidloc_ms"]["count"], m["fixes"]["attempted"]);
+  EXPECT_LE(m["timings"]["odometry_ms"]["median"].get<double>(),
+            m["timings"]["odometry_ms"]["max"].get<double>());
   // The odometry starts from the configured initial fix error (configs/run.yaml defaults).
   const Trajectory odometry = readTrajectory(out / "odometry.txt");
   const Trajectory truth = readTrajectory(out / "ground_truth.txt");

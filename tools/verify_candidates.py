@@ -11,18 +11,18 @@ candidates kept (the first n of each frame): mean and median error, the fraction
 more off, and within 1 m; the votes alone (the first candidate, the search without verification)
 and the oracle of the candidates (which needs the truth) for scale.
 
-Usage: bench/verify_candidates.py CSV [CSV ...]
+Usage: tools/verify_candidates.py CSV [CSV ...]
   pidloc eval --model models/pidloc_cpu_pid.pt --refine-with models/pidloc_cpu_track_yaw.pt \
     --search-radius 15 --search-radius 25 --ring-starts 12 --agree-m 0.35 --candidates 4 \
     --data DIR --split calib --threads 1 --json c.json --plot c
-  bench/verify_candidates.py c/candidates.csv
+  tools/verify_candidates.py c/candidates.csv
 """
 import csv
 import math
 import statistics
 import sys
 
-from start_search_layouts import summary  # bench/, the script's own folder, is on sys.path
+from start_search_layouts import summary  # tools/, the script's own folder, is on sys.path
 
 
 def read_frames(paths):

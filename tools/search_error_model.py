@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Fits the relocalization searches' look-alike model (pipeline/relocalization.h) on calibration data.
 
-    bench/search_error_model.py RUN_DIR [RUN_DIR ...]
+    tools/search_error_model.py RUN_DIR [RUN_DIR ...]
 
 Each RUN_DIR is a finished `pidloc run` folder (searches.csv) of a calibration drive that was
 lost for a while (a kidnapped start, a map gap): one that the reported results never use.

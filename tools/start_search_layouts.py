@@ -10,11 +10,11 @@ estimate that the most others end within the agreement distance of, ties to the 
 then the earlier. Prints one line per layout, best mean first, with the split's start alone and the
 oracle (the best estimate of the pool, which needs the truth) for scale.
 
-Usage: bench/start_search_layouts.py K CSV [CSV ...]
+Usage: tools/start_search_layouts.py K CSV [CSV ...]
   pidloc eval --model models/pidloc_cpu_pid.pt --search-radius 10 --search-radius 15 \
     --ring-starts 12 --data DIR --split calib --threads 1 --json a.json --plot a
   pidloc eval ... --search-radius 20 --search-radius 25 --ring-starts 12 ... --plot b
-  bench/start_search_layouts.py 12 a/start_search.csv b/start_search.csv
+  tools/start_search_layouts.py 12 a/start_search.csv b/start_search.csv
 """
 import csv
 import itertools

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Fits the fixes' error model (pipeline/fix_error_model.h) on calibration data.
 
-    bench/fix_error_model.py [--single-frame FRAME_ERRORS_CSV] RUN_DIR [RUN_DIR ...]
+    tools/fix_error_model.py [--single-frame FRAME_ERRORS_CSV] RUN_DIR [RUN_DIR ...]
 
 Each RUN_DIR is a finished `pidloc run` folder (fixes.csv, ground_truth.txt) of a calibration
 drive: one that the reported results never use. For every fix PIDLoc measured from a prediction
