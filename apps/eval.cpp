@@ -11,6 +11,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "apps/count_validator.h"
 #include "apps/subcommands.h"
 #include "pidloc/eval/plot_canvas.h"
 #include "pidloc/frontend/pidloc/localizer.h"
@@ -204,8 +205,9 @@ CLI::App* registerEval(CLI::App& program) {
   command->add_option("--json", options->json, "metrics JSON to write")->required();
   command->add_option("--plot", options->plot,
                       "folder for recall_position.png, recall_yaw.png and frame_errors.csv");
-  command->add_option("--max-frames", options->max_frames,
-                      "evaluate only the first N frames (0: all)");
+  command
+      ->add_option("--max-frames", options->max_frames, "evaluate only the first N frames (0: all)")
+      ->check(wholeNumber());
   CLI::Option* calibrate =
       command->add_option("--calibrate", options->calibrate,
                           "fit the covariance scale on this split (mean NEES = 3) and write the "
@@ -246,7 +248,7 @@ CLI::App* registerEval(CLI::App& program) {
           // The scale would be fitted to the search's choices, not to the model.
           ->excludes(calibrate);
   command->add_option("--ring-starts", options->search.ring_starts, "starts on each circle")
-      ->check(CLI::PositiveNumber)
+      ->check(wholeNumber(1))
       ->needs(search_radius)
       ->capture_default_str();
   command
@@ -261,7 +263,7 @@ CLI::App* registerEval(CLI::App& program) {
                        "verification: the --refine-with model runs from this many of the "
                        "search's most agreed places; the one scoring highest on votes - 2 log det "
                        "of its position covariance goes on")
-          ->check(CLI::PositiveNumber)
+          ->check(wholeNumber(1))
           ->needs(search_radius)
           ->needs(refine_with)
           ->capture_default_str();
@@ -271,8 +273,10 @@ CLI::App* registerEval(CLI::App& program) {
       ->check(CLI::NonNegativeNumber)
       ->needs(candidates)
       ->capture_default_str();
-  command->add_option("--threads", options->threads,
-                      "CPU threads (default: the model's train.threads)");
+  command
+      ->add_option("--threads", options->threads,
+                   "CPU threads (default: the model's train.threads)")
+      ->check(wholeNumber(1, 1024));
   command->callback([options] { runEval(*options); });
   return command;
 }

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/count_validator.h"
 #include "apps/subcommands.h"
 #include "pidloc/frontend/odometry/lidar_odometry.h"
 #include "pidloc/frontend/odometry/odometry_config.h"
@@ -115,7 +116,7 @@ CLI::App* registerOdometry(CLI::App& program) {
   command->add_option("--config", options->config, "YAML configuration (configs/odometry.yaml)")
       ->check(CLI::ExistingFile);
   command->add_option("--threads", options->threads, "ICP threads: 0 all cores, 1 serial")
-      ->check(CLI::NonNegativeNumber);
+      ->check(wholeNumber(0, 1024));
   command->add_flag("--quiet", options->quiet, "no progress bar");
   command->callback([options] { runOdometry(*options); });
   return command;

@@ -34,6 +34,7 @@
 #include <memory>
 #include <optional>
 
+#include "apps/count_validator.h"
 #include "apps/subcommands.h"
 #include "pidloc/io/atomic_file.h"
 #include "pidloc/io/config_reader.h"
@@ -191,7 +192,7 @@ void runRun(const RunOptions& options) {
   const fs::path out = fs::absolute(options.out).lexically_normal();
   std::string summary;  // printed once the folder is in place
   writeFolderAtomically(
-      out, [&](const fs::path& staging) { summary = writeRunFolder(run, *in.map, staging); });
+      out, [&](const fs::path& staging) { summary = writeRunFolder(run, *in.map, staging, out); });
   std::fputs(summary.c_str(), stdout);
 }
 }  // namespace
@@ -215,7 +216,8 @@ CLI::App* registerRun(CLI::App& program) {
       ->check(CLI::ExistingFile);
   command->add_option("--model", options->model,
                       "PIDLoc checkpoint with a covariance head (default: the shipped tracker)");
-  command->add_option("--max-frames", options->max_frames, "process only the first N frames");
+  command->add_option("--max-frames", options->max_frames, "process only the first N frames")
+      ->check(wholeNumber());
   command->add_flag("--quiet", options->quiet, "no progress bar");
   command->callback([options] { runRun(*options); });
   return command;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "apps/count_validator.h"
 #include "apps/subcommands.h"
 #include "pidloc/io/config_reader.h"
 #include "pidloc/io/data_error.h"
@@ -153,8 +154,8 @@ CLI::App* registerSimulate(CLI::App& program) {
       "simulate",
       "Write a synthetic drive (KITTI raw layout, satellite GeoTIFF and tiles, splits)");
   app->add_option("--out", options->out, "Output folder (new or empty)")->required();
-  app->add_option("--frames", options->frames, "Frames per drive")->check(CLI::Range(1, 100000));
-  app->add_option("--seed", options->seed, "World and noise seed");
+  app->add_option("--frames", options->frames, "Frames per drive")->check(wholeNumber(1, 100000));
+  app->add_option("--seed", options->seed, "World and noise seed")->check(wholeNumber());
   app->add_option("--trajectory", options->trajectory,
                   "KITTI poses file to drive along (default: KITTI 00 from shared/data)")
       ->check(CLI::ExistingFile);
@@ -163,7 +164,7 @@ CLI::App* registerSimulate(CLI::App& program) {
       ->check(CLI::ExistingFile);
   app->add_flag("--procedural", options->procedural,
                 "Drive a procedural route instead of a KITTI trajectory");
-  app->add_option("--start", options->start, "First trajectory frame to use");
+  app->add_option("--start", options->start, "First trajectory frame to use")->check(wholeNumber());
   app->add_option("--heading", options->heading_deg,
                   "Heading of drive 1's first frame, degrees counter-clockwise from East (the "
                   "other drives draw theirs); overrides initial_heading_deg")

@@ -1,7 +1,11 @@
 // pidloc traj-eval: trajectory metrics of one or more estimates against ground truth.
 //
 //   pidloc traj-eval --gt GT --est EST [--align none|se3|sim3] [--delta N] [--format kitti|tum]
-//                    --json OUT.json [--plot DIR]
+//                    --json OUT.json [--plot DIR] [--markdown T.md] [--csv T.csv] [--strict]
+//
+// Every output is written, or none (io/atomic_file.h's writeFilesAtomically). With timestamps, an
+// estimate scored only in part (poses without a partner, or pairs that cover under 99 % of the
+// ground truth's time span) is warned about with the counts; --strict makes it an error.
 //
 // Batch forms, for the tables papers print:
 //   --est repeated (with optional --name per --est): several estimates of one ground truth;
@@ -48,6 +52,7 @@ struct TrajEvalOptions {
   std::string markdown;
   std::string csv;
   std::string plot_folder;
+  bool strict = false;
 };
 
 // --name given for each --est, else the file stems; the paths themselves when stems collide
@@ -101,9 +106,11 @@ class TrajectoryCache {
   std::map<std::string, Trajectory> loaded_;
 };
 
-void writePlots(const fs::path& folder, const std::vector<eval::BatchEntry>& entries,
-                const std::vector<eval::NamedEvaluation>& results, TrajectoryCache& cache) {
-  // One picture pair per ground truth, holding every estimate of it.
+// The plots as pending files: one picture pair per ground truth, holding every estimate of it.
+std::vector<PendingFile> plots(const fs::path& folder, const std::vector<eval::BatchEntry>& entries,
+                               const std::vector<eval::NamedEvaluation>& results,
+                               TrajectoryCache& cache) {
+  std::vector<PendingFile> files;
   std::vector<std::string> ground_truths;
   for (const eval::BatchEntry& e : entries) {
     const std::string gt = e.ground_truth.string();
@@ -126,11 +133,15 @@ void writePlots(const fs::path& folder, const std::vector<eval::BatchEntry>& ent
     const std::string prefix = ground_truths.size() == 1 ? "" : first_name + "_";
     const std::string alignment(eval::alignmentName(results.front().evaluation.alignment));
     const std::string title = fs::path(gt).filename().string() + " (align " + alignment + ")";
-    eval::writeBirdsEyePlot(folder / (prefix + "trajectory.png"),
-                            eval::positionsOf(cache.get(gt).poses), estimates, title);
-    eval::writeErrorOverDistancePlot(folder / (prefix + "ape_over_distance.png"), curves,
-                                     "APE over distance, " + title);
+    const std::vector<Eigen::Vector3d> truth = eval::positionsOf(cache.get(gt).poses);
+    files.push_back({folder / (prefix + "trajectory.png"), [=](const fs::path& at) {
+                       eval::writeBirdsEyePlot(at, truth, estimates, title);
+                     }});
+    files.push_back({folder / (prefix + "ape_over_distance.png"), [=](const fs::path& at) {
+                       eval::writeErrorOverDistancePlot(at, curves, "APE over distance, " + title);
+                     }});
   }
+  return files;
 }
 
 void runTrajEval(const TrajEvalOptions& options) {
@@ -160,6 +171,14 @@ void runTrajEval(const TrajEvalOptions& options) {
     for (const std::string& warning : results.back().evaluation.warnings) {
       spdlog::warn("{}: {}", entry.name, warning);
     }
+    if (options.strict) {
+      const std::vector<std::string> incomplete =
+          eval::incompleteWarnings(results.back().evaluation);
+      if (!incomplete.empty()) {
+        throw std::runtime_error(entry.ground_truth.string() + " vs " + entry.estimate.string() +
+                                 ": " + incomplete.front() + " (--strict)");
+      }
+    }
   }
 
   nlohmann::json json;
@@ -178,11 +197,17 @@ void runTrajEval(const TrajEvalOptions& options) {
     }
     std::cout << "\n" << eval::markdownTable(results);
   }
-  writeFileAtomically(options.json, json.dump(2) + "\n");
+  // Every output or none: a JSON whose table failed to write would pass for a whole run.
+  std::vector<PendingFile> outputs{PendingFile::text(options.json, json.dump(2) + "\n")};
   if (!options.markdown.empty())
-    writeFileAtomically(options.markdown, eval::markdownTable(results));
-  if (!options.csv.empty()) writeFileAtomically(options.csv, eval::csvTable(results));
-  if (!options.plot_folder.empty()) writePlots(options.plot_folder, entries, results, cache);
+    outputs.push_back(PendingFile::text(options.markdown, eval::markdownTable(results)));
+  if (!options.csv.empty())
+    outputs.push_back(PendingFile::text(options.csv, eval::csvTable(results)));
+  if (!options.plot_folder.empty()) {
+    for (PendingFile& plot : plots(options.plot_folder, entries, results, cache))
+      outputs.push_back(std::move(plot));
+  }
+  writeFilesAtomically(outputs);
 }
 }  // namespace
 
@@ -234,6 +259,9 @@ CLI::App* registerTrajEval(CLI::App& program) {
   command->add_option("--plot", options->plot_folder,
                       "folder for PNG plots (bird's-eye trajectory, APE over distance)");
 
+  command->add_flag("--strict", options->strict,
+                    "fail when an estimate is scored only in part (estimate poses without a "
+                    "ground-truth partner, or pairs covering < 99 % of the ground truth's span)");
   command->callback([options] { runTrajEval(*options); });
   return command;
 }

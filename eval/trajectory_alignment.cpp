@@ -1,6 +1,9 @@
 #include "pidloc/eval/trajectory_alignment.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/SVD>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -63,14 +66,16 @@ Similarity3 umeyamaAlignment(const std::vector<Eigen::Vector3d>& source,
 
   // Cross-covariance of the centred point sets and the variance of the source (Umeyama eq. 38).
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  double source_variance = 0.0;
+  double source_variance = 0.0, target_variance = 0.0;
   for (std::size_t i = 0; i < source.size(); ++i) {
     const Eigen::Vector3d s = source[i] - mean_source;
     covariance += (target[i] - mean_target) * s.transpose();
     source_variance += s.squaredNorm();
+    target_variance += (target[i] - mean_target).squaredNorm();
   }
   covariance /= n;
   source_variance /= n;
+  target_variance /= n;
 
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
                                               Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -84,6 +89,13 @@ Similarity3 umeyamaAlignment(const std::vector<Eigen::Vector3d>& source,
     if (source_variance <= 1e-18) {
       throw std::invalid_argument(
           "sim3 alignment needs estimated positions that do not all coincide");
+    }
+    // A target that never moves (spread under a micrometre) would be fitted by shrinking the
+    // estimate to a point: scale 0 and an error of 0, whatever the estimate.
+    if (target_variance <= 1e-12) {
+      throw std::invalid_argument(fmt::format(
+          "sim3 alignment needs a ground truth that moves: its positions spread {:.3g} m (RMS)",
+          std::sqrt(target_variance)));
     }
     result.scale = svd.singularValues().dot(s_diagonal) / source_variance;
   }

@@ -26,6 +26,10 @@ struct TrajectoryEvaluationOptions {
 struct TrajectoryEvaluation {
   std::size_t poses = 0;  // pairs of poses evaluated (after association)
   bool associated_by_timestamp = false;
+  // With timestamps: the estimate's poses that found no ground-truth pose within the tolerance
+  // (they are not scored), and the share of the ground truth's time span the pairs cover.
+  std::size_t unmatched_estimate_poses = 0;
+  double ground_truth_coverage = 1.0;
   Alignment alignment = Alignment::kNone;
   std::size_t rpe_delta = 1;
   AssociatedPoses pairs;              // ground truth and raw estimate, paired
@@ -36,8 +40,14 @@ struct TrajectoryEvaluation {
 };
 
 // Throws std::invalid_argument for an empty trajectory, trajectories of different lengths that
-// must be paired by index, or stamps that never match. Too short for RPE or KITTI: a warning.
+// must be paired by index, or stamps that never match. Too short for RPE or KITTI, estimate
+// poses left unpaired, or pairs covering less than 99 % of the ground truth's time span: a
+// warning that says how many (incompleteWarnings() lists the last two).
 TrajectoryEvaluation evaluateTrajectory(const Trajectory& ground_truth, const Trajectory& estimate,
                                         const TrajectoryEvaluationOptions& options = {});
+
+// The reasons an evaluation scored only part of its trajectories (`traj-eval --strict` fails on
+// them); empty when every estimate pose was paired and the pairs span the ground truth.
+std::vector<std::string> incompleteWarnings(const TrajectoryEvaluation& evaluation);
 
 }  // namespace pidloc::eval

@@ -47,6 +47,8 @@ json evaluationToJson(const TrajectoryEvaluation& e) {
   out["alignment"] = std::string(alignmentName(e.alignment));
   out["alignment_scale"] = e.ape.alignment.scale;
   out["associated_by_timestamp"] = e.associated_by_timestamp;
+  out["unmatched_estimate_poses"] = e.unmatched_estimate_poses;
+  out["ground_truth_coverage"] = e.ground_truth_coverage;
   const ErrorStatistics& ape = e.ape.translation_m;
   out["ape_trans_m"] = {
       {"rmse", ape.rmse}, {"mean", ape.mean}, {"median", ape.median}, {"max", ape.max}};

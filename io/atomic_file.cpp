@@ -56,14 +56,84 @@ void writeFileAtomically(const fs::path& path, std::string_view contents) {
                       [&](std::ostream& out) { out.write(contents.data(), contents.size()); });
 }
 
+PendingFile PendingFile::text(fs::path path, std::string contents) {
+  return {std::move(path), [contents = std::move(contents)](const fs::path& at) {
+            std::ofstream out(at, std::ios::binary | std::ios::trunc);
+            if (!out) throw DataError(at.string(), "", "a writable file", "cannot open");
+            out.write(contents.data(), std::streamsize(contents.size()));
+            out.flush();
+            if (!out) throw DataError(at.string(), "", "a complete write", "a write error");
+          }};
+}
+
+void writeFilesAtomically(const std::vector<PendingFile>& files) {
+  std::vector<fs::path> temporaries;
+  auto removeTemporaries = [&] {
+    std::error_code ignored;
+    for (const fs::path& t : temporaries) fs::remove(t, ignored);
+  };
+  try {
+    for (const PendingFile& file : files) {
+      createParent(file.path);
+      temporaries.push_back(temporaryPathFor(file.path));
+      try {
+        file.write(temporaries.back());
+      } catch (const DataError&) {
+        throw;
+      } catch (const std::exception& e) {
+        throw DataError(file.path.string(), "", "a written file", e.what());
+      }
+      std::error_code ec;
+      if (!fs::exists(temporaries.back(), ec))
+        throw DataError(file.path.string(), "", "a written file", "none");
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      std::error_code ec;
+      fs::rename(temporaries[i], files[i].path, ec);
+      if (ec) {
+        throw DataError(files[i].path.string(), "", "a file that can be renamed into place",
+                        ec.message());
+      }
+    }
+  } catch (...) {
+    removeTemporaries();
+    throw;
+  }
+}
+
 void requireNewOrEmptyFolder(const fs::path& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) return;
-  if (!fs::is_directory(path, ec))
-    throw DataError(path.string(), "", "a new or empty output folder", "a file");
-  if (!fs::is_empty(path, ec)) {
-    throw DataError(path.string(), "", "a new or empty output folder (nothing is overwritten)",
-                    "a folder with other content");
+  if (fs::exists(path, ec)) {
+    if (!fs::is_directory(path, ec))
+      throw DataError(path.string(), "", "a new or empty output folder", "a file");
+    if (!fs::is_empty(path, ec)) {
+      throw DataError(path.string(), "", "a new or empty output folder (nothing is overwritten)",
+                      "a folder with other content");
+    }
+  }
+  // The output is staged beside `path` and renamed into place at the end: both are tried now,
+  // so that a folder that cannot take it is found before the work, not after.
+  const fs::path absolute = fs::absolute(path, ec).lexically_normal();
+  const fs::path parent = absolute.parent_path();
+  fs::create_directories(parent, ec);
+  if (ec)
+    throw DataError(parent.string(), "", "a folder the output can be written in", ec.message());
+  const fs::path probe = absolute.string() + ".probe" + std::to_string(::getpid());
+  fs::create_directory(probe, ec);
+  if (ec)
+    throw DataError(parent.string(), "", "a folder the output can be written in", ec.message());
+  if (fs::exists(absolute)) {
+    std::error_code moved;
+    fs::remove(probe, ec);
+    fs::rename(absolute, probe, moved);
+    if (moved) {
+      throw DataError(path.string(), "", "an empty output folder that can be replaced",
+                      moved.message());
+    }
+    fs::rename(probe, absolute, ec);
+    if (ec) throw DataError(path.string(), "", "an output folder put back in place", ec.message());
+  } else {
+    fs::remove(probe, ec);
   }
 }
 

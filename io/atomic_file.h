@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <functional>
 #include <ostream>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace pidloc {
 
@@ -20,6 +22,18 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
 // same extension; the file it leaves there is renamed to `path`.
 void writeThroughTemporary(const std::filesystem::path& path,
                            const std::function<void(const std::filesystem::path&)>& write);
+
+// Outputs that belong together (a metrics JSON and its tables and plots): each is written to a
+// temporary file beside its destination (with its extension), and only once every one is written
+// are they renamed into place. When one fails, none is renamed, every temporary is removed, and
+// the DataError names the file that failed.
+struct PendingFile {
+  std::filesystem::path path;
+  std::function<void(const std::filesystem::path&)> write;  // writes the file at the path given
+
+  static PendingFile text(std::filesystem::path path, std::string contents);
+};
+void writeFilesAtomically(const std::vector<PendingFile>& files);
 
 // Output folders (`pidloc simulate`, `pidloc run`) are never merged into or overwritten: a
 // DataError unless `path` does not exist or is an empty folder. Check early, before long work.

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <functional>
+#include <map>
 
 #include "pidloc/io/data_error.h"
 #include "pidloc/io/text.h"
@@ -57,6 +58,21 @@ ConfigFile ConfigFile::parse(const std::string& text, const std::string& source)
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap())
     throw DataError(source, "", "a YAML mapping of keys at the top level", shown(root));
+  // yaml-cpp keeps both entries of a key given twice and a lookup finds the first: refused, so
+  // that the value a user reads last is never silently ignored.
+  std::vector<std::pair<std::string, YAML::Node>> keys;
+  collectKeys(root, "", &keys);
+  std::map<std::string, YAML::Node> first;
+  for (const auto& [key, node] : keys) {
+    const auto [earlier, inserted] = first.emplace(key, node);
+    if (!inserted) {
+      const YAML::Mark at = earlier->second.Mark();
+      throw DataError(source, lineOf(node) + "key '" + key + "'", "each key once",
+                      "'" + key + "' again" +
+                          (at.line >= 0 ? " (first on " + lineName(std::size_t(at.line) + 1) + ")"
+                                        : std::string()));
+    }
+  }
   file.state_->root = std::make_shared<YAML::Node>(root);
   return file;
 }

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "pidloc/io/data_error.h"
 #include "pidloc/io/geodesy.h"
 #include "pidloc/io/kitti_calibration.h"
 #include "pidloc/io/oxts.h"
+#include "pidloc/io/text.h"
 #include "pidloc/io/timestamps.h"
 #include "pidloc/io/trajectory.h"
 
@@ -18,6 +20,47 @@ void requireCount(const fs::path& file, std::size_t found, std::size_t expected,
   if (found != expected) {
     throw DataError(file.string(), "", fmt::format("{} {} (one per scan)", expected, what),
                     std::to_string(found));
+  }
+}
+// KITTI names frames by their index (0000000000.bin, ...): a gap in the numbers is a missing
+// scan, named as such (a count mismatch would blame the timestamps instead).
+void requireConsecutiveFrames(const std::vector<fs::path>& files, const fs::path& folder) {
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string stem = files[i].stem().string();
+    if (stem.empty() || stem.find_first_not_of("0123456789") != std::string::npos) return;
+    const unsigned long long number = std::stoull(stem);
+    if (number == i) continue;
+    const std::string missing =
+        fmt::format("{:0{}d}{}", i, stem.size(), files[i].extension().string());
+    throw DataError(
+        (folder / missing).string(), "",
+        "a scan for every frame (frames are numbered from 0 without gaps)",
+        fmt::format("no such file: the scans go from {} to {}",
+                    i == 0 ? std::string("the start") : files[i - 1].filename().string(),
+                    files[i].filename().string()));
+  }
+}
+
+// The OXTS packets are the scans' only when their times agree: each within half a scan period
+// (KITTI's own differ by 10-25 ms).
+void requireOxtsTimesMatchScans(const fs::path& oxts_stamps_file,
+                                const std::vector<double>& scan_times) {
+  const std::vector<Timestamp> oxts = readTimestamps(oxts_stamps_file);
+  if (oxts.size() < scan_times.size()) {
+    throw DataError(oxts_stamps_file.string(), "",
+                    fmt::format("{} timestamps (one per scan)", scan_times.size()),
+                    std::to_string(oxts.size()));
+  }
+  constexpr double kTolerance = 0.05;  // s
+  for (std::size_t i = 0; i < scan_times.size(); ++i) {
+    const double difference = oxts[i].seconds() - scan_times[i];
+    if (!(std::abs(difference) <= kTolerance)) {
+      throw DataError(oxts_stamps_file.string(), lineName(i + 1),
+                      fmt::format("the time of scan {} within {} s (velodyne_points/"
+                                  "timestamps.txt line {})",
+                                  i, kTolerance, i + 1),
+                      fmt::format("{} ({:+.3f} s)", formatTimestamp(oxts[i]), difference));
+    }
   }
 }
 }  // namespace
@@ -35,10 +78,22 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
       cv::Size(int(cam.cameras[2].rectified_size.x()), int(cam.cameras[2].rectified_size.y()));
 
   scan_files_ = listFrames(drive / "velodyne_points" / "data", ".bin");
+  requireConsecutiveFrames(scan_files_, drive / "velodyne_points" / "data");
   const fs::path stamps_file = drive / "velodyne_points" / "timestamps.txt";
   const std::vector<Timestamp> stamps = readTimestamps(stamps_file);
+  if (stamps.size() > scan_files_.size()) {  // frames numbered without gaps: the last ones
+    throw DataError(
+        (drive / "velodyne_points" / "data" / fmt::format("{:010d}.bin", scan_files_.size()))
+            .string(),
+        "",
+        fmt::format("a scan for each of the {} times in {}", stamps.size(), stamps_file.string()),
+        fmt::format("no such file: the scans end at {}", scan_files_.back().filename().string()));
+  }
   requireCount(stamps_file, stamps.size(), scan_files_.size(), "timestamps");
   for (const Timestamp& t : stamps) times_.push_back(t.seconds());
+  std::error_code exists;
+  if (fs::exists(drive / "oxts" / "timestamps.txt", exists))
+    requireOxtsTimesMatchScans(drive / "oxts" / "timestamps.txt", times_);
 
   std::vector<OxtsPacket> packets;
   const fs::path oxts_dir = drive / "oxts" / "data";

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "pidloc/io/atomic_file.h"
 #include "pidloc/io/data_error.h"
 #include "pidloc/io/text.h"
@@ -99,6 +101,33 @@ OxtsPacket parseOxtsPacket(std::string_view text, const std::string& source) {
   if (packet.lat < -90 || packet.lat > 90 || packet.lon < -180 || packet.lon > 180) {
     throw DataError(source, place, "latitude in [-90, 90] and longitude in [-180, 180] degrees",
                     fmt::format("{}, {}", packet.lat, packet.lon));
+  }
+  // What a car on a road can read: a packet outside these is a broken file, and taken as it is it
+  // gives an infinite or NaN pose that nothing downstream notices (a 1e300 m altitude printed
+  // "fused inf m").
+  struct Limit {
+    std::size_t first, last;  // fields, in file order
+    double bound;
+    const char* what;
+  };
+  static const Limit kLimits[] = {
+      {3, 5, M_PI + 1e-6, "an angle in [-pi, pi] rad"},
+      {6, 10, 100.0, "a speed within 100 m/s"},
+      {11, 16, 200.0, "an acceleration within 200 m/s^2"},
+      {17, 22, 20.0, "an angular rate within 20 rad/s"},
+  };
+  if (!(packet.alt >= -1000.0 && packet.alt <= 10000.0)) {
+    throw DataError(source, place + ", field 'alt'", "an altitude in [-1000, 10000] m",
+                    fmt::format("{}", packet.alt));
+  }
+  for (const Limit& limit : kLimits) {
+    for (std::size_t i = limit.first; i <= limit.last; ++i) {
+      const double v = *doubles[i];
+      if (!(std::abs(v) <= limit.bound)) {
+        throw DataError(source, place + ", field '" + oxtsFieldNames()[i] + "'", limit.what,
+                        fmt::format("{}", v));
+      }
+    }
   }
   return packet;
 }

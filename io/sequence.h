@@ -41,6 +41,7 @@ class Sequence {
   const std::vector<double>& times() const { return times_; }
 
   PointCloud scan(std::size_t frame) const;
+  const std::filesystem::path& scanPath(std::size_t frame) const { return scan_files_.at(frame); }
   // The rectified colour image of `frame`; DataError when it is missing or unreadable.
   cv::Mat image(std::size_t frame) const;
   bool hasImage(std::size_t frame) const;

@@ -101,8 +101,11 @@ std::vector<Timestamp> parseTimestamps(std::string_view text, const std::string&
   for (const TextLine& line : splitLines(text)) {
     if (isBlank(line.text)) continue;
     const Timestamp t = parseTimestamp(line.text, source, lineName(line.number));
-    if (!stamps.empty() && t.seconds() < stamps.back().seconds()) {
-      throw DataError(source, lineName(line.number), "non-decreasing timestamps",
+    // Equal stamps are refused too: a repeated time makes a zero interval, which pairs poses
+    // with the wrong partners and divides speeds by zero downstream.
+    if (!stamps.empty() && !(t.seconds() > stamps.back().seconds())) {
+      throw DataError(source, lineName(line.number),
+                      "increasing timestamps (each later than the one before)",
                       formatTimestamp(t) + " after " + formatTimestamp(stamps.back()));
     }
     stamps.push_back(t);

@@ -62,8 +62,9 @@ Trajectory parseTumTrajectory(std::string_view text, const std::string& source) 
       throw DataError(source, place, "a unit quaternion (qx qy qz qw)",
                       fmt::format("norm {:.6g}", norm));
     }
-    if (!trajectory.stamps.empty() && v[0] < trajectory.stamps.back()) {
-      throw DataError(source, place, "non-decreasing timestamps",
+    // Equal stamps are refused too: a repeated time pairs the poses after it with nothing.
+    if (!trajectory.stamps.empty() && !(v[0] > trajectory.stamps.back())) {
+      throw DataError(source, place, "increasing timestamps (each later than the one before)",
                       fmt::format("{} after {}", v[0], trajectory.stamps.back()));
     }
     Pose3 pose = Pose3::Identity();
@@ -132,8 +133,8 @@ std::vector<double> parseTimes(std::string_view text, const std::string& source)
     if (isBlank(line.text)) continue;
     const std::string place = lineName(line.number);
     const double t = parseDoubles(line.text, 1, source, place).front();
-    if (!times.empty() && t < times.back()) {
-      throw DataError(source, place, "non-decreasing times",
+    if (!times.empty() && !(t > times.back())) {
+      throw DataError(source, place, "increasing times (each later than the one before)",
                       fmt::format("{} after {}", t, times.back()));
     }
     times.push_back(t);

@@ -40,7 +40,7 @@ Trajectory readTrajectory(const std::filesystem::path& path,
 void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajectory,
                      TrajectoryFormat format);
 
-// KITTI's times.txt: one time in seconds a line, non-decreasing.
+// KITTI's times.txt: one time in seconds a line, increasing (a repeated time is a DataError).
 std::vector<double> parseTimes(std::string_view text, const std::string& source);
 std::vector<double> readTimes(const std::filesystem::path& path);
 

@@ -20,4 +20,4 @@ pidloc_add_component(pipeline
     tracker_source.cpp
   PUBLIC_DEPS pidloc::backend pidloc::odometry pidloc::pidloc pidloc::eval pidloc::io
     nlohmann_json::nlohmann_json
-  PRIVATE_DEPS fmt::fmt)
+  PRIVATE_DEPS fmt::fmt spdlog::spdlog)

@@ -128,6 +128,15 @@ CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
   odometry::OdometryFrame odo;
   if (step.scan) {
     odo = odometry_.registerFrame(*step.scan, out->time);
+    // A scan that reads but holds (almost) nothing is as lost as an unreadable one: say so.
+    if (step.scan->size() < config_.odometry.min_points) {
+      out->gap = GapKind::kScan;
+      out->warning = fmt::format(
+          "frame {}: scan {} holds {} points (fewer than odometry.min_points = {}), odometry "
+          "predicts it",
+          next_, sequence_.scanPath(next_).string(), step.scan->size(),
+          config_.odometry.min_points);
+    }
   } else {
     // No points: the odometry fails the frame and keeps the constant-velocity prediction.
     odo = odometry_.registerFrame(std::vector<Eigen::Vector3d>{}, {}, out->time);

@@ -1,6 +1,7 @@
 #include "pidloc/pipeline/run_output.h"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <nlohmann/json.hpp>
 
@@ -179,17 +180,25 @@ std::string summary(const FinishedRun& run, const Estimates& e, const fs::path& 
 
 }  // namespace
 
-std::string writeRunFolder(const FinishedRun& run, const SatelliteMap& map,
-                           const fs::path& folder) {
+std::string writeRunFolder(const FinishedRun& run, const SatelliteMap& map, const fs::path& folder,
+                           const fs::path& destination) {
   const Estimates estimates = evaluate(run);
   fs::create_directories(folder / "plots");
   writeTrajectories(run, estimates, folder);
   writeCsvs(run, folder);
   writeFileAtomically(folder / "metrics.json", metrics(run, estimates).dump(2) + "\n");
   writeG2o(run.drive_graph, (folder / "graph.g2o").string());
-  plotOverMap(run, estimates, map, folder / "plots" / "trajectory_map.png");
-  plotOverDistance(run, estimates, folder / "plots");
-  return summary(run, estimates, folder);
+  // Pictures are best-effort: a map block that cannot be read (a truncated GeoTIFF) must not
+  // lose the trajectories and metrics written above. What failed is said, in the summary too.
+  std::string plots_note;
+  try {
+    plotOverMap(run, estimates, map, folder / "plots" / "trajectory_map.png");
+    plotOverDistance(run, estimates, folder / "plots");
+  } catch (const std::exception& e) {
+    spdlog::warn("plots not written: {}", e.what());
+    plots_note = fmt::format("  plots not written: {}\n", e.what());
+  }
+  return summary(run, estimates, destination) + plots_note;
 }
 
 }  // namespace pidloc

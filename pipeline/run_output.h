@@ -27,9 +27,10 @@ struct FinishedRun {
   double wall_seconds = 0.0;
 };
 
-// Writes every file of `run` into `folder` (which exists) and returns the summary the program
-// prints once the folder is in place.
+// Writes every file of `run` into `folder` (which exists: the staging folder) and returns the
+// summary the program prints once the folder is in place at `destination`.
 std::string writeRunFolder(const FinishedRun& run, const SatelliteMap& map,
-                           const std::filesystem::path& folder);
+                           const std::filesystem::path& folder,
+                           const std::filesystem::path& destination);
 
 }  // namespace pidloc

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -70,6 +71,29 @@ TEST(Program, BadArgumentsGiveOneLineAndNonZeroExit) {
   const Result unknown = run("teleport");
   EXPECT_NE(unknown.status, 0);
   EXPECT_EQ(std::count(unknown.output.begin(), unknown.output.end(), '\n'), 1) << unknown.output;
+}
+
+// A negative or fractional count is refused with the option's name and the range, before any
+// work: an unsigned option would take "-3" as 2^64 - 3.
+TEST(Program, CountsMustBeWholeNumbersInRange) {
+  const std::string drive =
+      PIDLOC_SHARED_DATA "/kitti_raw_sample/2011_09_26/2011_09_26_drive_0001_sync";
+  const std::pair<std::string, std::string> cases[] = {
+      {"simulate --out never_written --start -3", "--start"},
+      {"simulate --out never_written --seed -1", "--seed"},
+      {"simulate --out never_written --frames 0", "--frames"},
+      {"run --sequence " + drive + " --out never_written --max-frames -1", "--max-frames"},
+      {"odometry --sequence " + drive + " --out never_written --threads -2", "--threads"},
+      {"odometry --sequence " + drive + " --out never_written --threads 1.5", "--threads"},
+  };
+  for (const auto& [arguments, option] : cases) {
+    const Result r = run(arguments);
+    EXPECT_NE(r.status, 0) << arguments;
+    EXPECT_NE(r.output.find(option + ": a whole number"), std::string::npos) << arguments << ":\n"
+                                                                             << r.output;
+    EXPECT_LT(r.output.size(), 200u) << r.output;  // one short line, no 300-digit limit
+  }
+  EXPECT_FALSE(std::filesystem::exists("never_written"));
 }
 
 }  // namespace

@@ -203,5 +203,75 @@ TEST_F(TrajEvalCli, TumTrajectoriesAreAssociatedByTimestamp) {
   EXPECT_LT(json["ape_trans_m"]["max"].get<double>(), 1e-6);
 }
 
+// Sequence 04 with its times, as TUM.
+Trajectory stamped04() {
+  Trajectory gt = readTrajectory(kSequence04);
+  gt.stamps = readTimes(kTimes04);
+  return gt;
+}
+
+TEST_F(TrajEvalCli, AnEstimateScoredInPartIsWarnedAboutAndStrictFails) {
+  const Trajectory gt = stamped04();
+  Trajectory est = gt;
+  // The second half half a period late: no ground-truth pose within 0.01 s of any of them.
+  const std::size_t half = est.size() / 2;
+  for (std::size_t i = half; i < est.size(); ++i) est.stamps[i] += 0.05;
+  writeTrajectory(folder_ / "gt.tum", gt, TrajectoryFormat::kTum);
+  writeTrajectory(folder_ / "est.tum", est, TrajectoryFormat::kTum);
+  const std::string files = "--gt " + (folder_ / "gt.tum").string() + " --est " +
+                            (folder_ / "est.tum").string() + " --json ";
+  ASSERT_EQ(run(files + (folder_ / "m.json").string()), 0) << stderr_;
+  const nlohmann::json json = nlohmann::json::parse(readAll(folder_ / "m.json"));
+  const std::size_t unmatched = json["unmatched_estimate_poses"].get<std::size_t>();
+  EXPECT_EQ(unmatched, est.size() - half);
+  EXPECT_EQ(json["poses"].get<std::size_t>() + unmatched, est.size());
+  EXPECT_NE(stderr_.find(std::to_string(unmatched) + " of " + std::to_string(est.size()) +
+                         " estimate poses have no ground-truth pose"),
+            std::string::npos)
+      << stderr_;
+  EXPECT_NE(run(files + (folder_ / "strict.json").string() + " --strict"), 0);
+  EXPECT_NE(stderr_.find("--strict"), std::string::npos) << stderr_;
+  EXPECT_FALSE(fs::exists(folder_ / "strict.json"));
+}
+
+TEST_F(TrajEvalCli, WritesEveryOutputOrNone) {
+  std::ofstream(folder_ / "not_a_folder") << "a file\n";
+  const std::string args = "--gt " + kSequence04.string() + " --est " + perturbedCopy().string() +
+                           " --align se3 --json " + (folder_ / "m.json").string() + " --csv " +
+                           (folder_ / "t.csv").string() + " --markdown " +
+                           (folder_ / "not_a_folder" / "t.md").string();
+  EXPECT_NE(run(args), 0);
+  EXPECT_NE(stderr_.find("not_a_folder"), std::string::npos) << stderr_;
+  EXPECT_FALSE(fs::exists(folder_ / "m.json"));
+  EXPECT_FALSE(fs::exists(folder_ / "t.csv"));
+  for (const auto& e : fs::directory_iterator(folder_)) {  // no temporary left behind
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+}
+
+TEST_F(TrajEvalCli, Sim3AgainstAStillGroundTruthIsRefused) {
+  Trajectory still = readTrajectory(kSequence04);
+  for (Pose3& p : still.poses) p = Pose3::Identity();
+  writeTrajectory(folder_ / "still.txt", still, TrajectoryFormat::kKitti);
+  EXPECT_NE(run("--gt " + (folder_ / "still.txt").string() + " --est " + perturbedCopy().string() +
+                " --align sim3 --json " + (folder_ / "m.json").string()),
+            0);
+  EXPECT_NE(stderr_.find("ground truth that moves"), std::string::npos) << stderr_;
+  EXPECT_FALSE(fs::exists(folder_ / "m.json"));
+}
+
+TEST_F(TrajEvalCli, ARepeatedTimestampIsRefusedNamingItsLine) {
+  Trajectory est = stamped04();
+  est.stamps[10] = est.stamps[9];
+  writeTrajectory(folder_ / "gt.tum", stamped04(), TrajectoryFormat::kTum);
+  writeTrajectory(folder_ / "est.tum", est, TrajectoryFormat::kTum);
+  EXPECT_NE(run("--gt " + (folder_ / "gt.tum").string() + " --est " +
+                (folder_ / "est.tum").string() + " --json " + (folder_ / "m.json").string()),
+            0);
+  EXPECT_NE(stderr_.find("est.tum"), std::string::npos) << stderr_;
+  EXPECT_NE(stderr_.find("line 11"), std::string::npos) << stderr_;
+  EXPECT_NE(stderr_.find("increasing timestamps"), std::string::npos) << stderr_;
+}
+
 }  // namespace
 }  // namespace pidloc

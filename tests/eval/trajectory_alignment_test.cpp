@@ -31,6 +31,20 @@ TEST(TrajectoryAlignment, PureOffsetGivesItsNormWithoutAlignmentAndZeroWithSe3) 
   EXPECT_DOUBLE_EQ(se3.alignment.scale, 1.0);
 }
 
+// A ground truth that never moves would be fitted by shrinking the estimate to a point (scale 0,
+// APE 0, whatever the estimate): sim3 refuses it, se3 still measures.
+TEST(TrajectoryAlignment, Sim3AgainstAStillGroundTruthIsRefused) {
+  const std::vector<Pose3> still(40, Pose3::Identity());
+  const std::vector<Pose3> moving = helix(40);
+  try {
+    absolutePoseError(still, moving, Alignment::kSim3);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ground truth that moves"), std::string::npos) << e.what();
+  }
+  EXPECT_GT(absolutePoseError(still, moving, Alignment::kSe3).translation_m.rmse, 0.1);
+}
+
 TEST(TrajectoryAlignment, RotationAboutTheFirstPoseIsUndoneBySe3) {
   const std::vector<Pose3> gt = helix(60);
   // est = T gt with T a rotation about the first position: what an odometry that starts with a

@@ -79,6 +79,28 @@ TEST(TrajectoryEvaluation, TooShortGivesNullsAndWarningsNotACrash) {
   EXPECT_NE(evaluationSummary(e).find("n/a"), std::string::npos);
 }
 
+// An estimate scored only in part says so: the poses left unpaired, and the share of the ground
+// truth's span the pairs cover.
+TEST(TrajectoryEvaluation, AnEstimateScoredInPartIsCountedAndWarnedAbout) {
+  Trajectory gt = unstamped(helix(60)), est = unstamped(helix(60));
+  for (std::size_t i = 0; i < 60; ++i) {
+    gt.stamps.push_back(0.1 * double(i));
+    // The last 30 stamps of the estimate fall between the ground truth's.
+    est.stamps.push_back(i < 30 ? 0.1 * double(i) : 0.1 * double(i) + 0.05);
+  }
+  const TrajectoryEvaluation partial = evaluateTrajectory(gt, est);
+  EXPECT_EQ(partial.poses, 30u);
+  EXPECT_EQ(partial.unmatched_estimate_poses, 30u);
+  EXPECT_NEAR(partial.ground_truth_coverage, 2.9 / 5.9, 1e-9);
+  ASSERT_EQ(incompleteWarnings(partial).size(), 2u);
+  EXPECT_NE(incompleteWarnings(partial)[0].find("30 of 60 estimate poses"), std::string::npos);
+  EXPECT_NE(
+      std::find(partial.warnings.begin(), partial.warnings.end(), incompleteWarnings(partial)[0]),
+      partial.warnings.end());
+  // Whole: nothing to say.
+  EXPECT_TRUE(incompleteWarnings(evaluateTrajectory(gt, gt)).empty());
+}
+
 TEST(TrajectoryEvaluation, RejectsEmptyAndMismatchedTrajectories) {
   const Trajectory gt = unstamped(straightLine(5, 1.0));
   EXPECT_THROW(evaluateTrajectory(gt, Trajectory{}), std::invalid_argument);

@@ -1,5 +1,6 @@
 pidloc_add_test(test_io
   SOURCES
+    atomic_file_test.cpp
     calibration_test.cpp
     config_reader_test.cpp
     cross_view_test.cpp

@@ -40,6 +40,17 @@ TEST(ConfigReader, UnknownKeyNamesFileLineAndKey) {
   expectDataError([&] { file.finish(); }, {"run.yaml", "line 5", "odometry.mode", "unknown key"});
 }
 
+TEST(ConfigReader, AKeyGivenTwiceIsAnErrorNamingBothLines) {
+  expectDataError(
+      [] { ConfigFile::parse("smoother:\n  window_size: 40\n  window_size: 10\n", "run.yaml"); },
+      {"run.yaml", "line 3", "smoother.window_size", "each key once", "first on line 2"});
+  expectDataError([] { ConfigFile::parse("a: 1\nb: 2\na: 3\n", "x.yaml"); },
+                  {"x.yaml", "line 3", "'a' again"});
+  // The same key in two sections is two keys.
+  ConfigFile file = ConfigFile::parse("p:\n  k: 1\nq:\n  k: 2\n", "ok.yaml");
+  EXPECT_EQ(file.root().section("q").integer("k", 0, 0, 9), 2);
+}
+
 TEST(ConfigReader, WrongTypeAndOutOfRangeAreErrors) {
   ConfigFile file = ConfigFile::parse(kConfig, "run.yaml");
   ConfigSection odometry = file.root().section("odometry");

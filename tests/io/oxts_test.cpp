@@ -62,6 +62,28 @@ TEST(Oxts, DamagedPacketsAreErrors) {
   expectDataError([&] { parseOxtsPacket(far, "p.txt"); }, {"latitude in [-90, 90]"});
 }
 
+// Values no car on a road reads are refused by name, not carried into an infinite pose.
+TEST(Oxts, PhysicallyImpossibleValuesAreErrors) {
+  const OxtsPacket real = readOxtsPacket(rawDrive() / kPacket);
+  auto with = [&](auto change) {
+    OxtsPacket p = real;
+    change(p);
+    return formatOxtsPacket(p);
+  };
+  expectDataError([&] { parseOxtsPacket(with([](OxtsPacket& p) { p.alt = 1e300; }), "p.txt"); },
+                  {"p.txt", "field 'alt'", "an altitude in [-1000, 10000] m", "1e+300"});
+  expectDataError([&] { parseOxtsPacket(with([](OxtsPacket& p) { p.vf = 250.0; }), "p.txt"); },
+                  {"field 'vf'", "a speed within 100 m/s", "250"});
+  expectDataError([&] { parseOxtsPacket(with([](OxtsPacket& p) { p.yaw = 7.0; }), "p.txt"); },
+                  {"field 'yaw'", "an angle"});
+  expectDataError([&] { parseOxtsPacket(with([](OxtsPacket& p) { p.az = -1e5; }), "p.txt"); },
+                  {"field 'az'", "an acceleration"});
+  expectDataError([&] { parseOxtsPacket(with([](OxtsPacket& p) { p.wu = 50.0; }), "p.txt"); },
+                  {"field 'wu'", "an angular rate"});
+  // The real packet and a car at motorway speed read as they are.
+  EXPECT_DOUBLE_EQ(parseOxtsPacket(with([](OxtsPacket& p) { p.vf = 40.0; }), "p.txt").vf, 40.0);
+}
+
 TEST(Timestamps, ReadsTheRealFiles) {
   const auto oxts = readTimestamps(rawDrive() / "oxts" / "timestamps.txt");
   EXPECT_EQ(oxts.size(), 108u);
@@ -86,7 +108,14 @@ TEST(Timestamps, ParsesKnownEpochAndRejectsGarbage) {
   expectDataError([] { parseTimestamps("2011-09-26 13:02\n", "t.txt"); }, {"line 1", "YYYY-MM-DD"});
   expectDataError(
       [] { parseTimestamps("2011-09-26 13:02:25.5\n2011-09-26 13:02:25.4\n", "t.txt"); },
-      {"t.txt", "line 2", "non-decreasing"});
+      {"t.txt", "line 2", "increasing timestamps"});
+  // A repeated stamp is refused as well, naming its line.
+  expectDataError(
+      [] {
+        parseTimestamps("2011-09-26 13:02:25.4\n2011-09-26 13:02:25.5\n2011-09-26 13:02:25.5\n",
+                        "t.txt");
+      },
+      {"t.txt", "line 3", "increasing timestamps", "13:02:25.500000000 after"});
 }
 
 }  // namespace

@@ -84,6 +84,43 @@ TEST(Sequence, TimestampCountMustMatchTheScans) {
   expectDataError([&] { Sequence::open(drive); }, {"timestamps.txt", "3 timestamps", "1"});
 }
 
+// A deleted scan is named as the missing file, not as a timestamp count.
+TEST(Sequence, AMissingScanIsNamed) {
+  ScratchDir dir;
+  const fs::path drive = makeRawDrive(dir.path());
+  fs::remove(drive / "velodyne_points" / "data" / "0000000001.bin");
+  expectDataError([&] { Sequence::open(drive); }, {"0000000001.bin", "a scan for every frame",
+                                                   "from 0000000000.bin to 0000000002.bin"});
+  fs::remove(drive / "velodyne_points" / "data" / "0000000002.bin");
+  expectDataError([&] { Sequence::open(drive); },
+                  {"0000000001.bin", "a scan for each of the 3 times", "end at 0000000000.bin"});
+}
+
+// The OXTS packets belong to the scans only when their times agree.
+TEST(Sequence, OxtsTimesAreCheckedAgainstTheScans) {
+  ScratchDir dir;
+  const fs::path drive = makeRawDrive(dir.path());
+  const std::string scans = readTextFile(drive / "velodyne_points" / "timestamps.txt");
+  const std::vector<TextLine> lines = splitLines(scans);
+  // KITTI's own offsets (10-25 ms) pass.
+  writeText(drive / "oxts" / "timestamps.txt",
+            "2011-09-26 13:02:25.964389445\n2011-09-26 13:02:26.074347616\n"
+            "2011-09-26 13:02:26.174598199\n");
+  EXPECT_EQ(Sequence::open(drive)->size(), 3u);
+  // The second packet 80 ms late (still before the third).
+  writeText(drive / "oxts" / "timestamps.txt", std::string(lines[0].text) +
+                                                   "\n2011-09-26 13:02:26.134281661\n" +
+                                                   std::string(lines[2].text) + "\n");
+  expectDataError([&] { Sequence::open(drive); },
+                  {"oxts/timestamps.txt", "line 2", "the time of scan 1 within 0.05 s"});
+  // Out of order.
+  writeText(drive / "oxts" / "timestamps.txt", std::string(lines[1].text) + "\n" +
+                                                   std::string(lines[0].text) + "\n" +
+                                                   std::string(lines[2].text) + "\n");
+  expectDataError([&] { Sequence::open(drive); },
+                  {"oxts/timestamps.txt", "line 2", "increasing timestamps"});
+}
+
 TEST(Sequence, EmptyDirectoryIsAnError) {
   ScratchDir dir;
   fs::create_directories(dir / "empty");

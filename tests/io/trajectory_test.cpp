@@ -88,11 +88,17 @@ TEST(TumTrajectory, CommentsAllowedAndBadQuaternionRejected) {
   EXPECT_DOUBLE_EQ(t.stamps[0], 0.5);
   expectDataError([] { parseTumTrajectory("0 1 2 3 0 0 0 2\n", "a.tum"); }, {"unit quaternion"});
   expectDataError([] { parseTumTrajectory("1 0 0 0 0 0 0 1\n0 0 0 0 0 0 0 1\n", "a.tum"); },
-                  {"line 2", "non-decreasing"});
+                  {"line 2", "increasing timestamps"});
+  // A duplicated stamp: evo-style matching would pair every pose after it with nothing.
+  expectDataError(
+      [] { parseTumTrajectory("0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "a.tum"); },
+      {"a.tum", "line 3", "increasing timestamps"});
 }
 
 TEST(Times, RejectsDecreasingTimes) {
   expectDataError([] { parseTimes("0.0\n0.2\n0.1\n", "times.txt"); }, {"times.txt", "line 3"});
+  expectDataError([] { parseTimes("0.0\n0.1\n0.1\n", "times.txt"); },
+                  {"times.txt", "line 3", "increasing times"});
 }
 
 }  // namespace

@@ -253,6 +253,31 @@ TEST(CrossViewFusion, GoesOnThroughACorruptScanAndAMissingImageAndNamesThem) {
   EXPECT_EQ(gaps[1]["kind"], "image");
 }
 
+// A scan that reads but holds (almost) nothing is a gap as an unreadable one is, with its count.
+TEST(CrossViewFusion, AnEmptyOrNearlyEmptyScanIsAGapNamedWithItsCount) {
+  ScratchDir dir;
+  const fs::path drive = copyDrive(dir);
+  const fs::path data = drive / "velodyne_points" / "data";
+  fs::resize_file(data / "0000000010.bin", 0);       // no point
+  fs::resize_file(data / "0000000011.bin", 2 * 16);  // two points (x, y, z, reflectance)
+  const FusionRun run = runFusion(drive, pipelineData().map, fixesEvery(1e6));
+  ASSERT_EQ(run.frames.size(), 40u);
+  for (std::size_t k : {10u, 11u}) {
+    EXPECT_EQ(run.frames[k].gap, GapKind::kScan) << "frame " << k;
+    EXPECT_TRUE(run.frames[k].odometry_flags & odometry::kOdometryFailed) << "frame " << k;
+  }
+  EXPECT_NE(run.frames[10].warning.find("holds 0 points"), std::string::npos)
+      << run.frames[10].warning;
+  EXPECT_NE(run.frames[11].warning.find("0000000011.bin holds 2 points"), std::string::npos)
+      << run.frames[11].warning;
+  EXPECT_EQ(run.frames[12].gap, GapKind::kNone) << run.frames[12].warning;
+  const nlohmann::json gaps = gapsToJson(run.frames);
+  ASSERT_EQ(gaps.size(), 1u) << gaps.dump();
+  EXPECT_EQ(gaps[0]["kind"], "scan");
+  EXPECT_EQ(gaps[0]["first_frame"], 10);
+  EXPECT_EQ(gaps[0]["frames"], 2);
+}
+
 // A real GeoTIFF of the fixture map's origin and resolution, 2 km away from the drive: a run
 // with it gets no fix.
 fs::path mapFarFromTheDrive(const ScratchDir& dir) {

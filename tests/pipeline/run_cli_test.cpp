@@ -64,6 +64,11 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
       runPidloc("run --quiet --sequence " + pipelineData().drive.string() + " --model " +
                 pipelineData().model.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
+  // The summary names the folder where the results are, not the staging folder they were in.
+  EXPECT_NE(r.output.find("results in " + fs::absolute(out).lexically_normal().string() + " ("),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find(".partial"), std::string::npos) << r.output;
   for (const char* name : {"fused.txt", "fused.tum", "online.txt", "online.tum", "odometry.txt",
                            "odometry.tum", "ground_truth.txt", "ground_truth.tum", "fixes.csv",
                            "gravity.csv", "searches.csv", "online.csv", "metrics.json", "graph.g2o",
@@ -191,6 +196,37 @@ TEST(RunCommand, BadInputGivesOneLineNamingIt) {
   EXPECT_NE(r.output.find(pipelineData().map.filename().string()), std::string::npos) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   EXPECT_FALSE(fs::exists(dir / "c"));
+}
+
+// A truncated satellite GeoTIFF opens, and its unreadable blocks cost the fixes over them and the
+// picture over the map, said plainly, but never the trajectories and metrics of the run.
+TEST(RunCommand, AMapThatCannotBeReadCostsThePicturesNotTheRun) {
+  ScratchDir dir;
+  const fs::path map = dir / "truncated.tif";
+  fs::copy_file(pipelineData().map, map);
+  fs::resize_file(map, fs::file_size(map) / 2);
+  const fs::path out = dir / "run";
+  const Result r = runPidloc("run --quiet --sequence " + pipelineData().drive.string() +
+                             " --model " + pipelineData().model.string() + " --map " +
+                             map.string() + " --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("plots not written"), std::string::npos) << r.output;
+  EXPECT_EQ(readTrajectory(out / "fused.txt").size(), 40u);
+  const nlohmann::json m = nlohmann::json::parse(readTextFile(out / "metrics.json"));
+  EXPECT_EQ(m["fused"]["poses"], 40);
+  EXPECT_GE(m["fixes"]["skipped"].get<int>(), 1) << m["fixes"].dump();
+}
+
+// An output folder that cannot be written is found before the first frame.
+TEST(RunCommand, AnOutputThatCannotBeWrittenIsRefusedBeforeTheWork) {
+  ScratchDir dir;
+  std::ofstream(dir / "a_file") << "not a folder\n";
+  const Result r =
+      runPidloc("run --quiet --sequence " + pipelineData().drive.string() + " --model " +
+                pipelineData().model.string() + " --out " + (dir / "a_file" / "run").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("a folder the output can be written in"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("run: 40 frames"), std::string::npos) << r.output;  // no frame ran
 }
 
 }  // namespace
