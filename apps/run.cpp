@@ -24,11 +24,14 @@
 //   plots/ape_over_distance.png    horizontal position error against distance travelled
 //   plots/height_over_distance.png height error against distance travelled
 //   plots/tilt_over_distance.png   roll and pitch error against distance travelled
-// The folder is written under DIR.partial<pid> and renamed when complete.
+// The folder is written under DIR.partial<pid> and renamed when complete. SIGINT or SIGTERM stop
+// the run at the end of the frame it is in; the frames done are written all the same, with
+// metrics.json's "complete": false and "last_frame", and the program then exits non-zero.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -131,15 +134,40 @@ std::vector<Pose3> groundTruth(const Sequence& sequence, const SatelliteMap& map
   return truth;
 }
 
+// SIGINT and SIGTERM ask the run to stop at the end of the frame it is in: the frames done are
+// then written as a run of their own (metrics.json says "complete": false), rather than lost.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void requestStop(int signal) {
+  g_stop_signal = signal;
+}
+
+class StopOnSignals {
+ public:
+  StopOnSignals()
+      : interrupt_(std::signal(SIGINT, requestStop)),
+        terminate_(std::signal(SIGTERM, requestStop)) {}
+  ~StopOnSignals() {
+    std::signal(SIGINT, interrupt_);
+    std::signal(SIGTERM, terminate_);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+  int signal() const { return g_stop_signal; }  // 0 while none came
+
+ private:
+  void (*interrupt_)(int);
+  void (*terminate_)(int);
+};
+
 // Steps the fusion through `frames` frames, logging warnings and lock events, with a progress
-// bar that shows the fixes and the online error.
+// bar that shows the fixes and the online error; stops early when `stop` has seen a signal.
 std::vector<FusionFrame> runFrames(CrossViewFusion& fusion, const std::vector<Pose3>& truth,
-                                   bool quiet) {
+                                   bool quiet, const StopOnSignals& stop) {
   std::vector<FusionFrame> results;
   std::optional<ProgressBar> bar;
   if (!quiet) bar.emplace("run", truth.size(), "frames");
   std::size_t accepted = 0, attempted = 0;
-  for (std::size_t i = 0; i < truth.size(); ++i) {
+  for (std::size_t i = 0; i < truth.size() && !stop.signal(); ++i) {
     results.push_back(fusion.step());
     const FusionFrame& f = results.back();
     if (!f.warning.empty()) spdlog::warn("{}", f.warning);
@@ -164,6 +192,8 @@ std::vector<FusionFrame> runFrames(CrossViewFusion& fusion, const std::vector<Po
 }
 
 void runRun(const RunOptions& options) {
+  const StopOnSignals stop;
+  g_stop_signal = 0;
   FinishedRun run;
   run.config = loadConfig(options.config);
   requireNewOrEmptyFolder(options.out);
@@ -178,7 +208,13 @@ void runRun(const RunOptions& options) {
                          initialFixPose(run.truth.front(), run.config.initial_fix), twist,
                          in.dem ? &*in.dem : nullptr, in.wide ? &*in.wide : nullptr);
   const auto start = std::chrono::steady_clock::now();
-  run.frames = runFrames(fusion, run.truth, options.quiet);
+  run.frames = runFrames(fusion, run.truth, options.quiet, stop);
+  if (run.frames.empty()) {
+    throw std::runtime_error(
+        fmt::format("stopped by signal {} before the first frame; nothing written", stop.signal()));
+  }
+  run.complete = run.frames.size() == frames;
+  run.truth.resize(run.frames.size());
   run.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.fused = fusion.smoothedTrajectory();
@@ -194,6 +230,12 @@ void runRun(const RunOptions& options) {
   writeFolderAtomically(
       out, [&](const fs::path& staging) { summary = writeRunFolder(run, *in.map, staging, out); });
   std::fputs(summary.c_str(), stdout);
+  if (!run.complete) {
+    throw std::runtime_error(fmt::format(
+        "stopped by signal {} after frame {} of {}; {} holds the frames done (metrics.json: "
+        "\"complete\": false)",
+        stop.signal(), run.frames.empty() ? 0 : run.frames.back().index, frames, out.string()));
+  }
 }
 }  // namespace
 

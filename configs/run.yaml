@@ -59,6 +59,11 @@ elevation:                      # z from a terrain model: run --dem, or <root>/s
   body_height_m: 0.92           # m, the vehicle (IMU) above the road: KITTI's OXTS unit
   sigma_m: 0.3                  # m, 1 sigma: the DEM's error, road camber, the car's lean
 
+time_gap:                       # scans far apart in time (pipeline/fusion_config.h's TimeGapConfig)
+  max_periods: 5.0              # a step longer than this many median scan periods is a gap: the
+                                # odometry restarts its map and the window forgets
+  max_speed_m_s: 40.0           # 1 sigma of the distance moved per second of gap
+  max_yaw_rate_deg_s: 30.0      # 1 sigma of the turn per second of gap (at most 180 deg)
 relocalization:                 # when the tracker loses lock (pipeline/relocalization.h)
   enabled: true                 # search with the wide model while lost; false: the tracker alone
   model: ""                     # the +-20 m single-frame model; "" = models/pidloc_cpu_wide.pt

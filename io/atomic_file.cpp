@@ -1,8 +1,10 @@
 #include "pidloc/io/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <fstream>
 
 #include "pidloc/io/data_error.h"
@@ -101,6 +103,30 @@ void writeFilesAtomically(const std::vector<PendingFile>& files) {
   }
 }
 
+namespace {
+// Staging folders (<path>.partial<pid>, <path>.probe<pid>) of processes that are gone: left by
+// a run that was killed (SIGKILL, a power cut) before it could clean up.
+void removeStaleStaging(const fs::path& path) {
+  std::error_code ec;
+  const std::string prefix = path.filename().string();
+  for (const auto& entry : fs::directory_iterator(path.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    for (const std::string tag : {".partial", ".probe"}) {
+      if (name.rfind(prefix + tag, 0) != 0) continue;
+      const std::string digits = name.substr(prefix.size() + tag.size());
+      if (digits.empty() || digits.size() > 9 ||
+          digits.find_first_not_of("0123456789") != std::string::npos)
+        continue;
+      const long pid = std::stol(digits);
+      if (pid > 0 && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) {
+        std::error_code ignored;
+        fs::remove_all(entry.path(), ignored);
+      }
+    }
+  }
+}
+}  // namespace
+
 void requireNewOrEmptyFolder(const fs::path& path) {
   std::error_code ec;
   if (fs::exists(path, ec)) {
@@ -118,6 +144,7 @@ void requireNewOrEmptyFolder(const fs::path& path) {
   fs::create_directories(parent, ec);
   if (ec)
     throw DataError(parent.string(), "", "a folder the output can be written in", ec.message());
+  removeStaleStaging(absolute);
   const fs::path probe = absolute.string() + ".probe" + std::to_string(::getpid());
   fs::create_directory(probe, ec);
   if (ec)

@@ -36,7 +36,9 @@ struct PendingFile {
 void writeFilesAtomically(const std::vector<PendingFile>& files);
 
 // Output folders (`pidloc simulate`, `pidloc run`) are never merged into or overwritten: a
-// DataError unless `path` does not exist or is an empty folder. Check early, before long work.
+// DataError unless `path` does not exist or is an empty folder, or when the folder beside it
+// cannot take the staging folder and the final rename (both are tried). Check early, before long
+// work. Staging folders of `path` left by processes that are gone (a killed run) are removed.
 void requireNewOrEmptyFolder(const std::filesystem::path& path);
 // The same for a whole folder: `write` fills a staging folder beside `path`
 // (<path>.partial<pid>), which is renamed to `path` when `write` returns and removed if it

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "pidloc/geometry/lie.h"
@@ -14,6 +16,20 @@
 
 namespace pidloc {
 
+namespace {
+constexpr double kDegree = M_PI / 180.0;
+
+// The median interval between scans (`fallback` for a single scan): the period a gap is
+// measured in.
+double medianPeriod(const std::vector<double>& times, double fallback) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < times.size(); ++i) steps.push_back(times[i] - times[i - 1]);
+  if (steps.empty()) return fallback;
+  std::nth_element(steps.begin(), steps.begin() + long(steps.size() / 2), steps.end());
+  return steps[steps.size() / 2];
+}
+}  // namespace
+
 const char* gapName(GapKind kind) {
   switch (kind) {
     case GapKind::kScan:
@@ -24,6 +40,8 @@ const char* gapName(GapKind kind) {
       return "map";
     case GapKind::kView:
       return "view";
+    case GapKind::kTime:
+      return "time";
     case GapKind::kNone:
       break;
   }
@@ -45,6 +63,7 @@ CrossViewFusion::CrossViewFusion(const FusionConfig& config, const Sequence& seq
       smoother_(config.smoother),
       lock_(config.localization.interval_m, config.relocalization) {
   if (sequence.size() == 0) throw DataError(sequence.path().string(), "", "at least one scan");
+  median_period_ = medianPeriod(sequence.times(), config.odometry.scan_period);
   // The sources, in the order their measurements enter the window.
   const bool relocalization = config.relocalization.enabled && wide;
   sources_.push_back(
@@ -125,6 +144,9 @@ CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
   std::string scan_error;
   OdometryStep step;
   step.scan = nextScan(&scan_error);
+  const double interval = next_ == 0 ? 0.0 : out->time - sequence_.time(next_ - 1);
+  const bool time_gap = interval > config_.time_gap.max_periods * median_period_;
+  if (time_gap) odometry_.restart();
   odometry::OdometryFrame odo;
   if (step.scan) {
     odo = odometry_.registerFrame(*step.scan, out->time);
@@ -157,7 +179,18 @@ CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
       next_ == 0 ? initial_pose_ * V * odo.pose * V.inverse() : odometry_pose_ * step.motion;
   out->odometry_pose = odometry_pose_;
   out->odometry_covariance = step.covariance;  // the odometry's own, as its pose
-  if (config_.odometry_check.enabled && next_ > 0) {
+  if (time_gap) {
+    // The car may have gone anywhere a car goes in that time: the window forgets that much.
+    const double xy = config_.time_gap.max_speed_m_s * interval;
+    const double yaw = std::min(M_PI, config_.time_gap.max_yaw_rate_deg_s * kDegree * interval);
+    step.covariance.diagonal() +=
+        (Vector6d() << xy * xy, xy * xy, 0.0, 0.0, 0.0, yaw * yaw).finished();
+    out->gap = GapKind::kTime;
+    out->warning = fmt::format(
+        "frame {}: {:.1f} s since the previous scan ({:.0f} median periods of {:.3f} s): the "
+        "odometry restarts and the window forgets (1 sigma {:.0f} m, {:.0f} deg)",
+        next_, interval, interval / median_period_, median_period_, xy, yaw / kDegree);
+  } else if (config_.odometry_check.enabled && next_ > 0) {
     checkAgainstAccelerometers(odo.flags, &step, out);
   }
   out->odometry_ms = stopwatch.milliseconds();

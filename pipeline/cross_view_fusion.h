@@ -28,8 +28,10 @@
 // odometry's own.
 //
 // Bad input never stops the run: an unreadable scan becomes a failed odometry frame (the
-// constant-velocity prediction with failed_sigma_*), and a source that cannot measure says why
-// in the frame's `gap` and `warning`.
+// constant-velocity prediction with failed_sigma_*), a time gap (time_gap.max_periods median
+// periods or more between scans) restarts the odometry and makes the window forget
+// (fusion_config.h's TimeGapConfig), and a source that cannot measure says why in the frame's
+// `gap` and `warning`.
 
 #include <future>
 #include <memory>
@@ -109,7 +111,8 @@ class CrossViewFusion {
   odometry::LidarOdometry odometry_;
   OdometryCheck odometry_check_;
   KeyframeSmoother smoother_;
-  TrackerLock lock_;  // shared by the tracker and the search
+  TrackerLock lock_;            // shared by the tracker and the search
+  double median_period_ = 0.1;  // s, between scans: what a time gap is measured in
   std::vector<std::unique_ptr<MeasurementSource>> sources_;
   std::size_t next_ = 0;
   std::future<PointCloud> prefetch_;

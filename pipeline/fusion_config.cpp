@@ -112,6 +112,12 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   e.body_height_m = h.number("body_height_m", e.body_height_m, -10.0, 10.0);
   e.sigma_m = h.number("sigma_m", e.sigma_m, 1e-3, 100.0);
 
+  ConfigSection tg = root.section("time_gap");
+  TimeGapConfig& gap = c.time_gap;
+  gap.max_periods = tg.number("max_periods", gap.max_periods, 1.5, 1e6);
+  gap.max_speed_m_s = tg.number("max_speed_m_s", gap.max_speed_m_s, 0.1, 1000.0);
+  gap.max_yaw_rate_deg_s = tg.number("max_yaw_rate_deg_s", gap.max_yaw_rate_deg_s, 0.1, 3600.0);
+
   ConfigSection r = root.section("relocalization");
   RelocalizationConfig& q = c.relocalization;
   q.enabled = r.flag("enabled", q.enabled);

@@ -82,6 +82,16 @@ struct ElevationConfig {
   double sigma_m = 0.3;  // 1 sigma: the DEM's error, the road's camber, the car's lean
 };
 
+// A time gap: scans further apart than max_periods median scan periods (a recording paused, a
+// dropped stretch of the log). The odometry cannot say where the car went meanwhile: it restarts
+// its map, and the window forgets into the frame as much as a car could have moved, so that the
+// next fixes (or a relocalization search, when that is beyond the tracker's range) place it.
+struct TimeGapConfig {
+  double max_periods = 5.0;          // a gap is a step longer than this many median periods
+  double max_speed_m_s = 40.0;       // 1 sigma of the distance moved per second of gap
+  double max_yaw_rate_deg_s = 30.0;  // 1 sigma of the turn per second of gap (at most 180 deg)
+};
+
 struct FusionConfig {
   odometry::LidarOdometryConfig odometry;
   // A longer window and a looser gate than SmootherConfig's defaults: with fixes 10 m apart
@@ -101,6 +111,7 @@ struct FusionConfig {
   OdometryCheckConfig odometry_check;  // each frame's odometry against the accelerometers
   GravityConfig gravity;               // roll and pitch from the accelerometers (OXTS ax, ay, az)
   ElevationConfig elevation;
+  TimeGapConfig time_gap;
   RelocalizationConfig relocalization;  // when the tracker loses lock (pipeline/relocalization.h)
 };
 

@@ -54,8 +54,8 @@ struct LockEvent {
   std::string reason;  // why lock was lost, how it was found again, or why the window moved
 };
 
-enum class GapKind { kNone, kScan, kImage, kMap, kView };
-const char* gapName(GapKind kind);  // "", "scan", "image", "map", "view"
+enum class GapKind { kNone, kScan, kImage, kMap, kView, kTime };
+const char* gapName(GapKind kind);  // "", "scan", "image", "map", "view", "time"
 
 struct FusionFrame {
   std::size_t index = 0;

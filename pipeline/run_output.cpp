@@ -69,6 +69,8 @@ nlohmann::json metrics(const FinishedRun& run, const Estimates& e) {
       {"dem", run.dem.empty() ? nlohmann::json(nullptr) : nlohmann::json(fs::absolute(run.dem))},
       {"model", fs::absolute(run.model).string()},
       {"frames", f.size()},
+      {"complete", run.complete},
+      {"last_frame", f.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.back().index)},
       {"fused", e.fused_eval.json},
       {"online", e.online_eval.json},
       {"odometry", e.odometry_eval.json},

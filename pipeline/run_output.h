@@ -25,6 +25,7 @@ struct FinishedRun {
   std::vector<Pose3> fused;    // the smoothed trajectory (CrossViewFusion::smoothedTrajectory)
   PoseGraph drive_graph;       // the smoother's driveGraph()
   double wall_seconds = 0.0;
+  bool complete = true;  // false when the run stopped before the drive's (or --max-frames') end
 };
 
 // Writes every file of `run` into `folder` (which exists: the staging folder) and returns the

@@ -92,6 +92,14 @@ void LidarOdometry::setInitialMotion(const Pose3& motion, double interval) {
   has_velocity_ = true;
 }
 
+void LidarOdometry::restart() {
+  map_.clear();
+  last_motion_ = Pose3::Identity();
+  last_time_.reset();  // the gap is no interval of the constant-velocity model
+  has_velocity_ = false;
+  consecutive_failures_ = 0;
+}
+
 double LidarOdometry::intervalRatio(std::optional<double> time) const {
   if (!time || !last_time_ || last_dt_ <= 0.0) return 1.0;
   const double dt = *time - *last_time_;

@@ -125,6 +125,9 @@ class LidarOdometry {
   // constrains the along-track direction weakly (flat road, walls along it) is under-tracked
   // for its first frames: 3-7 m in all on simulated KITTI 00 starts.
   void setInitialMotion(const Pose3& motion, double interval);
+  // Forgets the map and the motion model (after a time gap: the car may be anywhere): the next
+  // scan starts a new map where the last pose was, flagged as a failed, restarted frame.
+  void restart();
 
   const Pose3& pose() const { return last_pose_; }
   const VoxelHashMap& localMap() const { return map_; }

@@ -3,6 +3,7 @@
 #include "pidloc/io/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -89,6 +90,24 @@ TEST(RequireNewOrEmptyFolder, ChecksTheOutputCanBeWrittenBeforeTheWork) {
   for (const auto& e : fs::recursive_directory_iterator(dir.path())) {  // no probe left
     EXPECT_EQ(e.path().string().find(".probe"), std::string::npos) << e.path();
   }
+}
+
+// A run killed before it could clean up leaves <out>.partial<pid>: the next check removes it,
+// and never the staging folder of a process that is still running (this one).
+TEST(RequireNewOrEmptyFolder, RemovesTheStagingFoldersOfProcessesThatAreGone) {
+  const ScratchDir dir;
+  const fs::path out = dir / "run";
+  const fs::path gone = dir / "run.partial4194302";
+  const fs::path alive = dir / ("run.partial" + std::to_string(::getpid()));
+  const fs::path other = dir / "runs.partial4194302";  // another output's
+  for (const fs::path& p : {gone, alive, other}) {
+    fs::create_directories(p);
+    std::ofstream(p / "plot.png") << "truncated";
+  }
+  requireNewOrEmptyFolder(out);
+  EXPECT_FALSE(fs::exists(gone));
+  EXPECT_TRUE(fs::exists(alive / "plot.png"));
+  EXPECT_TRUE(fs::exists(other / "plot.png"));
 }
 
 }  // namespace

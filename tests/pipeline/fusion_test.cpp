@@ -11,6 +11,7 @@
 
 #include "pidloc/geometry/lie.h"
 #include "pidloc/io/data_error.h"
+#include "pidloc/io/timestamps.h"
 #include "pidloc/pipeline/cross_view_fusion.h"
 #include "pidloc/pipeline/map_plot.h"
 #include "pidloc/pipeline/run_report.h"
@@ -276,6 +277,40 @@ TEST(CrossViewFusion, AnEmptyOrNearlyEmptyScanIsAGapNamedWithItsCount) {
   EXPECT_EQ(gaps[0]["kind"], "scan");
   EXPECT_EQ(gaps[0]["first_frame"], 10);
   EXPECT_EQ(gaps[0]["frames"], 2);
+}
+
+// A minute missing from the recording: the odometry restarts instead of extrapolating 60 s of
+// constant velocity (which put the fused estimate 420 m off), and the window forgets as much as
+// a car could have moved, with the gap named.
+TEST(CrossViewFusion, ATimeGapRestartsTheOdometryAndTheWindowForgets) {
+  ScratchDir dir;
+  const fs::path drive = copyDrive(dir);
+  for (const char* sensor : {"velodyne_points", "oxts", "image_02"}) {
+    const fs::path file = drive / sensor / "timestamps.txt";
+    std::vector<Timestamp> stamps = readTimestamps(file);
+    for (std::size_t i = 20; i < stamps.size(); ++i)
+      stamps[i] = Timestamp::fromSeconds(stamps[i].seconds() + 60.0);
+    writeTimestamps(file, stamps);
+  }
+  const FusionRun run = runFusion(drive, pipelineData().map, fixesEvery(1e6));
+  ASSERT_EQ(run.frames.size(), 40u);
+  const FusionFrame& gap = run.frames[20];
+  EXPECT_EQ(gap.gap, GapKind::kTime);
+  EXPECT_NE(gap.warning.find("frame 20: 60.1 s since the previous scan"), std::string::npos)
+      << gap.warning;
+  EXPECT_TRUE(gap.odometry_flags & odometry::kOdometryInitial);
+  // No extrapolation across the gap: the odometry stands still there.
+  EXPECT_LT((gap.odometry_pose.translation() - run.frames[19].odometry_pose.translation()).norm(),
+            1e-6);
+  // The window forgot: 40 m/s for 60 s, 1 sigma.
+  EXPECT_GT(std::sqrt(gap.online_covariance(0, 0)), 1000.0);
+  EXPECT_LT(std::sqrt(run.frames[19].online_covariance(0, 0)), 10.0);
+  for (const FusionFrame& f : run.frames) {
+    if (f.index != 20) EXPECT_NE(f.gap, GapKind::kTime) << "frame " << f.index;
+  }
+  const nlohmann::json gaps = gapsToJson(run.frames);
+  ASSERT_EQ(gaps.size(), 1u) << gaps.dump();
+  EXPECT_EQ(gaps[0]["kind"], "time");
 }
 
 // A real GeoTIFF of the fixture map's origin and resolution, 2 km away from the drive: a run

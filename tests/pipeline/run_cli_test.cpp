@@ -82,6 +82,8 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   EXPECT_EQ(readTrajectory(out / "odometry.tum").size(), 40u);
 
   const nlohmann::json m = nlohmann::json::parse(readTextFile(out / "metrics.json"));
+  EXPECT_TRUE(m["complete"].get<bool>());
+  EXPECT_EQ(m["last_frame"], 39);
   const Trajectory truth_poses = readTrajectory(out / "ground_truth.txt");
   for (const char* run : {"fused", "online", "odometry"}) {
     ASSERT_TRUE(m.contains(run)) << m.dump(2);
@@ -215,6 +217,38 @@ TEST(RunCommand, AMapThatCannotBeReadCostsThePicturesNotTheRun) {
   const nlohmann::json m = nlohmann::json::parse(readTextFile(out / "metrics.json"));
   EXPECT_EQ(m["fused"]["poses"], 40);
   EXPECT_GE(m["fixes"]["skipped"].get<int>(), 1) << m["fixes"].dump();
+}
+
+// Ctrl-C stops the run at the end of its frame and keeps what was done: every output for the
+// frames done, metrics.json saying so, a non-zero exit and no staging folder left.
+TEST(RunCommand, AnInterruptedRunWritesTheFramesDone) {
+  ScratchDir dir;
+  const fs::path config = dir / "every_frame.yaml", out = dir / "run", err = dir / "err.txt";
+  std::ofstream(config) << "localization:\n  interval_m: 0.0  # a fix every frame: a slow run\n";
+  const std::string run = fs::path(PIDLOC_BINARY_DIR "/bin/pidloc").string() + " run --sequence " +
+                          pipelineData().drive.string() + " --model " +
+                          pipelineData().model.string() + " --config " + config.string() +
+                          " --out " + out.string();
+  // SIGINT as soon as the progress bar shows (the handler is in place before it).
+  const Result r = testing::runCommand(
+      "bash -c '" + run + " 2>" + err.string() + " & pid=$!; for i in $(seq 400); do grep -q " +
+      "frames " + err.string() + " && break; sleep 0.01; done; kill -INT $pid; wait $pid; " +
+      "echo exit=$?'");
+  ASSERT_NE(r.output.find("exit="), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("exit=0"), std::string::npos) << r.output;
+  const std::string stderr_text = readTextFile(err);
+  EXPECT_NE(stderr_text.find("stopped by signal 2"), std::string::npos) << stderr_text;
+  const nlohmann::json m = nlohmann::json::parse(readTextFile(out / "metrics.json"));
+  EXPECT_FALSE(m["complete"].get<bool>());
+  const std::size_t frames = m["frames"].get<std::size_t>();
+  EXPECT_LT(frames, 40u);
+  EXPECT_GE(frames, 1u);
+  EXPECT_EQ(m["last_frame"].get<std::size_t>(), frames - 1);
+  EXPECT_EQ(readTrajectory(out / "fused.txt").size(), frames);
+  EXPECT_EQ(readTrajectory(out / "ground_truth.txt").size(), frames);
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+  }
 }
 
 // An output folder that cannot be written is found before the first frame.
