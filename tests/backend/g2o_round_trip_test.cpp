@@ -213,6 +213,16 @@ TEST(G2oExport, AFixedVertexIsWrittenAsFixAndReadBack) {
             0.01);
 }
 
+// What parseG2o says of `text` read as graph.g2o: its error, or "no error".
+std::string message(const std::string& text) {
+  try {
+    parseG2o(text, "graph.g2o");
+  } catch (const std::runtime_error& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST(G2oReader, ReadsAFixLineOfOneOrMoreVertices) {
   const std::string vertices =
       "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n"
@@ -220,14 +230,6 @@ TEST(G2oReader, ReadsAFixLineOfOneOrMoreVertices) {
   EXPECT_EQ(parseG2o(vertices + "FIX 0 2\n", "graph.g2o").fixed, (std::set<Key>{0, 2}));
   EXPECT_EQ(parseG2o(vertices + "FIX 1\nFIX 2\n", "graph.g2o").fixed, (std::set<Key>{1, 2}));
   EXPECT_TRUE(parseG2o(vertices, "graph.g2o").fixed.empty());
-  const auto message = [](const std::string& text) {
-    try {
-      parseG2o(text, "graph.g2o");
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   EXPECT_NE(message(vertices + "FIX\n").find("graph.g2o:4: expected an integer id (fixed vertex)"),
             std::string::npos);
   EXPECT_NE(message(vertices + "FIX 7\n").find("names pose 7"), std::string::npos);
@@ -237,14 +239,6 @@ TEST(G2oReader, ReadsAFixLineOfOneOrMoreVertices) {
 
 TEST(G2oReader, NamesTheFileTheLineAndWhatItExpected) {
   const std::string good = toG2oString(drive());
-  const auto message = [](const std::string& text) {
-    try {
-      parseG2o(text, "graph.g2o");
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   EXPECT_NE(message(good + "EDGE_PIDLOC_XYYAW 3 1 2 0.1 1 0 0 1 0 1\n").find("graph.g2o:"),
             std::string::npos);
   EXPECT_NE(message("VERTEX_SE3:QUAT 0 1 2 3 0 0 0\n").find("graph.g2o:1: expected a number (qw)"),
