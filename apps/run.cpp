@@ -145,7 +145,9 @@ class StopOnSignals {
  public:
   StopOnSignals()
       : interrupt_(std::signal(SIGINT, requestStop)),
-        terminate_(std::signal(SIGTERM, requestStop)) {}
+        terminate_(std::signal(SIGTERM, requestStop)) {
+    g_stop_signal = 0;
+  }
   ~StopOnSignals() {
     std::signal(SIGINT, interrupt_);
     std::signal(SIGTERM, terminate_);
@@ -191,9 +193,23 @@ std::vector<FusionFrame> runFrames(CrossViewFusion& fusion, const std::vector<Po
   return results;
 }
 
+// What the frames done leave for the report: the smoothed trajectory, the drive's graph and
+// where everything came from.
+void finishRun(const RunOptions& options, const RunInputs& in, const CrossViewFusion& fusion,
+               FinishedRun* run) {
+  run->truth.resize(run->frames.size());
+  run->fused = fusion.smoothedTrajectory();
+  run->drive_graph = fusion.smoother().window().driveGraph();
+  run->stamps = in.sequence->times();
+  run->sequence = options.sequence;
+  run->map = in.map_path;
+  run->dem = in.dem_path;
+  run->model = run->config.localization.model;
+  run->drive_name = in.sequence->path().filename().string();
+}
+
 void runRun(const RunOptions& options) {
   const StopOnSignals stop;
-  g_stop_signal = 0;
   FinishedRun run;
   run.config = loadConfig(options.config);
   requireNewOrEmptyFolder(options.out);
@@ -209,22 +225,14 @@ void runRun(const RunOptions& options) {
                          in.dem ? &*in.dem : nullptr, in.wide ? &*in.wide : nullptr);
   const auto start = std::chrono::steady_clock::now();
   run.frames = runFrames(fusion, run.truth, options.quiet, stop);
+  run.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (run.frames.empty()) {
     throw std::runtime_error(
         fmt::format("stopped by signal {} before the first frame; nothing written", stop.signal()));
   }
   run.complete = run.frames.size() == frames;
-  run.truth.resize(run.frames.size());
-  run.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  run.fused = fusion.smoothedTrajectory();
-  run.drive_graph = fusion.smoother().window().driveGraph();
-  run.stamps = in.sequence->times();
-  run.sequence = options.sequence;
-  run.map = in.map_path;
-  run.dem = in.dem_path;
-  run.model = run.config.localization.model;
-  run.drive_name = in.sequence->path().filename().string();
+  finishRun(options, in, fusion, &run);
   const fs::path out = fs::absolute(options.out).lexically_normal();
   std::string summary;  // printed once the folder is in place
   writeFolderAtomically(
@@ -234,7 +242,7 @@ void runRun(const RunOptions& options) {
     throw std::runtime_error(fmt::format(
         "stopped by signal {} after frame {} of {}; {} holds the frames done (metrics.json: "
         "\"complete\": false)",
-        stop.signal(), run.frames.empty() ? 0 : run.frames.back().index, frames, out.string()));
+        stop.signal(), run.frames.back().index, frames, out.string()));
   }
 }
 }  // namespace

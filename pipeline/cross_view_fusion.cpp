@@ -180,21 +180,25 @@ CrossViewFusion::OdometryStep CrossViewFusion::trackOdometry(FusionFrame* out) {
   out->odometry_pose = odometry_pose_;
   out->odometry_covariance = step.covariance;  // the odometry's own, as its pose
   if (time_gap) {
-    // The car may have gone anywhere a car goes in that time: the window forgets that much.
-    const double xy = config_.time_gap.max_speed_m_s * interval;
-    const double yaw = std::min(M_PI, config_.time_gap.max_yaw_rate_deg_s * kDegree * interval);
-    step.covariance.diagonal() +=
-        (Vector6d() << xy * xy, xy * xy, 0.0, 0.0, 0.0, yaw * yaw).finished();
-    out->gap = GapKind::kTime;
-    out->warning = fmt::format(
-        "frame {}: {:.1f} s since the previous scan ({:.0f} median periods of {:.3f} s): the "
-        "odometry restarts and the window forgets (1 sigma {:.0f} m, {:.0f} deg)",
-        next_, interval, interval / median_period_, median_period_, xy, yaw / kDegree);
+    forgetOverTimeGap(interval, &step, out);
   } else if (config_.odometry_check.enabled && next_ > 0) {
     checkAgainstAccelerometers(odo.flags, &step, out);
   }
   out->odometry_ms = stopwatch.milliseconds();
   return step;
+}
+
+void CrossViewFusion::forgetOverTimeGap(double interval, OdometryStep* step, FusionFrame* out) {
+  // The car may have gone anywhere a car goes in that time: the window forgets that much.
+  const double xy = config_.time_gap.max_speed_m_s * interval;
+  const double yaw = std::min(M_PI, config_.time_gap.max_yaw_rate_deg_s * kDegree * interval);
+  step->covariance.diagonal() +=
+      (Vector6d() << xy * xy, xy * xy, 0.0, 0.0, 0.0, yaw * yaw).finished();
+  out->gap = GapKind::kTime;
+  out->warning = fmt::format(
+      "frame {}: {:.1f} s since the previous scan ({:.0f} median periods of {:.3f} s): the "
+      "odometry restarts and the window forgets (1 sigma {:.0f} m, {:.0f} deg)",
+      next_, interval, interval / median_period_, median_period_, xy, yaw / kDegree);
 }
 
 void CrossViewFusion::checkAgainstAccelerometers(unsigned flags, OdometryStep* step,

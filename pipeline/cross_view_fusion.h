@@ -97,7 +97,10 @@ class CrossViewFusion {
   void update(const OdometryStep& odometry, std::vector<SourceOutput> measured, FusionFrame* out);
   void feedBack(const std::vector<std::size_t>& counts, FusionFrame* out);
 
-  // trackOdometry's last step: the frame's motion against the accelerometers (odometry_check.h).
+  // trackOdometry's last steps: after a time gap, the window forgets what a car could have moved
+  // meanwhile; otherwise the frame's motion is checked against the accelerometers
+  // (odometry_check.h).
+  void forgetOverTimeGap(double interval, OdometryStep* step, FusionFrame* out);
   void checkAgainstAccelerometers(unsigned odometry_flags, OdometryStep* step, FusionFrame* out);
   std::optional<PointCloud> nextScan(std::string* error);
   void keepAnchor(const Pose3& motion, bool keyframe);
