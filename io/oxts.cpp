@@ -93,7 +93,8 @@ OxtsPacket parseOxtsPacket(std::string_view text, const std::string& source) {
     } else {
       // KITTI writes the five status fields as integers; accept "4" and also "4.0".
       const double v = parseDouble(tokens[i], source, field_place);
-      if (v != static_cast<int>(v))
+      // The range first: casting a double beyond int's range is undefined (found by fuzzing).
+      if (!(std::abs(v) <= 1e9) || v != std::floor(v))
         throw DataError(source, field_place, "an integer", std::string(tokens[i]));
       *integers[i - doubles.size()] = static_cast<int>(v);
     }

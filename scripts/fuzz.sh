@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of fuzz/ with clang (ASan + UBSan) and runs each for a bounded
-# time, seeded with the real KITTI files of ../shared/data. Usage: scripts/fuzz.sh [SECONDS_EACH]
+# time, seeded with the real KITTI files of ../shared/data and the shipped configurations.
+# Usage: scripts/fuzz.sh [SECONDS_EACH]
 # Prints each target's executions, coverage and whether it found a crash; exits non-zero if any did.
 set -euo pipefail
 seconds=${1:-60}
@@ -14,7 +15,7 @@ common_sources=("$root/geometry/pose.cpp" "$root/geometry/lie.cpp" "$io/data_err
   "$io/atomic_file.cpp")
 # Headers are spelled <pidloc/FOLDER/...>, as CMake's build tree links them (CMakeLists.txt).
 mkdir -p "$out/include/pidloc"
-for dir in geometry frontend; do ln -sfn "$root/$dir" "$out/include/pidloc/$dir"; done
+for dir in geometry io frontend pipeline backend factors; do ln -sfn "$root/$dir" "$out/include/pidloc/$dir"; done
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
   -I"$out/include" -I/usr/include/eigen3)
 
@@ -28,6 +29,7 @@ build() {  # name, extra sources...
 build fuzz_calibration "$io/key_value_file.cpp" "$io/kitti_calibration.cpp"
 build fuzz_poses "$io/trajectory.cpp" "$io/oxts.cpp" "$io/timestamps.cpp" "$io/cross_view.cpp"
 build fuzz_scan "$io/point_cloud.cpp"
+build fuzz_config "$io/config_reader.cpp" -lyaml-cpp
 
 seed() {  # corpus folder, files...
   local dir=$1; shift
@@ -38,12 +40,13 @@ raw="$data/kitti_raw_sample/2011_09_26"
 seed "$out/corpus_calibration" "$raw"/calib_*.txt
 seed "$out/corpus_poses" "$data/kitti_odometry_gt/poses/04.txt" "$data/kitti_odometry_gt/times/04.txt" \
   "$raw/2011_09_26_drive_0001_sync/oxts/data/0000000000.txt" "$raw/2011_09_26_drive_0001_sync/oxts/timestamps.txt"
+seed "$out/corpus_config" "$root"/configs/*.yaml
 mkdir -p "$out/corpus_scan"
 # Real scans are 2 MB; the first 4 KiB of each keep the corpus small and still real.
 for f in "$data"/kitti_velodyne_scans/*.bin; do head -c 4096 "$f" > "$out/corpus_scan/$(basename "$f")"; done
 
 status=0
-for target in calibration poses scan; do
+for target in calibration poses scan config; do
   log="$out/fuzz_$target.log"
   set +e
   (cd "$out" && ASAN_OPTIONS=detect_leaks=1 "./fuzz_$target" -max_total_time="$seconds" -max_len=65536 \

@@ -80,6 +80,10 @@ TEST(Oxts, PhysicallyImpossibleValuesAreErrors) {
                   {"field 'az'", "an acceleration"});
   expectDataError([&] { parseOxtsPacket(with([](OxtsPacket& p) { p.wu = 50.0; }), "p.txt"); },
                   {"field 'wu'", "an angular rate"});
+  // A status field far beyond an int (a fuzzer's find: the cast was undefined).
+  std::string status = formatOxtsPacket(real);
+  status.replace(status.rfind(' ') + 1, std::string::npos, "-1.17272e+10");
+  expectDataError([&] { parseOxtsPacket(status, "p.txt"); }, {"field 'orimode'", "an integer"});
   // The real packet and a car at motorway speed read as they are.
   EXPECT_DOUBLE_EQ(parseOxtsPacket(with([](OxtsPacket& p) { p.vf = 40.0; }), "p.txt").vf, 40.0);
 }
