@@ -6,7 +6,8 @@ add_executable(pidloc
   traj_eval.cpp
   train.cpp
   eval.cpp
-  run.cpp)
+  run.cpp
+  mosaic.cpp)
 target_compile_options(pidloc PRIVATE -Wall -Wextra)
 target_include_directories(pidloc PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pidloc PRIVATE pidloc::io pidloc::eval pidloc::odometry pidloc::sim pidloc::pidloc pidloc::training pidloc::pipeline CLI11::CLI11 spdlog::spdlog)

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   pidloc::apps::registerTrain(program);
   pidloc::apps::registerEval(program);
   pidloc::apps::registerRun(program);
+  pidloc::apps::registerMosaic(program);
 
   try {
     program.parse(argc, argv);

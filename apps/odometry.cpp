@@ -1,13 +1,14 @@
 // pidloc odometry: LiDAR-only odometry over a sequence (KITTI raw drive, KITTI odometry
 // sequence or simulated drive).
 //
-//   pidloc odometry --sequence DIR --out TRAJ.txt [--format kitti|tum] [--covariances FILE]
-//                   [--config FILE] [--threads N]
+//   pidloc odometry --sequence DIR --out TRAJ.txt [--format kitti|tum] [--frame lidar|camera0]
+//                   [--covariances FILE] [--config FILE] [--threads N]
 //
-// The trajectory holds one pose per scan relative to the first, in the body frame of the layout's
-// own ground truth: the LiDAR for raw and simulated drives, camera 0 for KITTI odometry
-// sequences (as poses/XX.txt), so `traj-eval --gt` takes either directly. The covariance file
-// (LiDAR frame) is described in frontend/odometry/odometry_output.h.
+// The trajectory holds one pose per scan relative to the first, of one body in every layout: the
+// LiDAR (Velodyne: x forward, y left, z up), or with --frame camera0 the rectified camera 0 (x
+// right, y down, z forward), the body of the odometry benchmark's poses/XX.txt, so that
+// `traj-eval --gt poses/XX.txt` takes it directly. The covariance file (LiDAR frame) is described
+// in frontend/odometry/odometry_output.h.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -35,6 +36,7 @@ struct OdometryOptions {
   std::string sequence;
   std::string out;
   std::string format = "kitti";
+  std::string frame = "lidar";
   std::string covariances;
   std::string config;
   int threads = -1;  // -1: as the configuration says
@@ -70,8 +72,8 @@ void runOdometry(const OdometryOptions& options) {
       next = std::async(std::launch::async, [&, i] { return sequence->scan(i + 1); });
     }
     frames.push_back(lidar_odometry.registerFrame(scan, sequence->time(i)));
-    // In the frame of the layout's own ground truth (camera 0 for KITTI odometry sequences).
-    const Pose3& body = sequence->groundTruthBodyFromLidar();
+    const Pose3 body =
+        options.frame == "camera0" ? sequence->camera0FromLidar() : Pose3::Identity();
     trajectory.poses.push_back(body * frames.back().pose * body.inverse());
     trajectory.stamps.push_back(sequence->time(i));
     if (bar) bar->advance();
@@ -104,13 +106,20 @@ void runOdometry(const OdometryOptions& options) {
 CLI::App* registerOdometry(CLI::App& program) {
   auto options = std::make_shared<OdometryOptions>();
   CLI::App* command = program.add_subcommand(
-      "odometry", "LiDAR-only odometry (KISS-ICP family); writes the trajectory of the LiDAR");
+      "odometry",
+      "LiDAR-only odometry (KISS-ICP family); writes the trajectory of the LiDAR, in every "
+      "layout (or of camera 0 with --frame camera0)");
   command->add_option("--sequence", options->sequence, "KITTI raw drive or odometry sequence")
       ->required()
       ->check(CLI::ExistingDirectory);
   command->add_option("--out", options->out, "trajectory file to write")->required();
   command->add_option("--format", options->format, "trajectory format")
       ->check(CLI::IsMember({"kitti", "tum"}));
+  command
+      ->add_option("--frame", options->frame,
+                   "lidar: the Velodyne's poses (default, every layout) | camera0: the rectified "
+                   "camera 0's, as the KITTI odometry benchmark's poses/XX.txt")
+      ->check(CLI::IsMember({"lidar", "camera0"}));
   command->add_option("--covariances", options->covariances,
                       "also write per-frame flags and motion covariances (21 upper-triangular)");
   command->add_option("--config", options->config, "YAML configuration (configs/odometry.yaml)")

@@ -14,5 +14,6 @@ CLI::App* registerTrajEval(CLI::App& program);
 CLI::App* registerTrain(CLI::App& program);
 CLI::App* registerEval(CLI::App& program);
 CLI::App* registerRun(CLI::App& program);
+CLI::App* registerMosaic(CLI::App& program);
 
 }  // namespace pidloc::apps

@@ -37,6 +37,14 @@ if(TARGET pidloc::pidloc)
   target_compile_definitions(pidloc_benchmark PRIVATE PIDLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
+# Two maps of one drive compared tile by tile: a mosaic or a reprojected map against a reference.
+if(TARGET pidloc::io)
+  add_executable(compare_maps compare_maps.cpp)
+  target_compile_options(compare_maps PRIVATE -Wall -Wextra)
+  target_link_libraries(compare_maps PRIVATE pidloc::io fmt::fmt)
+  set_target_properties(compare_maps PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endif()
+
 # The main job: a satellite map with a gap for bench/run_report.sh.
 if(TARGET pidloc::io)
   add_executable(blank_map_stretch blank_map_stretch.cpp)

@@ -58,6 +58,8 @@ elevation:                      # z from a terrain model: run --dem, or <root>/s
   interval_m: 10.0              # metres travelled between height measurements
   body_height_m: 0.92           # m, the vehicle (IMU) above the road: KITTI's OXTS unit
   sigma_m: 0.3                  # m, 1 sigma: the DEM's error, road camber, the car's lean
+  height_offset_m: 0.0          # m added to DEM heights that PROJ does not convert to the drive's
+                                # (WGS84 ellipsoidal) altitudes: no vertical datum, or no geoid grid
 
 time_gap:                       # scans far apart in time (pipeline/fusion_config.h's TimeGapConfig)
   max_periods: 5.0              # a step longer than this many median scan periods is a gap: the

@@ -16,6 +16,8 @@ pidloc_add_component(io
     process_memory.cpp
     progress_bar.cpp
     satellite_map.cpp
+    satmap_mosaic.cpp
+    map_agreement.cpp
     elevation_map.cpp
     geotiff.cpp
     sequence.cpp

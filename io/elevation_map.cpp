@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 #include <gdal_priv.h>
+#include <ogr_spatialref.h>
 
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <opencv2/imgproc.hpp>
 
 #include "pidloc/io/atomic_file.h"
 #include "pidloc/io/data_error.h"
@@ -25,22 +28,97 @@ double ElevationMap::altitude(double map_height, const Eigen::Vector2d& en,
   return map_height + origin.alt + en.squaredNorm() / (2.0 * kEarthRadius);
 }
 
-ElevationMap ElevationMap::open(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  const geotiff::Dataset dataset = geotiff::openReadOnly(path);
-  GDALDataset* raw = dataset.get();
-  const geotiff::NorthUp georeference = geotiff::northUpGeoreference(raw, name);
-  if (raw->GetRasterCount() != 1) {
-    throw DataError(name, "bands", "1 band of terrain heights",
-                    std::to_string(raw->GetRasterCount()));
+namespace {
+// Geoid heights N (ellipsoidal = height in the raster's vertical datum + N) on a lattice over
+// the map, from PROJ; nothing when the raster's CRS has no vertical datum or PROJ cannot
+// convert it (no grid: a "ballpark" conversion, which would be a silent zero, is refused).
+struct GeoidHeights {
+  cv::Mat lattice;          // CV_64F, kLattice x kLattice over the raster, corners included
+  std::string explanation;  // why there are none, when there are none
+};
+// Geoids vary over tens of kilometres: over a drive's few, a 9 x 9 lattice, interpolated, is
+// within a centimetre.
+constexpr int kLattice = 9;
+
+GeoidHeights geoidHeights(GDALDataset* file, const ElevationMap& map, const cv::Size& size) {
+  const OGRSpatialReference* srs = file->GetSpatialRef();
+  if (!srs || !(srs->IsCompound() || srs->IsVertical())) return {{}, "no vertical datum"};
+  OGRSpatialReference ellipsoidal;
+  ellipsoidal.importFromEPSG(4979);  // WGS 84, latitude, longitude, ellipsoidal height
+  ellipsoidal.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  OGRCoordinateTransformationOptions options;
+  options.SetBallparkAllowed(false);
+  CPLErrorReset();
+  std::unique_ptr<OGRCoordinateTransformation> to_raster(
+      OGRCreateCoordinateTransformation(&ellipsoidal, srs, options));
+  const std::string crs = srs->GetName() ? srs->GetName() : "its vertical datum";
+  if (!to_raster) return {{}, fmt::format("PROJ cannot convert {}", crs)};
+  const LocalEnuFrame enu(map.origin());
+  GeoidHeights heights;
+  heights.lattice.create(kLattice, kLattice, CV_64F);
+  const double mpp = map.metresPerPixel();
+  for (int r = 0; r < kLattice; ++r) {
+    for (int c = 0; c < kLattice; ++c) {
+      const Eigen::Vector2d en =
+          map.topLeft() + mpp * Eigen::Vector2d(c * (size.width - 1.0) / (kLattice - 1),
+                                                -r * (size.height - 1.0) / (kLattice - 1));
+      const GeodeticPoint p = enu.toGeodetic({en.x(), en.y(), 0.0});
+      double x = p.lon, y = p.lat, z = 0.0;  // on the ellipsoid: the raster's height is -N
+      if (!to_raster->Transform(1, &x, &y, &z) || !std::isfinite(z)) {
+        return {
+            {},
+            fmt::format("PROJ has no grid to convert {} at ({:.6f}, {:.6f})", crs, p.lat, p.lon)};
+      }
+      heights.lattice.at<double>(r, c) = -z;
+    }
   }
-  const std::optional<GeodeticPoint> origin = geotiff::originOf(raw);
+  return heights;
+}
+
+// Samples equal to the band's no-data value, or not finite, become NaN.
+void markNoData(GDALRasterBand* band, cv::Mat* heights) {
+  int has_nodata = 0;
+  const double nodata = band->GetNoDataValue(&has_nodata);
+  for (int r = 0; r < heights->rows; ++r) {
+    float* row = heights->ptr<float>(r);
+    for (int c = 0; c < heights->cols; ++c) {
+      if ((has_nodata && row[c] == float(nodata)) || !std::isfinite(row[c]))
+        row[c] = std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+}
+}  // namespace
+
+ElevationMap ElevationMap::open(const std::filesystem::path& path,
+                                const std::optional<MapFrameRequest>& into,
+                                double height_offset_m) {
+  const std::string name = path.string();
+  const geotiff::Dataset file = geotiff::openReadOnly(path);
+  if (file->GetRasterCount() != 1) {
+    throw DataError(name, "bands", "1 band of terrain heights",
+                    std::to_string(file->GetRasterCount()));
+  }
+  ElevationMap map;
+  map.path_ = path;
+  std::optional<GeodeticPoint> origin =
+      into ? geotiff::mapFrameOriginOf(file.get()) : geotiff::originOf(file.get());
+  geotiff::Dataset warped{nullptr, nullptr};
+  if (!origin && into) {
+    geotiff::WarpRequest request;
+    request.origin = into->origin;
+    request.format = "MEM";
+    request.float_heights = true;
+    warped = geotiff::warpIntoMapFrame(file.get(), name, request);
+    origin = into->origin;
+    map.provenance_ =
+        fmt::format("warped by GDAL from {} into the map frame", geotiff::crsName(file.get()));
+  }
   if (!origin) {
     throw DataError(name, "metadata", "PIDLOC_ORIGIN_LAT / _LON / _ALT (the map frame's origin)",
                     "none");
   }
-  ElevationMap map;
-  map.path_ = path;
+  GDALDataset* raw = warped ? warped.get() : file.get();
+  const geotiff::NorthUp georeference = geotiff::northUpGeoreference(raw, name);
   map.metres_per_pixel_ = georeference.metres_per_pixel;
   map.top_left_ = georeference.top_left;
   map.origin_ = *origin;
@@ -51,14 +129,23 @@ ElevationMap ElevationMap::open(const std::filesystem::path& path) {
                      0, 0) != CE_None) {
     throw DataError(name, "", "a readable raster", geotiff::lastGdalError());
   }
-  int has_nodata = 0;
-  const double nodata = band->GetNoDataValue(&has_nodata);
-  for (int r = 0; r < height; ++r) {
-    float* row = map.altitudes_.ptr<float>(r);
-    for (int c = 0; c < width; ++c) {
-      if ((has_nodata && row[c] == float(nodata)) || !std::isfinite(row[c]))
-        row[c] = std::numeric_limits<float>::quiet_NaN();
-    }
+  markNoData(band, &map.altitudes_);
+
+  const GeoidHeights geoid = geoidHeights(file.get(), map, map.altitudes_.size());
+  if (!geoid.lattice.empty()) {
+    cv::Mat per_pixel;
+    cv::resize(geoid.lattice, per_pixel, map.altitudes_.size(), 0, 0, cv::INTER_LINEAR);
+    per_pixel.convertTo(per_pixel, CV_32F);
+    map.altitudes_ += per_pixel;  // NaN stays NaN
+    double low = 0, high = 0;
+    cv::minMaxLoc(geoid.lattice, &low, &high);
+    map.height_reference_ =
+        fmt::format("{} converted to WGS84 ellipsoidal heights by PROJ (geoid {:.2f} to {:.2f} m)",
+                    file->GetSpatialRef()->GetName(), low, high);
+  } else {
+    if (height_offset_m != 0.0) map.altitudes_ += height_offset_m;
+    map.height_reference_ = fmt::format("{}: heights taken as the drive's altitudes, {:+.2f} m",
+                                        geoid.explanation, height_offset_m);
   }
   return map;
 }

@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 #include <gdal_priv.h>
+#include <gdal_utils.h>
 #include <ogr_spatialref.h>
 
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <vector>
 
 #include "pidloc/io/data_error.h"
 
@@ -113,6 +116,107 @@ std::optional<GeodeticPoint> originOf(GDALDataset* dataset) {
   const auto alt = metadataNumber(dataset, "PIDLOC_ORIGIN_ALT");
   if (!lat || !lon) return std::nullopt;
   return GeodeticPoint{*lat, *lon, alt.value_or(0.0)};
+}
+
+std::optional<GeodeticPoint> mapFrameOriginOf(GDALDataset* dataset) {
+  const std::optional<GeodeticPoint> origin = originOf(dataset);
+  if (!origin) return std::nullopt;
+  const OGRSpatialReference* srs = dataset->GetSpatialRef();
+  if (!srs || srs->IsEmpty()) return origin;
+  OGRSpatialReference frame;
+  frame.importFromWkt(localOrthographicWkt(*origin).c_str());
+  if (!srs->IsSame(&frame)) return std::nullopt;
+  return origin;
+}
+
+std::string crsName(GDALDataset* dataset) {
+  const OGRSpatialReference* srs = dataset->GetSpatialRef();
+  if (!srs || srs->IsEmpty()) return "none";
+  if (const std::optional<GeodeticPoint> origin = mapFrameOriginOf(dataset)) {
+    return fmt::format("pidloc's map frame at ({:.7f}, {:.7f})", origin->lat, origin->lon);
+  }
+  const char* authority = srs->GetAuthorityName(nullptr);
+  const char* code = srs->GetAuthorityCode(nullptr);
+  if (authority && code) return fmt::format("{}:{}", authority, code);
+  const char* name = srs->GetName();
+  return name && *name ? name : "an unnamed CRS";
+}
+
+namespace {
+// The raster's centre in its own CRS, through its geotransform.
+Eigen::Vector2d rasterCentre(GDALDataset* dataset) {
+  double gt[6];
+  dataset->GetGeoTransform(gt);
+  const double u = dataset->GetRasterXSize() / 2.0, v = dataset->GetRasterYSize() / 2.0;
+  return {gt[0] + u * gt[1] + v * gt[2], gt[3] + u * gt[4] + v * gt[5]};
+}
+
+// Fails, naming the file and its CRS, unless PROJ has a way from the raster's CRS into the map
+// frame that works at the raster's centre (a transformation can be built and still fail on
+// points, e.g. for a datum grid that is not installed).
+void requireTransformable(GDALDataset* source, const std::string& name,
+                          const OGRSpatialReference& target) {
+  const OGRSpatialReference* srs = source->GetSpatialRef();
+  if (!srs || srs->IsEmpty()) {
+    throw DataError(name, "CRS",
+                    "a raster with a coordinate reference system (or pidloc's PIDLOC_ORIGIN_* "
+                    "metadata, as `pidloc simulate` and `pidloc mosaic` write it)",
+                    "none");
+  }
+  CPLErrorReset();
+  std::unique_ptr<OGRCoordinateTransformation> transform(
+      OGRCreateCoordinateTransformation(srs, &target));
+  Eigen::Vector2d centre = rasterCentre(source);
+  if (!transform || !transform->Transform(1, &centre.x(), &centre.y()) || !centre.allFinite()) {
+    throw DataError(name, "CRS " + crsName(source),
+                    "a CRS that PROJ can transform into the map frame (the local orthographic "
+                    "projection at the drive's origin)",
+                    lastGdalError());
+  }
+}
+}  // namespace
+
+Dataset warpIntoMapFrame(GDALDataset* source, const std::string& name, const WarpRequest& request) {
+  registerGdal();
+  double gt[6];
+  if (source->GetGeoTransform(gt) != CE_None) {
+    throw DataError(name, "geotransform", "a georeferenced raster (a geotransform and a CRS)",
+                    "no geotransform");
+  }
+  const std::string wkt = localOrthographicWkt(request.origin);
+  OGRSpatialReference target;
+  target.importFromWkt(wkt.c_str());
+  target.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  requireTransformable(source, name, target);
+
+  // gdalwarp's own options, so that the warp is the one a user would run by hand.
+  std::vector<std::string> args = {"-of", request.format, "-t_srs", wkt, "-r", "bilinear",
+                                   // transforms exact to 0.05 px where GDAL interpolates them
+                                   "-et", "0.05"};
+  if (request.metres_per_pixel > 0.0) {
+    const std::string side = fmt::format("{:.17g}", request.metres_per_pixel);
+    args.insert(args.end(), {"-tr", side, side, "-tap"});
+  }
+  // Heights keep their vertical datum here: ElevationMap converts them itself, refusing PROJ's
+  // "ballpark" (grid-less, silently zero) conversion and saying what it did.
+  if (request.float_heights) {
+    args.insert(args.end(), {"-ot", "Float32", "-dstnodata", "nan", "-novshift"});
+  }
+  char** argv = nullptr;
+  for (const std::string& a : args) argv = CSLAddString(argv, a.c_str());
+  GDALWarpAppOptions* options = GDALWarpAppOptionsNew(argv, nullptr);
+  CSLDestroy(argv);
+  if (!options) throw std::runtime_error("gdalwarp refused pidloc's options: " + lastGdalError());
+  GDALDatasetH input = GDALDataset::ToHandle(source);
+  int usage_error = 0;
+  CPLErrorReset();
+  GDALDatasetH warped = GDALWarp("", nullptr, 1, &input, options, &usage_error);
+  GDALWarpAppOptionsFree(options);
+  if (!warped) {
+    throw DataError(name, "warp from " + crsName(source) + " into the map frame",
+                    "a raster GDAL's warper can resample", lastGdalError());
+  }
+  return {GDALDataset::FromHandle(warped), closeDataset};
 }
 
 }  // namespace pidloc::geotiff

@@ -39,5 +39,26 @@ void georeference(GDALDataset* dataset, const GeodeticPoint& origin, double metr
                   const Eigen::Vector2d& top_left);
 // PIDLOC_ORIGIN_LAT / _LON / _ALT, when present.
 std::optional<GeodeticPoint> originOf(GDALDataset* dataset);
+// The origin of a raster that is in pidloc's map frame: it carries the origin metadata and its
+// CRS, if it has one, is the local orthographic projection there (a pidloc map that gdalwarp
+// reprojected keeps the metadata but is no longer in the frame).
+std::optional<GeodeticPoint> mapFrameOriginOf(GDALDataset* dataset);
+
+// The dataset's CRS as people name it ("EPSG:25832", else the CRS's own name).
+std::string crsName(GDALDataset* dataset);
+
+// A raster brought into the map frame at `origin` by GDAL's warper (gdalwarp's library form):
+// the local orthographic projection there, north up, pixels of `metres_per_pixel` (0: the size
+// GDAL suggests for the source's own resolution) aligned to whole multiples of it. `format` is
+// "VRT" (a virtual raster resampled only where it is read) or "MEM" (resampled at once). Float
+// rasters get NaN where the source has no data. DataError naming the file when the source has
+// no georeference, no CRS, or one PROJ cannot transform into the map frame.
+struct WarpRequest {
+  GeodeticPoint origin;
+  double metres_per_pixel = 0.0;
+  const char* format = "VRT";
+  bool float_heights = false;  // one Float32 band with NaN for no data (terrain models)
+};
+Dataset warpIntoMapFrame(GDALDataset* source, const std::string& name, const WarpRequest& request);
 
 }  // namespace pidloc::geotiff

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
@@ -28,8 +29,10 @@ void requireConsecutiveFrames(const std::vector<fs::path>& files, const fs::path
   for (std::size_t i = 0; i < files.size(); ++i) {
     const std::string stem = files[i].stem().string();
     if (stem.empty() || stem.find_first_not_of("0123456789") != std::string::npos) return;
-    const unsigned long long number = std::stoull(stem);
-    if (number == i) continue;
+    // A number too long for 64 bits is no frame's (std::stoull would throw out_of_range).
+    unsigned long long number = 0;
+    const auto parsed = std::from_chars(stem.data(), stem.data() + stem.size(), number);
+    if (parsed.ec == std::errc() && number == i) continue;
     const std::string missing =
         fmt::format("{:0{}d}{}", i, stem.size(), files[i].extension().string());
     throw DataError(
@@ -74,6 +77,7 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
 
   camera_.K = cam.cameras[2].P_rect.leftCols<3>();
   camera_.velo_to_camera = velodyneToRectifiedCamera(cam, velo_to_cam, 2);
+  camera0_from_lidar_ = velodyneToRectifiedCamera(cam, velo_to_cam, 0);
   camera_.image_size =
       cv::Size(int(cam.cameras[2].rectified_size.x()), int(cam.cameras[2].rectified_size.y()));
 
@@ -113,13 +117,34 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
   vehicle_from_lidar_ = velo_to_imu;
 }
 
+namespace {
+// T_velo_imu of KITTI's raw drives, calib_imu_to_velo.txt of 2011_09_26 (calib_time
+// 25-May-2012): an odometry sequence does not calibrate the IMU, and its drives are raw drives
+// of the same car.
+RigidCalibration kittiImuToVelodyne() {
+  RigidCalibration c;
+  c.R << 9.999976e-01, 7.553071e-04, -2.035826e-03, -7.854027e-04, 9.998898e-01, -1.482298e-02,
+      2.024406e-03, 1.482454e-02, 9.998881e-01;
+  c.T << -8.086759e-01, 3.195559e-01, -7.997231e-01;
+  return c;
+}
+}  // namespace
+
 KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
   path_ = sequence;
   const OdometryCalibration calibration = readOdometryCalibration(sequence / "calib.txt");
+  // The vehicle (IMU) frame, as for raw drives: from a calib_imu_to_velo.txt beside calib.txt
+  // when the user put the drive's own there, else KITTI's.
+  std::error_code exists;
+  const fs::path imu_file = sequence / "calib_imu_to_velo.txt";
+  vehicle_from_lidar_ =
+      (fs::exists(imu_file, exists) ? readRigidCalibration(imu_file) : kittiImuToVelodyne())
+          .transform()
+          .inverse();
   Eigen::Vector3d offset;
   splitRectifiedProjection(calibration.P[2], &camera_.K, &offset);
   camera_.velo_to_camera = Eigen::Translation3d(offset) * calibration.velo_to_cam;
-  body_from_lidar_ = calibration.velo_to_cam;
+  camera0_from_lidar_ = calibration.velo_to_cam;
 
   scan_files_ = listFrames(sequence / "velodyne", ".bin");
   times_ = readTimes(sequence / "times.txt");

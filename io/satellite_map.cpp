@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <gdal_priv.h>
+#include <ogr_spatialref.h>
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -18,28 +19,74 @@ SatelliteMap::SatelliteMap(SatelliteMap&&) noexcept = default;
 SatelliteMap& SatelliteMap::operator=(SatelliteMap&&) noexcept = default;
 SatelliteMap::~SatelliteMap() = default;
 
-SatelliteMap SatelliteMap::open(const std::filesystem::path& path) {
+namespace {
+// Whether a raster opened with a request must be warped: it has no frame of its own, or its
+// pixels are not the requested size. A relative difference of 1e-4 scales a 512 px tile by
+// 0.05 px, which no model sees; resampling for it would only blur.
+bool needsWarp(GDALDataset* raw, const MapFrameRequest& into) {
+  if (!geotiff::mapFrameOriginOf(raw)) return true;
+  double gt[6];
+  if (raw->GetGeoTransform(gt) != CE_None || gt[2] != 0.0 || gt[4] != 0.0) return true;
+  return into.metres_per_pixel > 0.0 && std::abs(gt[1] / into.metres_per_pixel - 1.0) > 1e-4;
+}
+
+// "0.2 x 0.2 metre": the source's pixel size in its CRS's units (Web Mercator's metres are not
+// ground metres; geographic rasters are in degrees).
+std::string pixelSize(GDALDataset* raw) {
+  double gt[6];
+  if (raw->GetGeoTransform(gt) != CE_None) return "no geotransform";
+  const OGRSpatialReference* srs = raw->GetSpatialRef();
+  const char* unit = nullptr;
+  if (srs && srs->IsGeographic()) {
+    srs->GetAngularUnits(&unit);
+  } else if (srs) {
+    srs->GetLinearUnits(&unit);
+  }
+  return fmt::format("{:.4g} x {:.4g} {}", std::hypot(gt[1], gt[4]), std::hypot(gt[2], gt[5]),
+                     unit ? unit : "units");
+}
+}  // namespace
+
+SatelliteMap SatelliteMap::open(const std::filesystem::path& path,
+                                const std::optional<MapFrameRequest>& into) {
   const std::string name = path.string();
   SatelliteMap map;
   map.path_ = path;
-  map.dataset_ = geotiff::openReadOnly(path);
+  map.file_ = geotiff::openReadOnly(path);
+  GDALDataset* file = map.file_.get();
+  const int bands = file->GetRasterCount();
+  if (bands != 1 && bands != 3 && bands != 4) {
+    throw DataError(name, "bands", "3 bands (RGB), 4 (RGB and alpha or near infrared) or 1 (grey)",
+                    std::to_string(bands));
+  }
+  for (int b = 1; b <= bands; ++b) {
+    if (file->GetRasterBand(b)->GetRasterDataType() != GDT_Byte) {
+      throw DataError(name, fmt::format("band {}", b), "8-bit samples",
+                      GDALGetDataTypeName(file->GetRasterBand(b)->GetRasterDataType()));
+    }
+  }
+  map.bands_ = bands == 1 ? 1 : 3;  // a fourth band is not read
+  if (into && needsWarp(file, *into)) {
+    // A pidloc map at another pixel size keeps its own frame; a raster from elsewhere takes the
+    // requested one.
+    geotiff::WarpRequest request;
+    request.origin = geotiff::mapFrameOriginOf(file).value_or(into->origin);
+    request.metres_per_pixel = into->metres_per_pixel;
+    map.dataset_ = geotiff::warpIntoMapFrame(file, name, request);
+    map.origin_ = request.origin;
+    map.provenance_ =
+        fmt::format("warped by GDAL from {} ({} pixels) into the map frame at {:.5f} m",
+                    geotiff::crsName(file), pixelSize(file), request.metres_per_pixel);
+  } else {
+    map.dataset_ = {file, [](GDALDataset*) {}};  // the file itself; file_ closes it
+    map.origin_ = geotiff::originOf(file);
+  }
   GDALDataset* raw = map.dataset_.get();
   const geotiff::NorthUp georeference = geotiff::northUpGeoreference(raw, name);
   map.width_ = raw->GetRasterXSize();
   map.height_ = raw->GetRasterYSize();
-  map.bands_ = raw->GetRasterCount();
-  if (map.bands_ != 3 && map.bands_ != 1) {
-    throw DataError(name, "bands", "3 bands (RGB) or 1 band (grey)", std::to_string(map.bands_));
-  }
-  for (int b = 1; b <= map.bands_; ++b) {
-    if (raw->GetRasterBand(b)->GetRasterDataType() != GDT_Byte) {
-      throw DataError(name, fmt::format("band {}", b), "8-bit samples",
-                      GDALGetDataTypeName(raw->GetRasterBand(b)->GetRasterDataType()));
-    }
-  }
   map.metres_per_pixel_ = georeference.metres_per_pixel;
   map.top_left_ = georeference.top_left;
-  map.origin_ = geotiff::originOf(raw);
   return map;
 }
 

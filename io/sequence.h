@@ -50,13 +50,14 @@ class Sequence {
   // Ground-truth LiDAR poses in the sequence's map frame, one per frame, when the sequence has
   // them (OXTS for raw drives: East-North-Up at the first packet; poses/XX.txt for odometry).
   const std::optional<std::vector<Pose3>>& groundTruth() const { return ground_truth_; }
-  // The frame whose poses the layout's own ground-truth files hold, from the LiDAR: camera 0
-  // for odometry sequences (poses/XX.txt), the LiDAR itself otherwise. A LiDAR trajectory T
-  // becomes B T B^-1 in that frame, so it compares with those files directly.
-  const Pose3& groundTruthBodyFromLidar() const { return body_from_lidar_; }
-  // Raw drives only: the OXTS packet of every frame (the GNSS/INS the ground truth comes from)
-  // and the IMU (vehicle) frame from the LiDAR, T_imu_velo, from calib_imu_to_velo.txt.
+  // Rectified camera 0 from the LiDAR, in both layouts: the body of the odometry benchmark's
+  // poses/XX.txt. A LiDAR trajectory T becomes B T B^-1 in that frame.
+  const Pose3& camera0FromLidar() const { return camera0_from_lidar_; }
+  // Raw drives only: the OXTS packet of every frame (the GNSS/INS the ground truth comes from).
   const std::optional<std::vector<OxtsPacket>>& oxts() const { return oxts_; }
+  // The IMU (vehicle) frame from the LiDAR, T_imu_velo: from calib_imu_to_velo.txt (for an
+  // odometry sequence, one beside calib.txt, else KITTI's raw calibration of 2011_09_26, since
+  // the sequences are cut from raw drives of the same car).
   const std::optional<Pose3>& vehicleFromLidar() const { return vehicle_from_lidar_; }
 
  protected:
@@ -67,7 +68,7 @@ class Sequence {
   std::vector<double> times_;
   CameraRig camera_;
   std::optional<std::vector<Pose3>> ground_truth_;
-  Pose3 body_from_lidar_ = Pose3::Identity();
+  Pose3 camera0_from_lidar_ = Pose3::Identity();
   std::optional<std::vector<OxtsPacket>> oxts_;
   std::optional<Pose3> vehicle_from_lidar_;
 };

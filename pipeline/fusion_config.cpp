@@ -111,6 +111,7 @@ FusionConfig readFusionConfig(ConfigSection root, const FusionConfig& defaults) 
   e.interval_m = h.number("interval_m", e.interval_m, 0.0, 1e6);
   e.body_height_m = h.number("body_height_m", e.body_height_m, -10.0, 10.0);
   e.sigma_m = h.number("sigma_m", e.sigma_m, 1e-3, 100.0);
+  e.height_offset_m = h.number("height_offset_m", e.height_offset_m, -1000.0, 1000.0);
 
   ConfigSection tg = root.section("time_gap");
   TimeGapConfig& gap = c.time_gap;

@@ -80,6 +80,9 @@ struct ElevationConfig {
   // (calib_imu_to_velo.txt, calib_velo_to_cam.txt); the simulator builds its rig the same way.
   double body_height_m = 0.92;
   double sigma_m = 0.3;  // 1 sigma: the DEM's error, the road's camber, the car's lean
+  // Added to DEM heights that PROJ does not convert into the drive's altitudes (a DEM whose CRS
+  // names no vertical datum, or one PROJ has no grid for; io/elevation_map.h).
+  double height_offset_m = 0.0;
 };
 
 // A time gap: scans further apart than max_periods median scan periods (a recording paused, a

@@ -19,11 +19,15 @@ namespace fs = std::filesystem;
 namespace {
 
 // Odometry alone, online (what the vehicle knew at each frame: causal) and fused (smoothed once
-// the run is over), and the truth.
+// the run is over), and, for a drive with ground truth, their errors against it.
 struct Estimates {
   std::vector<Pose3> odometry, online;
   EstimateEvaluation odometry_eval, online_eval, fused_eval;
 };
+
+bool hasTruth(const FinishedRun& run) {
+  return !run.truth.empty();
+}
 
 Estimates evaluate(const FinishedRun& run) {
   Estimates e;
@@ -31,6 +35,7 @@ Estimates evaluate(const FinishedRun& run) {
     e.odometry.push_back(f.odometry_pose);
     e.online.push_back(f.online_pose);
   }
+  if (!hasTruth(run)) return e;
   e.fused_eval = evaluateEstimate(run.fused, run.truth, run.stamps);
   e.online_eval = evaluateEstimate(e.online, run.truth, run.stamps);
   e.odometry_eval = evaluateEstimate(e.odometry, run.truth, run.stamps);
@@ -44,6 +49,7 @@ void writeTrajectories(const FinishedRun& run, const Estimates& e, const fs::pat
       {"odometry", &e.odometry},
       {"ground_truth", &run.truth}};
   for (const auto& [name, poses] : outputs) {
+    if (poses->empty()) continue;  // a drive without ground truth
     const Trajectory t = withStamps(*poses, run.stamps);
     writeTrajectory(folder / (std::string(name) + ".txt"), t, TrajectoryFormat::kKitti);
     writeTrajectory(folder / (std::string(name) + ".tum"), t, TrajectoryFormat::kTum);
@@ -51,7 +57,7 @@ void writeTrajectories(const FinishedRun& run, const Estimates& e, const fs::pat
 }
 
 void writeCsvs(const FinishedRun& run, const fs::path& folder) {
-  const std::vector<Pose3>* truth = &run.truth;
+  const std::vector<Pose3>* truth = hasTruth(run) ? &run.truth : nullptr;
   writeFileAtomically(folder / "fixes.csv", fixesCsv(run.frames, truth));
   writeFileAtomically(folder / "online.csv", onlineCsv(run.frames, truth));
   writeFileAtomically(folder / "gravity.csv", gravityCsv(run.frames, truth));
@@ -60,38 +66,58 @@ void writeCsvs(const FinishedRun& run, const fs::path& folder) {
                                   run.config.relocalization.passes));
 }
 
+// What only a ground truth can say, the errors and the covariances' honesty: null for a drive
+// without one, so that readers find every key in every run.
+nlohmann::json truthMetrics(const FinishedRun& run, const Estimates& e) {
+  const FusionConfig& c = run.config;
+  const std::vector<FusionFrame>& f = run.frames;
+  const auto measured = [&](auto&& compute) {
+    return hasTruth(run) ? nlohmann::json(compute()) : nlohmann::json(nullptr);
+  };
+  return {
+      {"fused", measured([&] { return e.fused_eval.json; })},
+      {"online", measured([&] { return e.online_eval.json; })},
+      {"odometry", measured([&] { return e.odometry_eval.json; })},
+      {"odometry_to_fused_horizontal_rmse_ratio",
+       measured([&] { return improvementRatio(e.odometry_eval, e.fused_eval); })},
+      {"odometry_to_online_horizontal_rmse_ratio",
+       measured([&] { return improvementRatio(e.odometry_eval, e.online_eval); })},
+      {"fix_refinement", measured([&] { return fixRefinementToJson(f, run.truth); })},
+      {"fix_error_correlation", measured([&] { return fixErrorCorrelationToJson(f, run.truth); })},
+      {"online_consistency", measured([&] { return onlineConsistencyToJson(f, run.truth); })},
+      {"odometry_consistency", measured([&] { return odometryConsistencyToJson(f, run.truth); })},
+      {"relocalization",
+       measured([&] { return relocalizationToJson(f, run.truth, c.relocalization); })}};
+}
+
 nlohmann::json metrics(const FinishedRun& run, const Estimates& e) {
   const FusionConfig& c = run.config;
   const std::vector<FusionFrame>& f = run.frames;
-  return {
+  const std::vector<Pose3>* truth = hasTruth(run) ? &run.truth : nullptr;
+  nlohmann::json out = {
       {"sequence", fs::absolute(run.sequence).string()},
       {"map", fs::absolute(run.map).string()},
       {"dem", run.dem.empty() ? nlohmann::json(nullptr) : nlohmann::json(fs::absolute(run.dem))},
+      {"map_frame",
+       {{"map", run.map_provenance},
+        {"dem", run.dem.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.dem_provenance)},
+        {"dem_heights",
+         run.dem.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.dem_heights)}}},
       {"model", fs::absolute(run.model).string()},
       {"frames", f.size()},
       {"complete", run.complete},
       {"last_frame", f.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.back().index)},
-      {"fused", e.fused_eval.json},
-      {"online", e.online_eval.json},
-      {"odometry", e.odometry_eval.json},
-      {"odometry_to_fused_horizontal_rmse_ratio", improvementRatio(e.odometry_eval, e.fused_eval)},
-      {"odometry_to_online_horizontal_rmse_ratio",
-       improvementRatio(e.odometry_eval, e.online_eval)},
+      {"ground_truth", truth != nullptr},
       {"fixes", fixesToJson(f)},
-      {"fix_refinement", fixRefinementToJson(f, run.truth)},
-      {"fix_error_correlation", fixErrorCorrelationToJson(f, run.truth)},
       {"fix_error_model",
        {{"echo_slope_xy", c.localization.fix_errors.echo_slope_xy},
         {"echo_slope_yaw", c.localization.fix_errors.echo_slope_yaw},
         {"covariance_inflation", c.localization.fix_errors.covariance_inflation}}},
-      {"online_consistency", onlineConsistencyToJson(f, run.truth)},
-      {"odometry_consistency", odometryConsistencyToJson(f, run.truth)},
-      {"relocalization", relocalizationToJson(f, run.truth, c.relocalization)},
       {"measurements", measurementsToJson(f)},
       {"gaps", gapsToJson(f)},
-      {"gravity", gravityToJson(f, &run.truth)},
-      {"odometry_check", odometryCheckToJson(f, &run.truth)},
-      {"height", heightToJson(f, &run.truth, c.elevation.body_height_m)},
+      {"gravity", gravityToJson(f, truth)},
+      {"odometry_check", odometryCheckToJson(f, truth)},
+      {"height", heightToJson(f, truth, c.elevation.body_height_m)},
       {"timings", timingsToJson(f, run.wall_seconds)},
       {"initial_fix",
        {{"error_x_m", c.initial_fix.error_x_m},
@@ -101,6 +127,8 @@ nlohmann::json metrics(const FinishedRun& run, const Estimates& e) {
        {{"first_frame", c.odometry_fault.first_frame},
         {"frames", c.odometry_fault.frames},
         {"along_m", c.odometry_fault.along_m}}}};
+  out.update(truthMetrics(run, e));
+  return out;
 }
 
 std::vector<Eigen::Vector2d> planar(const std::vector<Pose3>& poses) {
@@ -129,20 +157,22 @@ void plotOverMap(const FinishedRun& run, const Estimates& e, const SatelliteMap&
     (f.fix->decision == GateDecision::kAccepted ? accepted_fixes : rejected_fixes)
         .push_back(f.fix->measured->translation());
   }
-  writeTrajectoriesOverMap(
-      path, map,
-      {{"ground truth", planar(run.truth), cv::Scalar(80, 220, 80), 3},
-       {"LiDAR odometry", planar(e.odometry), cv::Scalar(60, 60, 230), 2},
-       {"fused (odometry + PIDLoc)", planar(run.fused), cv::Scalar(250, 180, 40), 2}},
-      {{"PIDLoc fix, accepted", accepted_fixes, cv::Scalar(0, 255, 255)},
-       {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)},
-       {"relocalization search", searches, cv::Scalar(255, 255, 255)},
-       {"search set aside (look-alike)", lookalikes, cv::Scalar(0, 140, 255)},
-       {"window overruled by the grid", overrules, cv::Scalar(255, 0, 0)},
-       {"lock lost", losses, cv::Scalar(0, 0, 255)},
-       {"relocalized", recoveries, cv::Scalar(0, 160, 0)},
-       {"re-anchored by agreeing fixes", reanchors, cv::Scalar(160, 0, 160)}},
-      run.drive_name);
+  std::vector<MapTrack> lines = {
+      {"LiDAR odometry", planar(e.odometry), cv::Scalar(60, 60, 230), 2},
+      {"fused (odometry + PIDLoc)", planar(run.fused), cv::Scalar(250, 180, 40), 2}};
+  if (hasTruth(run)) {
+    lines.insert(lines.begin(), {"ground truth", planar(run.truth), cv::Scalar(80, 220, 80), 3});
+  }
+  writeTrajectoriesOverMap(path, map, lines,
+                           {{"PIDLoc fix, accepted", accepted_fixes, cv::Scalar(0, 255, 255)},
+                            {"PIDLoc fix, rejected", rejected_fixes, cv::Scalar(255, 0, 255)},
+                            {"relocalization search", searches, cv::Scalar(255, 255, 255)},
+                            {"search set aside (look-alike)", lookalikes, cv::Scalar(0, 140, 255)},
+                            {"window overruled by the grid", overrules, cv::Scalar(255, 0, 0)},
+                            {"lock lost", losses, cv::Scalar(0, 0, 255)},
+                            {"relocalized", recoveries, cv::Scalar(0, 160, 0)},
+                            {"re-anchored by agreeing fixes", reanchors, cv::Scalar(160, 0, 160)}},
+                           run.drive_name);
 }
 
 void plotOverDistance(const FinishedRun& run, const Estimates& e, const fs::path& plots) {
@@ -171,13 +201,17 @@ std::string summary(const FinishedRun& run, const Estimates& e, const fs::path& 
   const nlohmann::json fixes = fixesToJson(run.frames);
   const double fused = e.fused_eval.horizontal_rmse, odometry = e.odometry_eval.horizontal_rmse;
   const std::size_t frames = run.frames.size();
+  const std::string errors =
+      hasTruth(run)
+          ? fmt::format("horizontal ATE RMSE fused {:.3f} m, odometry only {:.3f} m (ratio {:.1f})",
+                        fused, odometry, fused > 0 ? odometry / fused : 0.0)
+          : std::string("no ground truth: no errors computed");
   return fmt::format(
       "run: {} frames in {:.1f} s ({:.1f} Hz); fixes {} accepted of {} attempted\n"
-      "  horizontal ATE RMSE fused {:.3f} m, odometry only {:.3f} m (ratio {:.1f})\n"
+      "  {}\n"
       "  results in {} (metrics.json, fused.txt, plots/trajectory_map.png)\n",
       frames, run.wall_seconds, run.wall_seconds > 0 ? frames / run.wall_seconds : 0.0,
-      fixes["accepted"].get<int>(), fixes["attempted"].get<int>(), fused, odometry,
-      fused > 0 ? odometry / fused : 0.0, folder.string());
+      fixes["accepted"].get<int>(), fixes["attempted"].get<int>(), errors, folder.string());
 }
 
 }  // namespace
@@ -195,7 +229,7 @@ std::string writeRunFolder(const FinishedRun& run, const SatelliteMap& map, cons
   std::string plots_note;
   try {
     plotOverMap(run, estimates, map, folder / "plots" / "trajectory_map.png");
-    plotOverDistance(run, estimates, folder / "plots");
+    if (hasTruth(run)) plotOverDistance(run, estimates, folder / "plots");  // errors need truth
   } catch (const std::exception& e) {
     spdlog::warn("plots not written: {}", e.what());
     plots_note = fmt::format("  plots not written: {}\n", e.what());

@@ -17,7 +17,10 @@ namespace pidloc {
 
 struct FinishedRun {
   std::filesystem::path sequence, map, dem, model;  // dem empty: the run had none
-  std::string drive_name;                           // for the plots' titles
+  // How each raster became the map frame (SatelliteMap/ElevationMap::provenance) and what the
+  // DEM's heights were taken as (ElevationMap::heightReference).
+  std::string map_provenance, dem_provenance, dem_heights;
+  std::string drive_name;  // for the plots' titles
   FusionConfig config;
   std::vector<FusionFrame> frames;
   std::vector<double> stamps;  // one per frame (at least)

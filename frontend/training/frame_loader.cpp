@@ -16,6 +16,7 @@
 #include "pidloc/io/oxts.h"
 #include "pidloc/io/point_cloud.h"
 #include "pidloc/io/satellite_map.h"
+#include "pidloc/io/sequence.h"
 
 namespace pidloc {
 namespace fs = std::filesystem;
@@ -127,28 +128,26 @@ struct CrossViewFrames::DriveMap {
   LocalEnuFrame enu;
 };
 
-const CrossViewFrames::DriveMap& CrossViewFrames::driveMap(const std::string& drive) const {
+const CrossViewFrames::DriveMap& CrossViewFrames::driveMap(const std::string& date,
+                                                           const std::string& drive) const {
   auto it = maps_.find(drive);
   if (it != maps_.end()) return *it->second;
   const fs::path path = root_ / "satellite" / (drive + ".tif");
   if (!fs::exists(path)) {
     throw DataError(path.string(), "",
-                    "the drive's satellite GeoTIFF, from which data.tiles: around-start cuts "
-                    "tiles around the starting pose (a layout with only satmap/ tiles needs "
-                    "data.tiles: ground-truth, or `pidloc eval --tiles ground-truth`)",
+                    "the drive's satellite map, from which data.tiles: around-start cuts tiles "
+                    "around the starting pose (for a layout with only satmap/ tiles, `pidloc "
+                    "mosaic --data ROOT` makes it; or use data.tiles: ground-truth, `pidloc eval "
+                    "--tiles ground-truth`)",
                     "no such file");
   }
-  SatelliteMap map = SatelliteMap::open(path);
-  if (!map.origin()) {
-    throw DataError(path.string(), "metadata PIDLOC_ORIGIN_LAT/_LON/_ALT",
-                    "the map's geodetic origin, to place the OXTS poses in it", "none");
-  }
-  if (std::abs(map.metresPerPixel() / config_.tile_metres_per_pixel - 1.0) > 0.01) {
-    throw DataError(
-        path.string(), "pixel size",
-        fmt::format("data.tile_metres_per_pixel = {:.5f} m", config_.tile_metres_per_pixel),
-        fmt::format("{:.5f} m", map.metresPerPixel()));
-  }
+  // Any raster in any CRS, as in `pidloc run`: one without pidloc's frame is warped into the
+  // frame at the drive's first OXTS packet, at the model's pixel size.
+  const std::vector<fs::path> packets =
+      listFrames(layout_.rawDrive(date, drive) / "oxts" / "data", ".txt");
+  const OxtsPacket first = readOxtsPacket(packets.front());
+  SatelliteMap map = SatelliteMap::open(
+      path, MapFrameRequest{{first.lat, first.lon, first.alt}, config_.tile_metres_per_pixel});
   const GeodeticPoint origin = *map.origin();
   auto entry = std::make_shared<DriveMap>(DriveMap{std::move(map), LocalEnuFrame(origin)});
   return *maps_.emplace(drive, entry).first->second;
@@ -178,7 +177,7 @@ bool CrossViewFrames::mapCovers(std::size_t i, const Pose2& offset) const {
   const SplitEntry& e = entries_.at(i);
   const OxtsPacket oxts =
       readOxtsPacket(layout_.rawDrive(e.date, e.drive) / "oxts" / "data" / (e.frame + ".txt"));
-  const DriveMap& m = driveMap(e.drive);
+  const DriveMap& m = driveMap(e.date, e.drive);
   const Eigen::Vector2d start = m.enu.poseOf(oxts).translation().head<2>() + offset.translation();
   const int side = patchSide(config_.tile_size, 0.0, m.map.metresPerPixel());
   return m.map.covers(start, side, side);
@@ -201,7 +200,7 @@ FrameSource CrossViewFrames::source(std::size_t i, double margin_m,
   FrameSource s;
   cv::Mat tile;
   if (around_start) {
-    const DriveMap& m = driveMap(e.drive);
+    const DriveMap& m = driveMap(e.date, e.drive);
     const Pose3 imu = m.enu.poseOf(oxts);
     const Eigen::Matrix3d& r = imu.linear();
     s.truth_in_map =

@@ -74,7 +74,7 @@ class CrossViewFrames {
   struct Calibration;
   struct DriveMap;
   const Calibration& calibration(const std::string& date) const;
-  const DriveMap& driveMap(const std::string& drive) const;
+  const DriveMap& driveMap(const std::string& date, const std::string& drive) const;
 
   std::filesystem::path root_;
   CrossViewLayout layout_;

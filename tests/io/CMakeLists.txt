@@ -12,6 +12,7 @@ pidloc_add_test(test_io
     progress_bar_test.cpp
     satellite_map_test.cpp
     elevation_map_test.cpp
+    map_frame_test.cpp
     sequence_test.cpp
     trajectory_test.cpp
   LIBS pidloc::io opencv_imgcodecs GDAL::GDAL)

@@ -96,6 +96,16 @@ TEST(Sequence, AMissingScanIsNamed) {
                   {"0000000001.bin", "a scan for each of the 3 times", "end at 0000000000.bin"});
 }
 
+// A scan named by a number too long for 64 bits is a gap like any other, not std::out_of_range
+// (found by fuzz/fuzz_sequence_times.cpp: a timestamp line's digits as a file name).
+TEST(Sequence, AScanNumberBeyond64BitsIsNamedAsAGap) {
+  ScratchDir dir;
+  const fs::path drive = makeRawDrive(dir.path());
+  writeText(drive / "velodyne_points" / "data" / "20110926130225964389445.bin", "");
+  expectDataError([&] { Sequence::open(drive); },
+                  {"a scan for every frame", "from 0000000002.bin to 20110926130225964389445.bin"});
+}
+
 // The OXTS packets belong to the scans only when their times agree.
 TEST(Sequence, OxtsTimesAreCheckedAgainstTheScans) {
   ScratchDir dir;
@@ -161,6 +171,18 @@ TEST(Sequence, OpensAnOdometrySequenceWithGroundTruthInTheLidarFrame) {
   const Pose3 last = (*sequence->groundTruth())[3];
   EXPECT_GT(last.translation().x(), 2.0);
   EXPECT_LT(std::abs(last.translation().y()), 0.2 * last.translation().x());
+
+  // The vehicle (IMU) frame is KITTI's raw calibration, the real file's, unless the sequence
+  // brings its own.
+  const Pose3 kitti =
+      readRigidCalibration(rawDate() / "calib_imu_to_velo.txt").transform().inverse();
+  ASSERT_TRUE(sequence->vehicleFromLidar());
+  EXPECT_TRUE(sequence->vehicleFromLidar()->isApprox(kitti, 1e-9));
+  writeText(seq / "calib_imu_to_velo.txt",
+            "calib_time: now\nR: 1 0 0 0 1 0 0 0 1\nT: -1.0 0.0 -0.5\n");
+  const auto own = Sequence::open(seq);
+  EXPECT_NEAR(own->vehicleFromLidar()->translation().x(), 1.0, 1e-12);
+  EXPECT_NEAR(own->vehicleFromLidar()->translation().z(), 0.5, 1e-12);
 }
 
 }  // namespace

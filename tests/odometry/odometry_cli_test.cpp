@@ -10,8 +10,10 @@
 
 #include "pidloc/frontend/odometry/odometry_output.h"
 #include "pidloc/io/kitti_calibration.h"
+#include "pidloc/io/sequence.h"
 #include "pidloc/io/trajectory.h"
 #include "tests/odometry/test_support.h"
+#include "tests/support/odometry_layout.h"
 #include "tests/support/scratch_dir.h"
 
 namespace pidloc {
@@ -41,16 +43,8 @@ class OdometryCli : public ::testing::Test {
                     sequence_ / "velodyne" / odometry::testing::realScanPath(i).filename());
       times << 0.1 * i << "\n";
     }
-    // calib.txt as the odometry benchmark writes it: P0..P3 rectified, Tr velodyne -> rectified
-    // camera 0, from the real calibration of the raw drives of that day.
-    const CamToCamCalibration cam = readCamToCamCalibration(kCalibration / "calib_cam_to_cam.txt");
-    const RigidCalibration velo = readRigidCalibration(kCalibration / "calib_velo_to_cam.txt");
-    OdometryCalibration calibration;
-    for (int i = 0; i < 4; ++i) calibration.P[i] = cam.cameras[i].P_rect;
-    Pose3 rectify = Pose3::Identity();
-    rectify.linear() = cam.cameras[0].R_rect;
-    calibration.velo_to_cam = rectify * velo.transform();
-    writeOdometryCalibration(sequence_ / "calib.txt", calibration);
+    // calib.txt from the real calibration of the raw drives of that day.
+    testing::writeOdometryCalibrationOf(kCalibration, sequence_ / "calib.txt");
   }
 
   int run(const std::string& args) {
@@ -87,6 +81,27 @@ TEST_F(OdometryCli, WritesOnePosePerScan) {
   for (std::size_t i = 1; i < 6; ++i) EXPECT_EQ(frames[i].flags, 0u);
   EXPECT_NE(output_.find("6 frames"), std::string::npos) << output_;
   EXPECT_NE(output_.find("0 failed"), std::string::npos) << output_;
+}
+
+// One body in every layout: the LiDAR by default (x forward), camera 0 when asked (z forward),
+// one the other conjugated by the calibration's Tr.
+TEST_F(OdometryCli, WritesTheLidarUnlessCameraZeroIsAsked) {
+  const fs::path lidar = folder_ / "lidar.txt", camera = folder_ / "camera0.txt";
+  ASSERT_EQ(run("--sequence " + sequence_.string() + " --out " + lidar.string() + " --quiet"), 0)
+      << output_;
+  ASSERT_EQ(run("--sequence " + sequence_.string() + " --out " + camera.string() +
+                " --frame camera0 --quiet"),
+            0)
+      << output_;
+  const Trajectory l = readTrajectory(lidar), c = readTrajectory(camera);
+  ASSERT_EQ(l.size(), 6u);
+  ASSERT_EQ(c.size(), 6u);
+  EXPECT_GT(l.poses[5].translation().x(), 1.0);  // the car drives forward: the LiDAR's +x
+  EXPECT_GT(c.poses[5].translation().z(), 1.0);  // camera 0's +z
+  const Pose3 b = Sequence::open(sequence_)->camera0FromLidar();
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_TRUE(c.poses[i].isApprox(b * l.poses[i] * b.inverse(), 1e-6)) << i;
+  }
 }
 
 TEST_F(OdometryCli, WritesTumWithTheSequenceTimes) {

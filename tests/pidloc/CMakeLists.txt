@@ -6,6 +6,7 @@ pidloc_add_test(test_pidloc
     config_test.cpp
     frame_loader_test.cpp
     metrics_test.cpp
+    paper_config_test.cpp
     network_test.cpp
     refinement_test.cpp
     shipped_models_test.cpp

@@ -10,6 +10,9 @@ pidloc_add_test(test_pipeline
     odometry_check_test.cpp
     relocalization_test.cpp
     run_cli_test.cpp
+    run_map_frame_test.cpp
+    mosaic_cli_test.cpp
+    run_initial_pose_test.cpp
     run_report_test.cpp
   LIBS pidloc::pipeline pidloc::sim pidloc::io nlohmann_json::nlohmann_json opencv_imgcodecs)
 add_dependencies(test_pipeline pidloc)
