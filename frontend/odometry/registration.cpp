@@ -1,7 +1,7 @@
 #include "pidloc/frontend/odometry/registration.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_reduce.h>  // parallel_deterministic_reduce
 #include <tbb/task_arena.h>
 
 #include <Eigen/Cholesky>
@@ -91,9 +91,8 @@ LinearSystem linearize(const std::vector<Eigen::Vector3d>& source, std::size_t b
 
 }  // namespace
 
-Registration::Registration(const RegistrationConfig& config) : config_(config) {
-  if (config_.max_threads != 1) arena_ = std::make_unique<Arena>(config_.max_threads);
-}
+Registration::Registration(const RegistrationConfig& config)
+    : config_(config), arena_(std::make_unique<Arena>(config_.max_threads)) {}
 Registration::~Registration() = default;
 Registration::Registration(Registration&&) noexcept = default;
 Registration& Registration::operator=(Registration&&) noexcept = default;
@@ -107,27 +106,26 @@ RegistrationResult Registration::align(const std::vector<Eigen::Vector3d>& sourc
   if (source.empty() || map.empty()) return result;
   const double max_distance2 = max_correspondence_distance * max_correspondence_distance;
   const double kernel2 = kernel_scale * kernel_scale;
-  // Below this many points per task the split costs more than it saves.
+  // The sum runs over chunks of kGrain points, split and joined in one fixed pattern
+  // (parallel_deterministic_reduce), so that the pose is the same bytes on every run and for
+  // any number of threads, one included. Below this many points per chunk the split costs more
+  // than it saves.
   constexpr std::size_t kGrain = 512;
 
   Eigen::Matrix3d R = initial_guess.linear();
   Eigen::Vector3d t = initial_guess.translation();
   for (int iteration = 0; iteration < config_.max_iterations; ++iteration) {
     LinearSystem system;
-    if (arena_) {
-      arena_->arena.execute([&] {
-        system = tbb::parallel_reduce(
-            tbb::blocked_range<std::size_t>(0, source.size(), kGrain), LinearSystem{},
-            [&](const tbb::blocked_range<std::size_t>& range, LinearSystem partial) {
-              partial +=
-                  linearize(source, range.begin(), range.end(), map, R, t, max_distance2, kernel2);
-              return partial;
-            },
-            [](LinearSystem a, const LinearSystem& b) { return a += b; });
-      });
-    } else {
-      system = linearize(source, 0, source.size(), map, R, t, max_distance2, kernel2);
-    }
+    arena_->arena.execute([&] {
+      system = tbb::parallel_deterministic_reduce(
+          tbb::blocked_range<std::size_t>(0, source.size(), kGrain), LinearSystem{},
+          [&](const tbb::blocked_range<std::size_t>& range, LinearSystem partial) {
+            partial +=
+                linearize(source, range.begin(), range.end(), map, R, t, max_distance2, kernel2);
+            return partial;
+          },
+          [](LinearSystem a, const LinearSystem& b) { return a += b; });
+    });
     result.iterations = iteration + 1;
     result.hessian = system.H;
     result.weighted_sse = system.weighted_sse;

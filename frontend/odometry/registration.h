@@ -53,7 +53,7 @@ class Registration {
  private:
   struct Arena;
   RegistrationConfig config_;
-  std::unique_ptr<Arena> arena_;  // null when serial
+  std::unique_ptr<Arena> arena_;  // max_threads threads (1: the calling thread alone)
 };
 
 }  // namespace pidloc::odometry

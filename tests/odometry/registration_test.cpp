@@ -45,21 +45,25 @@ TEST(Registration, RecoversAKnownRigidTransformOfARealScan) {
   EXPECT_LT((result.hessian - result.hessian.transpose()).norm(), 1e-9 * result.hessian.norm());
 }
 
-TEST(Registration, SerialAndThreadedAgree) {
+// The sums are split and joined in one fixed pattern: the same bytes for any number of threads
+// and on every run, not merely equal to rounding.
+TEST(Registration, EveryThreadCountGivesTheSameBytes) {
   const Problem problem = makeProblem(knownMotion());
-  RegistrationConfig serial_config;
-  serial_config.max_threads = 1;
-  RegistrationConfig threaded_config;
-  threaded_config.max_threads = 2;
-  const RegistrationResult serial =
-      Registration(serial_config)
-          .align(problem.source, problem.map, Pose3::Identity(), 6.0, 2.0 / 3.0);
-  const RegistrationResult threaded =
-      Registration(threaded_config)
-          .align(problem.source, problem.map, Pose3::Identity(), 6.0, 2.0 / 3.0);
-  EXPECT_EQ(serial.correspondences, threaded.correspondences);
-  // Same sums in a different order: equal to rounding.
-  EXPECT_LT((serial.pose.matrix() - threaded.pose.matrix()).norm(), 1e-6);
+  const auto align = [&](int threads) {
+    RegistrationConfig config;
+    config.max_threads = threads;
+    return Registration(config).align(problem.source, problem.map, Pose3::Identity(), 6.0,
+                                      2.0 / 3.0);
+  };
+  const RegistrationResult serial = align(1);
+  ASSERT_GT(problem.source.size(), 4u * 512u);  // several chunks to split
+  for (int threads : {2, 3, 0, 2}) {
+    const RegistrationResult other = align(threads);
+    EXPECT_EQ(serial.correspondences, other.correspondences) << threads;
+    EXPECT_EQ(serial.iterations, other.iterations) << threads;
+    EXPECT_TRUE((serial.pose.matrix().array() == other.pose.matrix().array()).all()) << threads;
+    EXPECT_TRUE((serial.hessian.array() == other.hessian.array()).all()) << threads;
+  }
 }
 
 TEST(Registration, EmptyInputsReturnTheGuess) {

@@ -252,6 +252,22 @@ TEST(RunCommand, AnInterruptedRunWritesTheFramesDone) {
 }
 
 // An output folder that cannot be written is found before the first frame.
+// Determinism by default: the odometry's sums are split and joined in one fixed pattern for any
+// number of threads, Ceres solves on one, and so does LibTorch unless localization.threads asks
+// for more. Two runs of one drive write the same bytes.
+TEST(RunCommand, TwoRunsOfOneDriveWriteTheSameBytes) {
+  ScratchDir dir;
+  const std::string common = "run --quiet --sequence " + pipelineData().drive.string() +
+                             " --model " + pipelineData().model.string() + " --out ";
+  for (const char* name : {"a", "b"}) {
+    const Result r = runPidloc(common + (dir / name).string());
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  for (const char* file : {"fused.txt", "online.txt", "odometry.txt", "fixes.csv", "graph.g2o"}) {
+    EXPECT_EQ(readTextFile(dir / "a" / file), readTextFile(dir / "b" / file)) << file;
+  }
+}
+
 TEST(RunCommand, AnOutputThatCannotBeWrittenIsRefusedBeforeTheWork) {
   ScratchDir dir;
   std::ofstream(dir / "a_file") << "not a folder\n";
