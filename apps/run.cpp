@@ -35,8 +35,10 @@
 //   plots/ape_over_distance.png    horizontal position error against distance travelled
 //   plots/height_over_distance.png height error against distance travelled
 //   plots/tilt_over_distance.png   roll and pitch error against distance travelled
-// The folder is written under DIR.partial<pid> and renamed when complete. SIGINT or SIGTERM stop
-// the run at the end of the frame it is in; the frames done are written all the same, with
+// The folder is written under DIR.partial<pid> and renamed when complete; online.tum and
+// odometry.tum are streamed there frame by frame, so that a run that dies keeps its causal
+// trajectory in DIR.partial<pid> (the next run into DIR removes it). SIGINT or SIGTERM stop the
+// run at the end of the frame it is in; the frames done are written all the same, with
 // metrics.json's "complete": false and "last_frame", and the program then exits non-zero.
 #include <spdlog/spdlog.h>
 
@@ -55,7 +57,9 @@
 #include "pidloc/io/config_reader.h"
 #include "pidloc/io/data_error.h"
 #include "pidloc/io/geodesy.h"
+#include "pidloc/io/process_memory.h"
 #include "pidloc/io/progress_bar.h"
+#include "pidloc/io/trajectory.h"
 #include "pidloc/pipeline/cross_view_fusion.h"
 #include "pidloc/pipeline/run_output.h"
 
@@ -144,7 +148,7 @@ void fitConfigToDrive(const Sequence& sequence, const std::optional<GivenStart>&
 
 RunInputs openInputs(const RunOptions& options, FusionConfig* config) {
   RunInputs in;
-  in.sequence = Sequence::open(options.sequence);
+  in.sequence = Sequence::open(options.sequence, options.max_frames);
   const std::optional<GivenStart> start = givenStart(options);
   fitConfigToDrive(*in.sequence, start, config);
   if (options.initial_sigma.size() == 2) {
@@ -273,12 +277,36 @@ class StopOnSignals {
   void (*terminate_)(int);
 };
 
-// Steps the fusion through `frames` frames, logging warnings and lock events, with a progress
-// bar that shows the fixes and, against `truth` when there is one, the online error; stops
-// early when `stop` has seen a signal.
-std::vector<FusionFrame> runFrames(CrossViewFusion& fusion, std::size_t frames,
-                                   const std::vector<Pose3>& truth, bool quiet,
-                                   const StopOnSignals& stop) {
+// What is kept as the run goes: the causal trajectories, written into the staging folder frame
+// by frame so that a process that dies keeps them there (the finished run rewrites them whole),
+// and the process's resident memory every kMemoryEvery frames, to show that it does not grow
+// with the drive beyond the outputs.
+class LiveRecord {
+ public:
+  explicit LiveRecord(const fs::path& folder)
+      : online_(folder / "online.tum", TrajectoryFormat::kTum),
+        odometry_(folder / "odometry.tum", TrajectoryFormat::kTum) {}
+  void add(const FusionFrame& f, double time) {
+    online_.append(f.online_pose, time);
+    odometry_.append(f.odometry_pose, time);
+    if ((f.index + 1) % kMemoryEvery == 0 || f.index == 0) {
+      if (const auto mb = pidloc::residentMegabytes()) resident_mb_.push_back({f.index, *mb});
+    }
+  }
+  const std::vector<std::pair<std::size_t, double>>& memory() const { return resident_mb_; }
+
+ private:
+  static constexpr std::size_t kMemoryEvery = 500;
+  TrajectoryStream online_, odometry_;
+  std::vector<std::pair<std::size_t, double>> resident_mb_;  // (frame, MiB)
+};
+
+// Steps the fusion through `frames` frames of `sequence`, keeping each in `live` and logging
+// warnings and lock events, with a progress bar that shows the fixes and, against `truth` when
+// there is one, the online error; stops early when `stop` has seen a signal.
+std::vector<FusionFrame> runFrames(CrossViewFusion& fusion, const Sequence& sequence,
+                                   std::size_t frames, const std::vector<Pose3>& truth, bool quiet,
+                                   const StopOnSignals& stop, LiveRecord* live) {
   std::vector<FusionFrame> results;
   std::optional<ProgressBar> bar;
   if (!quiet) bar.emplace("run", frames, "frames");
@@ -286,6 +314,7 @@ std::vector<FusionFrame> runFrames(CrossViewFusion& fusion, std::size_t frames,
   for (std::size_t i = 0; i < frames && !stop.signal(); ++i) {
     results.push_back(fusion.step());
     const FusionFrame& f = results.back();
+    live->add(f, sequence.time(i));
     if (!f.warning.empty()) spdlog::warn("{}", f.warning);
     for (const LockEvent& event : f.lock_events) {
       const char* what = event.kind == LockEvent::Kind::kLost         ? "lock lost"
@@ -348,8 +377,11 @@ void runRun(const RunOptions& options) {
   requireMapHoldsStart(*in.map, initial_fix, in.tracker->config().data.tile_size);
   CrossViewFusion fusion(run.config, *in.sequence, *in.map, *in.tracker, initial_fix, twist,
                          in.dem ? &*in.dem : nullptr, in.wide ? &*in.wide : nullptr);
+  const fs::path out = fs::absolute(options.out).lexically_normal();
+  StagingFolder staging(out);
+  LiveRecord live(staging.path());
   const auto start = std::chrono::steady_clock::now();
-  run.frames = runFrames(fusion, frames, run.truth, options.quiet, stop);
+  run.frames = runFrames(fusion, *in.sequence, frames, run.truth, options.quiet, stop, &live);
   run.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (run.frames.empty()) {
@@ -358,11 +390,11 @@ void runRun(const RunOptions& options) {
   }
   run.complete = run.frames.size() == frames;
   finishRun(options, in, fusion, &run);
-  const fs::path out = fs::absolute(options.out).lexically_normal();
-  std::string summary;  // printed once the folder is in place
-  writeFolderAtomically(
-      out, [&](const fs::path& staging) { summary = writeRunFolder(run, *in.map, staging, out); });
-  std::fputs(summary.c_str(), stdout);
+  run.resident_mb = live.memory();
+  run.peak_resident_mb = peakResidentMegabytes();
+  const std::string summary = writeRunFolder(run, *in.map, staging.path(), out);
+  staging.commit();
+  std::fputs(summary.c_str(), stdout);  // once the folder is in place
   if (!run.complete) {
     throw std::runtime_error(fmt::format(
         "stopped by signal {} after frame {} of {}; {} holds the frames done (metrics.json: "

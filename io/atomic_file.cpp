@@ -164,27 +164,36 @@ void requireNewOrEmptyFolder(const fs::path& path) {
   }
 }
 
+StagingFolder::StagingFolder(const fs::path& path)
+    : target_(fs::absolute(path).lexically_normal()) {
+  requireNewOrEmptyFolder(path);
+  staging_ = target_.parent_path() /
+             (target_.filename().string() + ".partial" + std::to_string(::getpid()));
+  fs::remove_all(staging_);
+  fs::create_directories(staging_);
+}
+
+StagingFolder::~StagingFolder() {
+  if (committed_) return;
+  std::error_code ignored;
+  fs::remove_all(staging_, ignored);
+}
+
+void StagingFolder::commit() {
+  std::error_code ec;
+  if (fs::exists(target_, ec)) fs::remove(target_);  // empty, checked on creation
+  fs::rename(staging_, target_, ec);
+  if (ec) {
+    throw DataError(target_.string(), "", "a folder that can be renamed into place", ec.message());
+  }
+  committed_ = true;
+}
+
 void writeFolderAtomically(const fs::path& path,
                            const std::function<void(const fs::path&)>& write) {
-  requireNewOrEmptyFolder(path);
-  const fs::path target = fs::absolute(path).lexically_normal();
-  const fs::path staging =
-      target.parent_path() / (target.filename().string() + ".partial" + std::to_string(::getpid()));
-  fs::remove_all(staging);
-  fs::create_directories(staging);
-  try {
-    write(staging);
-    std::error_code ec;
-    if (fs::exists(target, ec)) fs::remove(target);  // empty, checked above
-    fs::rename(staging, target, ec);
-    if (ec) {
-      throw DataError(target.string(), "", "a folder that can be renamed into place", ec.message());
-    }
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(staging, ignored);
-    throw;
-  }
+  StagingFolder staging(path);
+  write(staging.path());
+  staging.commit();
 }
 
 }  // namespace pidloc

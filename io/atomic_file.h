@@ -40,9 +40,26 @@ void writeFilesAtomically(const std::vector<PendingFile>& files);
 // cannot take the staging folder and the final rename (both are tried). Check early, before long
 // work. Staging folders of `path` left by processes that are gone (a killed run) are removed.
 void requireNewOrEmptyFolder(const std::filesystem::path& path);
-// The same for a whole folder: `write` fills a staging folder beside `path`
-// (<path>.partial<pid>), which is renamed to `path` when `write` returns and removed if it
-// throws. `path` must be new or empty (checked again here).
+// A staging folder beside `path` (<path>.partial<pid>) for output written over a long run:
+// commit() renames it to `path`; destroyed uncommitted (an exception) it is removed. A process
+// that dies without unwinding (SIGKILL, a crash) leaves it, with what it had written, until the
+// next run into `path` removes it as stale. `path` must be new or empty (checked here).
+class StagingFolder {
+ public:
+  explicit StagingFolder(const std::filesystem::path& path);
+  ~StagingFolder();
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+
+  const std::filesystem::path& path() const { return staging_; }
+  void commit();
+
+ private:
+  std::filesystem::path target_, staging_;
+  bool committed_ = false;
+};
+// The same in one call: `write` fills the staging folder, which is renamed to `path` when
+// `write` returns and removed if it throws.
 void writeFolderAtomically(const std::filesystem::path& path,
                            const std::function<void(const std::filesystem::path&)>& write);
 

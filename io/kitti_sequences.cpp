@@ -17,6 +17,12 @@
 namespace pidloc {
 namespace fs = std::filesystem;
 namespace {
+// The first `max_frames` of `items` (all when 0).
+template <typename T>
+void keepFirst(std::vector<T>* items, std::size_t max_frames) {
+  if (max_frames > 0 && items->size() > max_frames) items->resize(max_frames);
+}
+
 void requireCount(const fs::path& file, std::size_t found, std::size_t expected, const char* what) {
   if (found != expected) {
     throw DataError(file.string(), "", fmt::format("{} {} (one per scan)", expected, what),
@@ -68,7 +74,7 @@ void requireOxtsTimesMatchScans(const fs::path& oxts_stamps_file,
 }
 }  // namespace
 
-KittiRawDrive::KittiRawDrive(const fs::path& drive) {
+KittiRawDrive::KittiRawDrive(const fs::path& drive, std::size_t max_frames) {
   path_ = drive;
   const fs::path date = drive.parent_path();
   const CamToCamCalibration cam = readCamToCamCalibration(date / "calib_cam_to_cam.txt");
@@ -95,6 +101,8 @@ KittiRawDrive::KittiRawDrive(const fs::path& drive) {
   }
   requireCount(stamps_file, stamps.size(), scan_files_.size(), "timestamps");
   for (const Timestamp& t : stamps) times_.push_back(t.seconds());
+  keepFirst(&scan_files_, max_frames);
+  keepFirst(&times_, max_frames);
   std::error_code exists;
   if (fs::exists(drive / "oxts" / "timestamps.txt", exists))
     requireOxtsTimesMatchScans(drive / "oxts" / "timestamps.txt", times_);
@@ -130,7 +138,7 @@ RigidCalibration kittiImuToVelodyne() {
 }
 }  // namespace
 
-KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
+KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence, std::size_t max_frames) {
   path_ = sequence;
   const OdometryCalibration calibration = readOdometryCalibration(sequence / "calib.txt");
   // The vehicle (IMU) frame, as for raw drives: from a calib_imu_to_velo.txt beside calib.txt
@@ -149,6 +157,9 @@ KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
   scan_files_ = listFrames(sequence / "velodyne", ".bin");
   times_ = readTimes(sequence / "times.txt");
   requireCount(sequence / "times.txt", times_.size(), scan_files_.size(), "times");
+  const std::size_t frames = scan_files_.size();
+  keepFirst(&scan_files_, max_frames);
+  keepFirst(&times_, max_frames);
   for (const fs::path& scan : scan_files_) {
     image_files_.push_back(sequence / "image_2" / (scan.stem().string() + ".png"));
   }
@@ -164,10 +175,11 @@ KittiOdometrySequence::KittiOdometrySequence(const fs::path& sequence) {
   for (const fs::path& file : candidates) {
     if (!fs::is_regular_file(file, ec)) continue;
     const Trajectory camera_poses = readTrajectory(file, TrajectoryFormat::kKitti);
-    requireCount(file, camera_poses.size(), scan_files_.size(), "poses");
+    requireCount(file, camera_poses.size(), frames, "poses");
     const Pose3& tr = calibration.velo_to_cam;
     std::vector<Pose3> poses;
     for (const Pose3& p : camera_poses.poses) poses.push_back(tr.inverse() * p * tr);
+    keepFirst(&poses, max_frames);
     ground_truth_ = std::move(poses);
     break;
   }

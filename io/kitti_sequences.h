@@ -10,7 +10,8 @@ namespace pidloc {
 // Ground truth: OXTS poses in East-North-Up at the first packet, carried to the LiDAR.
 class KittiRawDrive : public Sequence {
  public:
-  explicit KittiRawDrive(const std::filesystem::path& drive);
+  // max_frames: as Sequence::open (0: every frame).
+  KittiRawDrive(const std::filesystem::path& drive, std::size_t max_frames);
   std::string layout() const override { return "kitti_raw"; }
 };
 
@@ -18,7 +19,7 @@ class KittiRawDrive : public Sequence {
 // <NN>/poses.txt or ../../poses/<NN>.txt when present, carried from camera 0 to the LiDAR.
 class KittiOdometrySequence : public Sequence {
  public:
-  explicit KittiOdometrySequence(const std::filesystem::path& sequence);
+  KittiOdometrySequence(const std::filesystem::path& sequence, std::size_t max_frames);
   std::string layout() const override { return "kitti_odometry"; }
 };
 

@@ -1,7 +1,11 @@
 #include "pidloc/io/process_memory.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -19,6 +23,19 @@ bool keepFreedMemoryInProcess() {
 #else
   return false;
 #endif
+}
+
+std::optional<double> residentMegabytes() {
+  std::ifstream statm("/proc/self/statm");
+  long long size = 0, resident = 0;
+  if (!(statm >> size >> resident)) return std::nullopt;
+  return double(resident) * double(::sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+std::optional<double> peakResidentMegabytes() {
+  rusage usage{};
+  if (::getrusage(RUSAGE_SELF, &usage) != 0) return std::nullopt;
+  return double(usage.ru_maxrss) / 1024.0;  // Linux reports KiB
 }
 
 }  // namespace pidloc

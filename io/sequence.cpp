@@ -11,15 +11,15 @@
 namespace pidloc {
 namespace fs = std::filesystem;
 
-std::unique_ptr<Sequence> Sequence::open(const fs::path& path) {
+std::unique_ptr<Sequence> Sequence::open(const fs::path& path, std::size_t max_frames) {
   std::error_code ec;
   if (!fs::is_directory(path, ec))
     throw DataError(path.string(), "", "a sequence folder", "no such folder");
   if (fs::is_directory(path / "velodyne_points", ec) && fs::is_directory(path / "oxts", ec)) {
-    return std::make_unique<KittiRawDrive>(path);
+    return std::make_unique<KittiRawDrive>(path, max_frames);
   }
   if (fs::is_directory(path / "velodyne", ec) && fs::exists(path / "calib.txt", ec)) {
-    return std::make_unique<KittiOdometrySequence>(path);
+    return std::make_unique<KittiOdometrySequence>(path, max_frames);
   }
   throw DataError(
       path.string(), "",

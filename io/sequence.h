@@ -32,7 +32,11 @@ class Sequence {
 
   // Detects the layout of `path`: a raw drive (velodyne_points/ and oxts/, calibration in the
   // parent folder) or an odometry sequence (velodyne/ and calib.txt). DataError otherwise.
-  static std::unique_ptr<Sequence> open(const std::filesystem::path& path);
+  // With `max_frames`, only the first max_frames frames are the sequence: the file lists are
+  // checked whole, but OXTS packets are read for those frames alone, so that a short run is not
+  // stopped by a bad packet far beyond it.
+  static std::unique_ptr<Sequence> open(const std::filesystem::path& path,
+                                        std::size_t max_frames = 0);
 
   virtual std::string layout() const = 0;  // "kitti_raw" or "kitti_odometry"
   const std::filesystem::path& path() const { return path_; }

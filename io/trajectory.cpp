@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "pidloc/io/atomic_file.h"
 #include "pidloc/io/data_error.h"
@@ -108,23 +109,43 @@ void writeTrajectory(const std::filesystem::path& path, const Trajectory& trajec
   }
   std::string out;
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
-    const Pose3& p = trajectory.poses[i];
-    const Eigen::Matrix3d r = p.linear();
-    const Eigen::Vector3d t = p.translation();
-    if (format == TrajectoryFormat::kKitti) {
-      out += fmt::format(
-          "{:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} "
-          "{:.9e} {:.9e}\n",
-          r(0, 0), r(0, 1), r(0, 2), t.x(), r(1, 0), r(1, 1), r(1, 2), t.y(), r(2, 0), r(2, 1),
-          r(2, 2), t.z());
-    } else {
-      const Eigen::Quaterniond q(r);
-      const double stamp = trajectory.hasStamps() ? trajectory.stamps[i] : double(i);
-      out += fmt::format("{:.9f} {:.9f} {:.9f} {:.9f} {:.12f} {:.12f} {:.12f} {:.12f}\n", stamp,
-                         t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-    }
+    const double stamp = trajectory.hasStamps() ? trajectory.stamps[i] : double(i);
+    out += formatTrajectoryLine(trajectory.poses[i], stamp, format);
   }
   writeFileAtomically(path, out);
+}
+
+std::string formatTrajectoryLine(const Pose3& p, double stamp, TrajectoryFormat format) {
+  const Eigen::Matrix3d r = p.linear();
+  const Eigen::Vector3d t = p.translation();
+  if (format == TrajectoryFormat::kKitti) {
+    return fmt::format(
+        "{:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e}\n",
+        r(0, 0), r(0, 1), r(0, 2), t.x(), r(1, 0), r(1, 1), r(1, 2), t.y(), r(2, 0), r(2, 1),
+        r(2, 2), t.z());
+  }
+  const Eigen::Quaterniond q(r);
+  return fmt::format("{:.9f} {:.9f} {:.9f} {:.9f} {:.12f} {:.12f} {:.12f} {:.12f}\n", stamp, t.x(),
+                     t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+}
+
+struct TrajectoryStream::File {
+  std::ofstream out;
+};
+
+TrajectoryStream::TrajectoryStream(std::filesystem::path path, TrajectoryFormat format)
+    : path_(std::move(path)), format_(format), file_(std::make_unique<File>()) {
+  file_->out.open(path_, std::ios::binary | std::ios::trunc);
+  if (!file_->out) throw DataError(path_.string(), "", "a file that can be written", "cannot open");
+}
+TrajectoryStream::~TrajectoryStream() = default;
+TrajectoryStream::TrajectoryStream(TrajectoryStream&&) noexcept = default;
+TrajectoryStream& TrajectoryStream::operator=(TrajectoryStream&&) noexcept = default;
+
+void TrajectoryStream::append(const Pose3& pose, double stamp) {
+  file_->out << formatTrajectoryLine(pose, stamp, format_) << std::flush;
+  if (!file_->out)
+    throw DataError(path_.string(), "", "a file that can be written", "write failed");
 }
 
 std::vector<double> parseTimes(std::string_view text, const std::string& source) {

@@ -5,6 +5,7 @@
 //   TUM:   "t x y z qx qy qz qw" a line; '#' starts a comment.
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -45,5 +46,26 @@ std::vector<double> parseTimes(std::string_view text, const std::string& source)
 std::vector<double> readTimes(const std::filesystem::path& path);
 
 std::optional<TrajectoryFormat> parseTrajectoryFormat(std::string_view name);  // "kitti" / "tum"
+
+// One pose as a line of `format` (with its newline); `stamp` is written in TUM only.
+std::string formatTrajectoryLine(const Pose3& pose, double stamp, TrajectoryFormat format);
+
+// A trajectory written pose by pose as it is made, each line flushed, so that a process that
+// dies keeps the poses it had (pidloc run's online and odometry trajectories). The same text as
+// writeTrajectory once every pose is in. DataError naming the file when it cannot be written.
+class TrajectoryStream {
+ public:
+  TrajectoryStream(std::filesystem::path path, TrajectoryFormat format);
+  ~TrajectoryStream();
+  TrajectoryStream(TrajectoryStream&&) noexcept;
+  TrajectoryStream& operator=(TrajectoryStream&&) noexcept;
+  void append(const Pose3& pose, double stamp);
+
+ private:
+  struct File;
+  std::filesystem::path path_;
+  TrajectoryFormat format_;
+  std::unique_ptr<File> file_;
+};
 
 }  // namespace pidloc

@@ -66,6 +66,15 @@ void writeCsvs(const FinishedRun& run, const fs::path& folder) {
                                   run.config.relocalization.passes));
 }
 
+// {"resident_mb": [{"frame", "mb"}...], "peak_resident_mb"}: the process as the run went.
+nlohmann::json memoryToJson(const FinishedRun& run) {
+  nlohmann::json samples = nlohmann::json::array();
+  for (const auto& [frame, mb] : run.resident_mb) samples.push_back({{"frame", frame}, {"mb", mb}});
+  return {{"resident_mb", samples},
+          {"peak_resident_mb",
+           run.peak_resident_mb ? nlohmann::json(*run.peak_resident_mb) : nlohmann::json(nullptr)}};
+}
+
 // What only a ground truth can say, the errors and the covariances' honesty: null for a drive
 // without one, so that readers find every key in every run.
 nlohmann::json truthMetrics(const FinishedRun& run, const Estimates& e) {
@@ -119,6 +128,7 @@ nlohmann::json metrics(const FinishedRun& run, const Estimates& e) {
       {"odometry_check", odometryCheckToJson(f, truth)},
       {"height", heightToJson(f, truth, c.elevation.body_height_m)},
       {"timings", timingsToJson(f, run.wall_seconds)},
+      {"memory", memoryToJson(run)},
       {"initial_fix",
        {{"error_x_m", c.initial_fix.error_x_m},
         {"error_y_m", c.initial_fix.error_y_m},

@@ -5,6 +5,7 @@
 // plots over the satellite map and over distance.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct FinishedRun {
   std::vector<Pose3> fused;    // the smoothed trajectory (CrossViewFusion::smoothedTrajectory)
   PoseGraph drive_graph;       // the smoother's driveGraph()
   double wall_seconds = 0.0;
+  // The process's resident memory (frame, MiB) as the run went, and its peak.
+  std::vector<std::pair<std::size_t, double>> resident_mb;
+  std::optional<double> peak_resident_mb;
   bool complete = true;  // false when the run stopped before the drive's (or --max-frames') end
 };
 

@@ -1,5 +1,5 @@
 // keepFreedMemoryInProcess: freed blocks stay in the process's heap instead of going back to the
-// kernel, and PIDLOC_KEEP_FREED_MEMORY=0 leaves glibc's defaults.
+// kernel, and PIDLOC_KEEP_FREED_MEMORY=0 leaves glibc's defaults; the resident-set readings.
 #include "pidloc/io/process_memory.h"
 
 #include <gtest/gtest.h>
@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
+#include <vector>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -36,5 +38,22 @@ TEST(ProcessMemory, AFreedTensorSizedBlockStaysInTheHeap) {
 }
 #endif
 
+}  // namespace
+}  // namespace pidloc
+
+namespace pidloc {
+namespace {
+// 200 MiB touched shows in the resident set and in its peak.
+TEST(ProcessMemory, ResidentSetFollowsTouchedMemory) {
+  const std::optional<double> before = residentMegabytes();
+  ASSERT_TRUE(before);
+  std::vector<char> block(200u << 20);
+  for (std::size_t i = 0; i < block.size(); i += 4096) block[i] = char(i);
+  const std::optional<double> during = residentMegabytes();
+  ASSERT_TRUE(during);
+  EXPECT_GT(*during - *before, 150.0);
+  EXPECT_GE(*peakResidentMegabytes(), *during - 1.0);
+  EXPECT_EQ(block[4096], char(4096));
+}
 }  // namespace
 }  // namespace pidloc

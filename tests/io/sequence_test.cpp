@@ -77,6 +77,21 @@ TEST(Sequence, OpensARawDriveMadeOfRealFiles) {
   expectDataError([&] { sequence->image(2); }, {"0000000002.png", "no such file"});
 }
 
+// A bad OXTS packet beyond the frames asked for does not stop a short run; read whole, the drive
+// names it.
+TEST(Sequence, APacketBeyondMaxFramesIsNotRead) {
+  ScratchDir dir;
+  const fs::path drive = makeRawDrive(dir.path());
+  writeText(drive / "oxts" / "data" / "0000000002.txt", "");
+  expectDataError([&] { Sequence::open(drive); }, {"0000000002.txt"});
+  const auto first_two = Sequence::open(drive, 2);
+  EXPECT_EQ(first_two->size(), 2u);
+  EXPECT_EQ(first_two->oxts()->size(), 2u);
+  EXPECT_EQ(first_two->groundTruth()->size(), 2u);
+  // More frames than there are: all of them, the bad packet included.
+  expectDataError([&] { Sequence::open(drive, 5); }, {"0000000002.txt"});
+}
+
 TEST(Sequence, TimestampCountMustMatchTheScans) {
   ScratchDir dir;
   const fs::path drive = makeRawDrive(dir.path());

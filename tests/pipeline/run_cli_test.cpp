@@ -84,6 +84,12 @@ TEST(RunCommand, WritesTrajectoriesMetricsAndPlots) {
   const nlohmann::json m = nlohmann::json::parse(readTextFile(out / "metrics.json"));
   EXPECT_TRUE(m["complete"].get<bool>());
   EXPECT_EQ(m["last_frame"], 39);
+  // The process's memory as the run went: the first frame's (and every 500th), and the peak.
+  ASSERT_EQ(m["memory"]["resident_mb"].size(), 1u) << m["memory"].dump();
+  EXPECT_EQ(m["memory"]["resident_mb"][0]["frame"], 0);
+  EXPECT_GT(m["memory"]["resident_mb"][0]["mb"].get<double>(), 10.0);
+  EXPECT_GE(m["memory"]["peak_resident_mb"].get<double>(),
+            m["memory"]["resident_mb"][0]["mb"].get<double>());
   const Trajectory truth_poses = readTrajectory(out / "ground_truth.txt");
   for (const char* run : {"fused", "online", "odometry"}) {
     ASSERT_TRUE(m.contains(run)) << m.dump(2);
@@ -252,6 +258,44 @@ TEST(RunCommand, AnInterruptedRunWritesTheFramesDone) {
 }
 
 // An output folder that cannot be written is found before the first frame.
+// A run that dies without unwinding (SIGKILL here, a crash alike) keeps the causal trajectory
+// of the frames it did: online.tum and odometry.tum are streamed into its staging folder, which
+// the next run into the same folder removes.
+TEST(RunCommand, AKilledRunKeepsTheFramesItDidInItsStagingFolder) {
+  ScratchDir dir;
+  const fs::path config = dir / "every_frame.yaml", out = dir / "run", err = dir / "err.txt";
+  std::ofstream(config) << "localization:\n  interval_m: 0.0  # a fix every frame: a slow run\n";
+  const std::string run = fs::path(PIDLOC_BINARY_DIR "/bin/pidloc").string() + " run --sequence " +
+                          pipelineData().drive.string() + " --model " +
+                          pipelineData().model.string() + " --config " + config.string() +
+                          " --out " + out.string();
+  // SIGKILL once the streamed online trajectory holds five frames.
+  const Result r = testing::runCommand(
+      "bash -c '" + run + " 2>" + err.string() + " & pid=$!; for i in $(seq 1000); do n=$(cat " +
+      out.string() + ".partial$pid/online.tum 2>/dev/null | wc -l); [ \"$n\" -ge 5 ] && break; " +
+      "sleep 0.005; done; kill -KILL $pid; wait $pid; echo exit=$? pid=$pid'");
+  ASSERT_NE(r.output.find("exit=137"), std::string::npos) << r.output;
+  const std::string pid = r.output.substr(r.output.find("pid=") + 4);
+  const fs::path staging = out.string() + ".partial" + std::string(pid.begin(), pid.end() - 1);
+  ASSERT_TRUE(fs::exists(staging)) << staging;
+  EXPECT_FALSE(fs::exists(out));
+  const Trajectory online = readTrajectory(staging / "online.tum", TrajectoryFormat::kTum);
+  EXPECT_GE(online.size(), 5u);
+  EXPECT_LT(online.size(), 40u);
+  EXPECT_EQ(readTrajectory(staging / "odometry.tum", TrajectoryFormat::kTum).size(), online.size());
+  // The next run into the folder cleans it up and writes the whole run, the same poses first.
+  const Result again = runPidloc("run --quiet --sequence " + pipelineData().drive.string() +
+                                 " --model " + pipelineData().model.string() + " --config " +
+                                 config.string() + " --out " + out.string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_FALSE(fs::exists(staging));
+  const Trajectory whole = readTrajectory(out / "online.tum", TrajectoryFormat::kTum);
+  ASSERT_EQ(whole.size(), 40u);
+  for (std::size_t i = 0; i < online.size(); ++i) {
+    EXPECT_TRUE(whole.poses[i].isApprox(online.poses[i], 1e-9)) << i;
+  }
+}
+
 // Determinism by default: the odometry's sums are split and joined in one fixed pattern for any
 // number of threads, Ceres solves on one, and so does LibTorch unless localization.threads asks
 // for more. Two runs of one drive write the same bytes.
