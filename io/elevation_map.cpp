@@ -5,6 +5,7 @@
 #include <ogr_spatialref.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <opencv2/imgproc.hpp>
@@ -97,6 +98,18 @@ ElevationMap ElevationMap::open(const std::filesystem::path& path,
   if (file->GetRasterCount() != 1) {
     throw DataError(name, "bands", "1 band of terrain heights",
                     std::to_string(file->GetRasterCount()));
+  }
+  // The whole raster is read (and a warp allocates it at once), whatever size a file declares:
+  // a sparse GeoTIFF of a few hundred bytes may claim 40000 x 40000 px. 2^27 px (512 MiB of
+  // heights) is 11 x 11 km at 1 m, more than a drive's region needs.
+  constexpr std::int64_t kMaxPixels = std::int64_t(1) << 27;
+  const std::int64_t pixels = std::int64_t(file->GetRasterXSize()) * file->GetRasterYSize();
+  if (pixels > kMaxPixels) {
+    throw DataError(name, "size",
+                    fmt::format("a terrain model of at most {} pixels (crop it to the drive's "
+                                "region, e.g. gdal_translate -projwin)",
+                                kMaxPixels),
+                    fmt::format("{} x {} px", file->GetRasterXSize(), file->GetRasterYSize()));
   }
   ElevationMap map;
   map.path_ = path;

@@ -5,6 +5,7 @@
 #include <gdal_utils.h>
 #include <ogr_spatialref.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -89,6 +90,12 @@ NorthUp northUpGeoreference(GDALDataset* dataset, const std::string& name) {
   if (dataset->GetGeoTransform(gt) != CE_None) {
     throw DataError(name, "geotransform", "a georeferenced raster", "no geotransform");
   }
+  // NaN passes every comparison below, and would become a pixel index later.
+  if (!std::all_of(gt, gt + 6, [](double v) { return std::isfinite(v); })) {
+    throw DataError(
+        name, "geotransform", "finite numbers",
+        fmt::format("[{}, {}, {}, {}, {}, {}]", gt[0], gt[1], gt[2], gt[3], gt[4], gt[5]));
+  }
   if (gt[2] != 0.0 || gt[4] != 0.0 || gt[1] <= 0.0 || gt[5] >= 0.0) {
     throw DataError(
         name, "geotransform", "a north-up raster (no rotation, x east, y south)",
@@ -96,6 +103,16 @@ NorthUp northUpGeoreference(GDALDataset* dataset, const std::string& name) {
   }
   if (std::abs(gt[1] + gt[5]) > 1e-9 * gt[1]) {
     throw DataError(name, "geotransform", "square pixels", fmt::format("{} x {} m", gt[1], -gt[5]));
+  }
+  // Pixel coordinates are computed in doubles from the corner: a corner more than 1e9 pixels
+  // from the frame's origin leaves a pixel below their rounding (tiles found inside the raster
+  // and read outside it). Map frames are a few hundred kilometres wide at most.
+  constexpr double kMaxCornerPixels = 1e9;
+  if (std::max(std::abs(gt[0]), std::abs(gt[3])) / gt[1] > kMaxCornerPixels) {
+    throw DataError(
+        name, "geotransform",
+        fmt::format("a corner within {:g} pixels of the map frame's origin", kMaxCornerPixels),
+        fmt::format("({}, {}) at {} per pixel", gt[0], gt[3], gt[1]));
   }
   return {{gt[0], gt[3]}, gt[1]};
 }

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "pidloc/io/atomic_file.h"
 #include "pidloc/io/data_error.h"
 #include "pidloc/io/key_value_file.h"
@@ -32,6 +34,21 @@ Eigen::Matrix<double, 3, 4> checkedProjection(const KeyValueFile& file, const st
                                 p(2, 1), p(2, 2)));
   }
   return p;
+}
+
+// A rectified image size (S_rect_xx), which becomes a cv::Size: whole pixel counts that an int
+// holds (1e300 did not, and the conversion was undefined).
+Eigen::Vector2d checkedImageSize(const KeyValueFile& file, const std::string& key) {
+  constexpr double kMaxSide = 100000.0;
+  const Eigen::Vector2d size = file.matrix<2, 1>(key);
+  for (const double side : {size.x(), size.y()}) {
+    if (!(side >= 1.0 && side <= kMaxSide) || side != std::floor(side)) {
+      throw DataError(file.source(), "key '" + key + "'",
+                      fmt::format("an image size: two whole numbers of pixels, 1 to {}", kMaxSide),
+                      fmt::format("{} {}", size.x(), size.y()));
+    }
+  }
+  return size;
 }
 
 std::string cameraKey(const char* prefix, int camera) {
@@ -69,7 +86,7 @@ CamToCamCalibration parseCamToCamCalibration(std::string_view text, const std::s
     cam.D = file.matrix<5, 1>(cameraKey("D", i));
     cam.R = checkedRotation(file, cameraKey("R", i));
     cam.T = file.matrix<3, 1>(cameraKey("T", i));
-    cam.rectified_size = file.matrix<2, 1>(cameraKey("S_rect", i));
+    cam.rectified_size = checkedImageSize(file, cameraKey("S_rect", i));
     cam.R_rect = checkedRotation(file, cameraKey("R_rect", i));
     cam.P_rect = checkedProjection(file, cameraKey("P_rect", i));
   }

@@ -79,6 +79,21 @@ TEST(Calibration, ProjectionWithoutFocalLengthIsAnError) {
                   {"cc.txt", "key 'P_rect_02'", "fx, fy > 0"});
 }
 
+// S_rect_02 becomes the camera's cv::Size (kitti_sequences.cpp): a size no int holds made that
+// conversion undefined; a fraction or nothing is no image size either.
+TEST(Calibration, RectifiedImageSizeMustBeWholePixels) {
+  const std::string real = readTextFile(rawDate() / "calib_cam_to_cam.txt");
+  const std::size_t at = real.find("S_rect_02: ") + std::string("S_rect_02: ").size();
+  const std::size_t end = real.find('\n', at);
+  for (const char* size : {"1.000000e+300 3.750000e+02", "1.242000e+03 0.000000e+00",
+                           "1.242500e+03 3.750000e+02", "-1.242000e+03 3.750000e+02"}) {
+    std::string text = real;
+    text.replace(at, end - at, size);
+    expectDataError([&] { parseCamToCamCalibration(text, "cc.txt"); },
+                    {"cc.txt", "key 'S_rect_02'", "whole numbers of pixels"});
+  }
+}
+
 TEST(Calibration, WritersRoundTrip) {
   ScratchDir dir;
   const CamToCamCalibration cam = readCamToCamCalibration(rawDate() / "calib_cam_to_cam.txt");

@@ -4,6 +4,7 @@
 
 #include <gdal_priv.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -95,6 +96,39 @@ TEST(ElevationMap, BadFilesAreErrorsNamingThem) {
       ElevationMap::write(dir / "bad.tif", cv::Mat(3, 3, CV_8UC1), kOrigin, kMpp, kTopLeft),
       DataError);
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.tif"));
+}
+
+// What the geotiff fuzz target found: georeferences that later become undefined pixel indices or
+// tiles found inside and read outside, and a few hundred bytes claiming a raster of 6.4 GB.
+TEST(ElevationMap, ImpossibleGeoreferencesAndSizesAreRefusedOnOpening) {
+  ScratchDir dir;
+  GDALAllRegister();
+  const auto dem = [&](const char* name, int width, int height, const double gt[6]) {
+    char** options = CSLSetNameValue(nullptr, "SPARSE_OK", "TRUE");
+    options = CSLSetNameValue(options, "TILED", "YES");
+    GDALDataset* raw = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
+        (dir / name).string().c_str(), width, height, 1, GDT_Float32, options);
+    CSLDestroy(options);
+    double copy[6];
+    std::copy(gt, gt + 6, copy);
+    raw->SetGeoTransform(copy);
+    raw->SetMetadataItem("PIDLOC_ORIGIN_LAT", "49.015");
+    raw->SetMetadataItem("PIDLOC_ORIGIN_LON", "8.4343");
+    GDALClose(raw);
+    return dir / name;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double not_finite[6] = {nan, 1.0, 0.0, 10.0, 0.0, -1.0};
+  expectDataError([&] { ElevationMap::open(dem("nan.tif", 10, 10, not_finite)); },
+                  {"nan.tif", "geotransform", "finite"});
+  const double far[6] = {1e12, 1.0, 0.0, 10.0, 0.0, -1.0};
+  expectDataError([&] { ElevationMap::open(dem("far.tif", 10, 10, far)); },
+                  {"far.tif", "geotransform", "pixels of the map frame's origin"});
+  // (SatelliteMap::open reads the geotransform through the same check.)
+  const double fine[6] = {0.0, 1.0, 0.0, 10.0, 0.0, -1.0};
+  const std::filesystem::path huge = dem("huge.tif", 40000, 40000, fine);
+  EXPECT_LT(std::filesystem::file_size(huge), 1u << 20);  // sparse: nothing written
+  expectDataError([&] { ElevationMap::open(huge); }, {"huge.tif", "size", "40000 x 40000"});
 }
 
 }  // namespace
