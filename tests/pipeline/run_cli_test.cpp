@@ -225,16 +225,22 @@ TEST(RunCommand, AMapThatCannotBeReadCostsThePicturesNotTheRun) {
   EXPECT_GE(m["fixes"]["skipped"].get<int>(), 1) << m["fixes"].dump();
 }
 
+// A configuration with a fix every frame (a slow run, to stop midway) in `dir`, and the command
+// that runs the fixture drive with it into `out`.
+std::string slowRunCommand(const ScratchDir& dir, const fs::path& out) {
+  const fs::path config = dir / "every_frame.yaml";
+  std::ofstream(config) << "localization:\n  interval_m: 0.0  # a fix every frame: a slow run\n";
+  return fs::path(PIDLOC_BINARY_DIR "/bin/pidloc").string() + " run --sequence " +
+         pipelineData().drive.string() + " --model " + pipelineData().model.string() +
+         " --config " + config.string() + " --out " + out.string();
+}
+
 // Ctrl-C stops the run at the end of its frame and keeps what was done: every output for the
 // frames done, metrics.json saying so, a non-zero exit and no staging folder left.
 TEST(RunCommand, AnInterruptedRunWritesTheFramesDone) {
   ScratchDir dir;
-  const fs::path config = dir / "every_frame.yaml", out = dir / "run", err = dir / "err.txt";
-  std::ofstream(config) << "localization:\n  interval_m: 0.0  # a fix every frame: a slow run\n";
-  const std::string run = fs::path(PIDLOC_BINARY_DIR "/bin/pidloc").string() + " run --sequence " +
-                          pipelineData().drive.string() + " --model " +
-                          pipelineData().model.string() + " --config " + config.string() +
-                          " --out " + out.string();
+  const fs::path out = dir / "run", err = dir / "err.txt";
+  const std::string run = slowRunCommand(dir, out);
   // SIGINT as soon as the progress bar shows (the handler is in place before it).
   const Result r = testing::runCommand(
       "bash -c '" + run + " 2>" + err.string() + " & pid=$!; for i in $(seq 400); do grep -q " +
@@ -257,18 +263,13 @@ TEST(RunCommand, AnInterruptedRunWritesTheFramesDone) {
   }
 }
 
-// An output folder that cannot be written is found before the first frame.
 // A run that dies without unwinding (SIGKILL here, a crash alike) keeps the causal trajectory
 // of the frames it did: online.tum and odometry.tum are streamed into its staging folder, which
 // the next run into the same folder removes.
 TEST(RunCommand, AKilledRunKeepsTheFramesItDidInItsStagingFolder) {
   ScratchDir dir;
-  const fs::path config = dir / "every_frame.yaml", out = dir / "run", err = dir / "err.txt";
-  std::ofstream(config) << "localization:\n  interval_m: 0.0  # a fix every frame: a slow run\n";
-  const std::string run = fs::path(PIDLOC_BINARY_DIR "/bin/pidloc").string() + " run --sequence " +
-                          pipelineData().drive.string() + " --model " +
-                          pipelineData().model.string() + " --config " + config.string() +
-                          " --out " + out.string();
+  const fs::path out = dir / "run", err = dir / "err.txt";
+  const std::string run = slowRunCommand(dir, out);
   // SIGKILL once the streamed online trajectory holds five frames.
   const Result r = testing::runCommand(
       "bash -c '" + run + " 2>" + err.string() + " & pid=$!; for i in $(seq 1000); do n=$(cat " +
@@ -284,9 +285,7 @@ TEST(RunCommand, AKilledRunKeepsTheFramesItDidInItsStagingFolder) {
   EXPECT_LT(online.size(), 40u);
   EXPECT_EQ(readTrajectory(staging / "odometry.tum", TrajectoryFormat::kTum).size(), online.size());
   // The next run into the folder cleans it up and writes the whole run, the same poses first.
-  const Result again = runPidloc("run --quiet --sequence " + pipelineData().drive.string() +
-                                 " --model " + pipelineData().model.string() + " --config " +
-                                 config.string() + " --out " + out.string());
+  const Result again = testing::runCommand(run + " --quiet");
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_FALSE(fs::exists(staging));
   const Trajectory whole = readTrajectory(out / "online.tum", TrajectoryFormat::kTum);
@@ -312,6 +311,7 @@ TEST(RunCommand, TwoRunsOfOneDriveWriteTheSameBytes) {
   }
 }
 
+// An output folder that cannot be written is found before the first frame.
 TEST(RunCommand, AnOutputThatCannotBeWrittenIsRefusedBeforeTheWork) {
   ScratchDir dir;
   std::ofstream(dir / "a_file") << "not a folder\n";
