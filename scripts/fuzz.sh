@@ -119,9 +119,10 @@ for target in ${FUZZ_TARGETS:-calibration poses scan config geotiff image sequen
   max_len=65536
   [ "$target" = sequence_times ] && max_len=8192  # two files of 64 timestamps and 64 names
   asan=detect_leaks=1
-  # GDAL and PROJ allocate from ever more distinct call stacks, each of which ASan keeps: at full
-  # depth the geotiff target slowed from 320 to 145 executions/s by 370k. Five frames keep it flat.
-  [ "$target" = geotiff ] && asan=$asan:malloc_context_size=5
+  # ASan keeps the call stack of every allocation GDAL and PROJ make; in the geotiff target that
+  # bookkeeping grew to a fifth of the time (perf) as the run slowed from 320 to 145 executions/s.
+  # Without allocation stacks (rerun a crash without this option to see them):
+  [ "$target" = geotiff ] && asan=$asan:malloc_context_size=0
   set +e
   (cd "$out" && ASAN_OPTIONS=$asan "./fuzz_$target" -max_total_time="$seconds" \
     ${FUZZ_RUNS:+-runs="$FUZZ_RUNS"} -max_len="$max_len" -rss_limit_mb=2048 -print_final_stats=1 \
@@ -130,7 +131,7 @@ for target in ${FUZZ_TARGETS:-calibration poses scan config geotiff image sequen
   set -e
   runs=$(grep -E "stat::number_of_executed_units" "$log" | awk '{print $2}')
   cov=$(grep -oE "cov: [0-9]+" "$log" | tail -1 | awk '{print $2}')
-  took=$(grep -oE "^Done [0-9]+ runs in [0-9]+" "$log" | awk '{print $5}')  # FUZZ_RUNS ends early
+  took=$(grep -oE "^Done [0-9]+ runs in [0-9]+" "$log" | awk '{print $5}' || true)  # not on a crash
   if [ $rc -eq 0 ]; then verdict="no crash"; else verdict="CRASH (see $log)"; status=1; fi
   echo "fuzz_$target: ${took:-$seconds}s, ${runs:-?} executions, coverage ${cov:-?} edges: $verdict"
 done
